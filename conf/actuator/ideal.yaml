@@ -1,0 +1,2 @@
+# The controller's force reaches the cart unchanged (the thesis's cart simulations).
+name: ideal

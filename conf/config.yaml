@@ -1,0 +1,38 @@
+# Root config for `python -m pipeline.run` and `python -m pipeline.linearize`.
+# A scenario (conf/scenario/*.yaml) is a global-package config that picks the
+# groups below with `override /group: choice` and sets signals and horizon.
+defaults:
+  - plant: cart_pendulum
+  - actuator: ideal
+  - controller: none
+  - sim: default
+  - _self_
+  - scenario: null
+
+scenario:
+  name: adhoc
+  figure: null
+  source: null
+  title: "Ad-hoc run (no scenario selected)"
+  claim: null
+  choices: {}
+
+signals:
+  reference: {kind: none}      # commanded value of the plant's reference state (cart x)
+  input: {kind: none}          # added to the controller's output (open-loop push, force step)
+  noise: {}                    # <state>: {power, sample_time, seed}, added to that measurement
+
+metrics:
+  ref_band_rel: 0.02           # settling band: 2 % of the reference move ...
+  ref_band_abs: 0.005          # ... but at least 5 mm
+  angle_band_deg: 0.5          # pendulum settles within +/- 0.5 deg of upright
+
+hydra:
+  run:
+    dir: outputs/runs/${scenario.name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: outputs/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}
+  output_subdir: null          # the task writes config.yaml itself, after validation
+  job:
+    chdir: false

@@ -1,0 +1,2 @@
+# Open loop: the plant sees only signals.input.
+name: none

@@ -1,0 +1,44 @@
+"""Hydra configuration: the ``conf/`` directory, resolvers and programmatic composition.
+
+``${deg:5}`` in a config is 5 degrees in radians (states are radians everywhere;
+the thesis states its angles in degrees).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+
+
+def _register_resolvers() -> None:
+    if not OmegaConf.has_resolver("deg"):
+        OmegaConf.register_new_resolver("deg", lambda v: math.radians(float(v)))
+
+
+_register_resolvers()
+
+
+def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "config") -> DictConfig:
+    """The config ``python -m pipeline.run <overrides>`` would see (without ``hydra.*``)."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return hydra_compose(config_name=config_name, overrides=list(overrides))
+
+
+def scenario_names() -> list[str]:
+    """Every scenario config, by file name."""
+    return sorted(p.stem for p in (CONF_DIR / "scenario").glob("*.yaml"))
+
+
+def to_plain(cfg: DictConfig) -> dict:
+    """Resolved config as plain Python containers (no ``hydra`` key)."""
+    out = OmegaConf.to_container(cfg, resolve=True)
+    out.pop("hydra", None)
+    return out

@@ -1,0 +1,82 @@
+"""Controller registry: ``controller.name`` -> a built, validated controller."""
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from pipeline.controllers.base import Controller, OpenLoop
+from pipeline.controllers.feedback_linearization import IOLinearization, IOLyapunov
+from pipeline.controllers.lqr import LQR, design_lqr
+from pipeline.plants import linear_matrices
+from pipeline.plants.base import Plant
+from pipeline.validation import ConfigError, checked, choice, number, weight_matrix
+
+Builder = Callable[[Mapping[str, Any], Mapping[str, Any], Plant], Controller]
+CONTROLLERS: dict[str, Builder] = {}
+
+
+def register(name: str):
+    def deco(fn: Builder) -> Builder:
+        CONTROLLERS[name] = fn
+        return fn
+    return deco
+
+
+def build_controller(ctrl_cfg: Mapping[str, Any], plant_cfg: Mapping[str, Any], model: Plant) -> Controller:
+    """Build ``controller.*`` against ``model`` (the nominal plant model)."""
+    name = ctrl_cfg.get("name")
+    if name not in CONTROLLERS:
+        raise ConfigError(f"controller.name must be one of {', '.join(CONTROLLERS)}; got {name!r}")
+    return CONTROLLERS[name](ctrl_cfg, plant_cfg, model)
+
+
+def _cart_only(model: Plant, name: str) -> None:
+    if not hasattr(model, "affine_terms"):
+        raise ConfigError(f"controller={name} needs the cart-pendulum's control-affine model; "
+                          f"plant {model.name} does not provide it")
+
+
+@register("none")
+def _none(cfg, plant_cfg, model):
+    return OpenLoop(model.n_inputs)
+
+
+def lqr_design(cfg, plant_cfg, model) -> dict:
+    """K, P and poles for ``controller=lqr`` on the model ``controller.linear_model`` names."""
+    which = cfg.get("linear_model", "printed")
+    A, B = linear_matrices(plant_cfg, model, which, "controller.linear_model")
+    Q = weight_matrix("controller.Q", cfg.get("Q"), A.shape[0])
+    R = weight_matrix("controller.R", cfg.get("R"), B.shape[1], positive_definite=True)
+    K, P, poles = design_lqr(A, B, Q, R)
+    return {"A": A, "B": B, "Q": Q, "R": R, "K": K, "P": P, "poles": poles, "linear_model": which}
+
+
+@register("lqr")
+def _lqr(cfg, plant_cfg, model):
+    d = lqr_design(cfg, plant_cfg, model)
+    ref = model.index(model.reference_state) if model.reference_state else None
+    return LQR(d["K"], ref, {"linear_model": d["linear_model"], "Q": d["Q"].diagonal().tolist(),
+                             "R": d["R"].tolist()})
+
+
+def _cos_guard(cfg) -> float:
+    guard = checked("controller.cos_guard", cfg.get("cos_guard", 0.01), "positive")
+    if guard >= 1:
+        raise ConfigError(f"controller.cos_guard must be < 1, got {guard:g}")
+    return guard
+
+
+@register("io_linearization")
+def _io(cfg, plant_cfg, model):
+    _cart_only(model, "io_linearization")
+    return IOLinearization(model, number("controller.k3", cfg.get("k3")), number("controller.k4", cfg.get("k4")),
+                           _cos_guard(cfg))
+
+
+@register("io_lyapunov")
+def _io_lyapunov(cfg, plant_cfg, model):
+    _cart_only(model, "io_lyapunov")
+    gains = {k: number(f"controller.{k}", cfg.get(k)) for k in ("k3", "k4")}
+    gains.update({k: checked(f"controller.{k}", cfg.get(k), "positive") for k in ("c1", "c2", "c3")})
+    variant = choice("controller.variant", str(cfg.get("variant", "4.19")), IOLyapunov.VARIANTS)
+    return IOLyapunov(model, variant=variant, cos_guard=_cos_guard(cfg), **gains)

@@ -1,0 +1,91 @@
+"""Numbers read off a trajectory: the quantities the thesis's text talks about.
+
+Settling time: the last instant the signal is outside its band around the target,
+so a run that never leaves the band settles at its start. Bands are
+``max(rel * |move|, abs)`` -- configurable under ``metrics.*``.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+DEFAULTS = {"ref_band_rel": 0.02, "ref_band_abs": 0.005, "angle_band_deg": 0.5}
+
+
+def settling_time(t: np.ndarray, s: np.ndarray, target: float, band: float) -> float | None:
+    """Time after which ``|s - target| <= band`` for good; ``None`` if it never settles."""
+    outside = np.flatnonzero(np.abs(s - target) > band)
+    if outside.size == 0:
+        return float(t[0]) if t.size else None
+    if outside[-1] == s.size - 1:
+        return None
+    return float(t[outside[-1] + 1])
+
+
+def overshoot(s: np.ndarray, start: float, target: float) -> float:
+    """Largest excursion past ``target`` in the direction of travel from ``start`` (>= 0)."""
+    direction = math.copysign(1.0, target - start) if target != start else 0.0
+    if direction == 0.0 or s.size == 0:
+        return 0.0
+    return max(0.0, float(np.max(direction * (s - target))))
+
+
+def _segments(traj: pd.DataFrame, ref_col: str, ref_state: str, angle: str, cfg) -> list[dict]:
+    """One entry per constant piece of the reference (square waves, steps)."""
+    t, r = traj["t"].to_numpy(), traj[ref_col].to_numpy()
+    starts = [0] + [i for i in range(1, r.size) if r[i] != r[i - 1]]
+    out = []
+    for k, i0 in enumerate(starts):
+        i1 = starts[k + 1] if k + 1 < len(starts) else r.size
+        if i1 - i0 < 2:  # a change on the very last sample has no response to measure
+            continue
+        seg = slice(i0, i1)
+        s = traj[ref_state].to_numpy()[seg]
+        start, target = float(s[0]), float(r[i0])
+        band = max(cfg["ref_band_rel"] * abs(target - start), cfg["ref_band_abs"])
+        st = settling_time(t[seg], s, target, band)
+        out.append({
+            "t_start": float(t[i0]), "t_stop": float(t[i1 - 1]), "reference": target, "start": start,
+            f"peak_abs_{angle}_deg": float(np.degrees(np.max(np.abs(traj[angle].to_numpy()[seg])))),
+            f"overshoot_{ref_state}": overshoot(s, start, target),
+            f"settling_time_{ref_state}": None if st is None else st - float(t[i0]),
+        })
+    return out
+
+
+def compute_metrics(result, setup, cfg: Mapping[str, Any] | None = None) -> dict:
+    """``metrics.json``: outcome, final state, peaks, overshoot, settling, effort."""
+    cfg = {**DEFAULTS, **(cfg or {})}
+    traj, plant = result.trajectory, setup.plant
+    m: dict[str, Any] = {"outcome": result.outcome, "t_event": result.t_event, "message": result.message,
+                         "t_final": float(traj["t"].iloc[-1]) if len(traj) else 0.0}
+    if not len(traj):
+        return m
+    t = traj["t"].to_numpy()
+    last = traj.iloc[-1]
+    m["final_state"] = {k: float(last[k]) for k in plant.state_names}
+    angle, ref = plant.angle_state, plant.reference_state
+    if angle:
+        a = traj[angle].to_numpy()
+        m[f"peak_abs_{angle}_deg"] = float(np.degrees(np.max(np.abs(a))))
+        m[f"final_{angle}_deg"] = float(np.degrees(a[-1]))
+        m[f"settling_time_{angle}"] = settling_time(t, a, 0.0, math.radians(cfg["angle_band_deg"]))
+    if ref:
+        s = traj[ref].to_numpy()
+        target = float(traj[f"{ref}_ref"].iloc[-1])
+        band = max(cfg["ref_band_rel"] * abs(target - s[0]), cfg["ref_band_abs"])
+        m[f"overshoot_{ref}"] = overshoot(s, float(s[0]), target)
+        m[f"max_excursion_{ref}"] = float(np.max(np.abs(s - target)))
+        m[f"settling_time_{ref}"] = settling_time(t, s, target, band)
+        m["segments"] = _segments(traj, f"{ref}_ref", ref, angle, cfg) if angle else []
+    for name in plant.input_names:
+        u = traj[name].to_numpy()
+        m[f"peak_abs_{name}"] = float(np.max(np.abs(u)))
+        m[f"effort_{name}"] = float(np.trapezoid(u ** 2, t)) if t.size > 1 else 0.0
+    for name in setup.actuator.output_names:
+        m[f"peak_abs_{name}"] = float(np.max(np.abs(traj[name].to_numpy())))
+    return m

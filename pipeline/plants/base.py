@@ -1,0 +1,76 @@
+"""What every plant offers the rest of the pipeline.
+
+A controller, an actuator and the simulator see a plant only through this
+interface (names of states and inputs, ``dynamics``, ``jacobian``), so any
+controller runs on any plant that provides what it needs.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class Plant:
+    """Base of the plant models: ``x_dot = dynamics(t, x, u)``."""
+
+    name: str = "plant"
+    state_names: tuple[str, ...] = ()
+    input_names: tuple[str, ...] = ()
+    output_names: tuple[str, ...] = ()
+    #: state whose magnitude past ``fall_angle`` means the pendulum has fallen
+    angle_state: str | None = None
+    #: state that the reference signal commands (its column is ``<name>_ref``)
+    reference_state: str | None = None
+    C: np.ndarray
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self.input_names)
+
+    def index(self, state: str) -> int:
+        return self.state_names.index(state)
+
+    def dynamics(self, t: float, x, u) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def jacobian(self, x0=None, u0=None) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
+        raise NotImplementedError
+
+    def fall_margin(self, x, fall_angle: float) -> float:
+        """Positive while ``|angle| < fall_angle``; its zero crossing is the fall."""
+        if self.angle_state is None:
+            return 1.0
+        return fall_angle - abs(x[self.index(self.angle_state)])
+
+
+class LinearPlant(Plant):
+    """``x_dot = A x + B u`` in deviation variables (2.1), standing in for a nonlinear plant.
+
+    Carries the names of the plant it approximates so its trajectory has the same columns.
+    """
+
+    def __init__(self, like: Plant, A, B, label: str):
+        self.A = np.asarray(A, dtype=float)
+        self.B = np.asarray(B, dtype=float).reshape(self.A.shape[0], -1)
+        self.name = f"{like.name}_linear_{label}"
+        self.label = label
+        self.state_names, self.input_names = like.state_names, like.input_names
+        self.output_names, self.C = like.output_names, like.C
+        self.angle_state, self.reference_state = like.angle_state, like.reference_state
+        self.params = getattr(like, "params", None)
+
+    def dynamics(self, t, x, u) -> np.ndarray:
+        return self.A @ np.asarray(x, dtype=float) + self.B @ np.atleast_1d(u)
+
+    def jacobian(self, x0=None, u0=None):
+        return self.A.copy(), self.B.copy()
+
+
+def wrap_angle(angle: float) -> float:
+    """Angle folded into (-pi, pi]."""
+    return math.atan2(math.sin(angle), math.cos(angle))

@@ -1,0 +1,211 @@
+"""One integration path for every scenario: plant + actuator + controller + signals.
+
+The closed loop's state is ``z = [plant state, actuator state, controller state]``.
+All signals of the project are piecewise constant (steps, square waves, pulses,
+held noise samples, a sampled controller's held output), so the horizon is cut at
+their breakpoints and each smooth piece is integrated by ``scipy.integrate.solve_ivp``
+on its own; inside a piece the signals are constants.
+
+A run that falls, reaches the controller's singularity or makes the solver fail
+is a *result*: the trajectory up to that instant is returned with the outcome.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.integrate import solve_ivp
+
+from pipeline.actuators import Actuator
+from pipeline.controllers.base import Controller
+from pipeline.plants.base import Plant
+from pipeline.signals import BandLimitedWhiteNoise, Signal
+
+OUTCOMES = ("ok", "fallen", "singular", "solver_failed")
+#: a state this large means the integration has blown up
+BLOWUP = 1e8
+
+
+@dataclass
+class Setup:
+    """Everything one run needs, already validated (see :mod:`pipeline.scenario`)."""
+
+    plant: Plant
+    controller: Controller
+    actuator: Actuator
+    x0: np.ndarray
+    t_end: float
+    reference: Signal = field(default_factory=Signal)
+    input: Signal = field(default_factory=Signal)
+    #: state name -> noise added to that state's measurement
+    noise: dict[str, BandLimitedWhiteNoise] = field(default_factory=dict)
+    dt_out: float = 0.01
+    method: str = "RK45"
+    rtol: float = 1e-7
+    atol: float = 1e-9
+    max_step: float = math.inf
+    fall_angle: float = math.pi / 2
+    stop_on_fall: bool = True
+
+
+@dataclass
+class SimResult:
+    trajectory: pd.DataFrame
+    outcome: str
+    t_event: float | None = None
+    message: str = ""
+
+
+class ClosedLoop:
+    """The right-hand side and the per-sample signals of one setup."""
+
+    def __init__(self, s: Setup):
+        self.s = s
+        self.np_, self.na = s.plant.n_states, s.actuator.n_states
+        self.nc = s.controller.n_states
+        self.noise_idx = [(s.plant.index(k), n) for k, n in s.noise.items()]
+
+    def split(self, z):
+        return z[:self.np_], z[self.np_:self.np_ + self.na], z[self.np_ + self.na:]
+
+    def measured(self, t: float, xp) -> np.ndarray:
+        y = np.array(xp, dtype=float)
+        for i, n in self.noise_idx:
+            y[i] += n(t)
+        return y
+
+    def signals(self, t: float, z, u_held=None):
+        """Everything at time ``t``: measured state, reference, commanded and applied input."""
+        s = self.s
+        xp, xa, xc = self.split(z)
+        y = self.measured(t, xp)
+        r = s.reference(t)
+        u_fb = s.controller.output(t, xc, y, r) if u_held is None else u_held
+        u_cmd = u_fb + s.input(t)
+        u_app, dxa, extra = s.actuator.apply(t, xa, u_cmd, xp)
+        return y, r, u_cmd, u_app, dxa, extra
+
+    def rhs(self, t, z, t_sig, u_held):
+        # signals are constant on the piece: evaluate them at its midpoint t_sig
+        s = self.s
+        xp, xa, xc = self.split(z)
+        y, r, _, u_app, dxa, _ = self.signals(t_sig, z, u_held)
+        dxp = s.plant.dynamics(t, xp, u_app)
+        dxc = s.controller.update(t, xc, y, r) if self.nc else ()
+        return np.concatenate((dxp, dxa, dxc))
+
+    def breakpoints(self) -> np.ndarray:
+        s = self.s
+        pts = {0.0, s.t_end}
+        pts.update(s.reference.breakpoints(s.t_end))
+        pts.update(s.input.breakpoints(s.t_end))
+        for n in s.noise.values():
+            pts.update(n.breakpoints(s.t_end))
+        if s.controller.sample_time:
+            n = int(math.ceil(s.t_end / s.controller.sample_time))
+            pts.update(k * s.controller.sample_time for k in range(n + 1))
+        return np.unique(np.round([p for p in pts if 0.0 <= p <= s.t_end], 12))
+
+
+def _event(fn, terminal: bool):
+    fn.terminal = terminal
+    return fn
+
+
+def simulate(s: Setup) -> SimResult:
+    """Integrate ``s`` from ``t=0`` to ``s.t_end``; sample the result every ``s.dt_out``."""
+    loop = ClosedLoop(s)
+    z = np.concatenate((s.x0, s.actuator.initial_state(s.x0), np.zeros(loop.nc)))
+    t_out = np.round(np.arange(0.0, s.t_end + 0.5 * s.dt_out, s.dt_out), 12)
+    edges = loop.breakpoints()
+    times, states, held = [], [], []
+    outcome, t_event, message = "ok", None, ""
+    fall_time = None
+
+    def fall(t, zz, *args):
+        return s.plant.fall_margin(zz[:loop.np_], s.fall_angle)
+
+    def blowup(t, zz, *args):
+        return BLOWUP - np.max(np.abs(zz))
+
+    events = [_event(fall, s.stop_on_fall), _event(blowup, True)]
+
+    for a, b in zip(edges[:-1], edges[1:]):
+        if b - a < 1e-12:
+            continue
+        t_sig = 0.5 * (a + b)
+        u_held = None
+        if s.controller.sample_time:
+            xp, _, xc = loop.split(z)
+            u_held = s.controller.output(a, xc, loop.measured(t_sig, xp), s.reference(t_sig))
+        y_now = loop.measured(t_sig, z[:loop.np_])
+        margin = s.controller.singularity_margin(y_now)
+        piece_events = list(events)
+        if margin is not None:
+            if margin <= 0:
+                outcome, t_event, message = "singular", float(a), "controller singular at start of piece"
+                break
+            piece_events.append(_event(
+                lambda t, zz, *args: s.controller.singularity_margin(loop.measured(t_sig, zz[:loop.np_])), True))
+        last = b >= s.t_end
+        t_eval = t_out[(t_out >= a) & ((t_out < b) | (last & (t_out <= b)))]
+        record = np.ones(t_eval.size, dtype=bool)
+        if not t_eval.size or t_eval[-1] < b:  # always land on b to carry the state on
+            t_eval, record = np.append(t_eval, b), np.append(record, False)
+        try:
+            sol = solve_ivp(loop.rhs, (a, b), z, method=s.method, t_eval=t_eval, events=piece_events,
+                            args=(t_sig, u_held), rtol=s.rtol, atol=s.atol, max_step=s.max_step)
+        except (FloatingPointError, ZeroDivisionError, OverflowError, ValueError) as exc:
+            outcome, t_event, message = "solver_failed", float(a), f"{type(exc).__name__}: {exc}"
+            break
+        keep = record[:sol.t.size]
+        times.append(sol.t[keep])
+        states.append(sol.y.T[keep])
+        held.extend([u_held] * int(keep.sum()))
+        if fall_time is None and sol.t_events[0].size:
+            fall_time = float(sol.t_events[0][0])
+        if sol.status == -1:
+            outcome, t_event, message = "solver_failed", float(sol.t[-1] if sol.t.size else a), sol.message
+            break
+        if sol.status == 1:  # a terminal event
+            which = next(i for i, te in enumerate(sol.t_events) if te.size and piece_events[i].terminal)
+            t_event = float(sol.t_events[which][0])
+            outcome = {0: "fallen", 1: "solver_failed"}.get(which, "singular")
+            message = {"fallen": "pendulum passed the fall angle", "solver_failed": "state diverged",
+                       "singular": "cos(theta) reached the controller's guard"}[outcome]
+            times.append(np.array([t_event]))
+            states.append(sol.y_events[which][:1])
+            held.append(u_held)
+            break
+        z = sol.y[:, -1]
+        if not np.all(np.isfinite(z)):
+            outcome, t_event, message = "solver_failed", float(b), "non-finite state"
+            break
+    if outcome == "ok" and fall_time is not None:
+        outcome, t_event, message = "fallen", fall_time, "pendulum passed the fall angle (run continued)"
+    t_all = np.concatenate(times) if times else np.zeros(0)
+    z_all = np.vstack(states) if states else np.zeros((0, z.size))
+    return SimResult(_trajectory(loop, t_all, z_all, held), outcome, t_event, message)
+
+
+def _trajectory(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> pd.DataFrame:
+    """The trajectory table: states, inputs, reference, measurements, actuator signals."""
+    s = loop.s
+    cols: dict[str, list] = {"t": t}
+    for i, name in enumerate(s.plant.state_names):
+        cols[name] = z[:, i]
+    rows = [loop.signals(ti, zi, hi) for ti, zi, hi in zip(t, z, held)]
+    for j, name in enumerate(s.plant.input_names):
+        cols[name] = np.array([r[2][j] for r in rows]) if rows else np.zeros(0)
+    if s.plant.reference_state:
+        cols[f"{s.plant.reference_state}_ref"] = np.array([r[1] for r in rows]) if rows else np.zeros(0)
+    for k in s.noise:
+        i = s.plant.index(k)
+        cols[f"{k}_meas"] = np.array([r[0][i] for r in rows]) if rows else np.zeros(0)
+    for j, name in enumerate(s.actuator.output_names):
+        cols[name] = np.array([r[5][j] for r in rows]) if rows else np.zeros(0)
+    for j, name in enumerate(getattr(s.controller, "state_names", ())):
+        cols[name] = z[:, loop.np_ + loop.na + j]
+    return pd.DataFrame(cols)
