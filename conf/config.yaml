@@ -8,6 +8,7 @@ defaults:
   - sim: default
   - _self_
   - scenario: null
+  - override hydra/job_logging: stdout   # no run.log: a rejected command leaves nothing behind
 
 scenario:
   name: adhoc
