@@ -18,10 +18,19 @@ scenario:
   claim: null
   choices: {}
 
+# A signal: kind none | constant | step | square | impulse (see pipeline/signals.py).
 signals:
-  reference: {kind: none}      # commanded value of the plant's reference state (cart x)
-  input: {kind: none}          # added to the controller's output (open-loop push, force step)
-  noise: {}                    # <state>: {power, sample_time, seed}, added to that measurement
+  reference: &signal           # commanded value of the plant's reference state (cart x)
+    kind: none
+    amplitude: 0.0             # step height; square-wave half swing
+    offset: 0.0                # value before t0 (step, square) or always (constant)
+    t0: 0.0                    # s
+    period: 1.0                # square wave, s
+    area: 0.0                  # impulse area (N s for a force)
+    width: 1.0                 # impulse width, s
+  input: *signal               # added to the controller's output (open-loop push, force step)
+  noise: {}                    # <state>: {power, sample_time, seed}, added to that measurement;
+                               # add a channel with +signals.noise.<state>={...}
 
 metrics:
   ref_band_rel: 0.02           # settling band: 2 % of the reference move ...

@@ -1,0 +1,31 @@
+"""Signals: the shapes the scenarios rely on, and Simulink's band-limited white noise statistics."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.signals import BandLimitedWhiteNoise, Signal
+
+
+def test_square_wave_starts_high_and_switches_every_half_period():
+    sq = Signal(kind="square", amplitude=0.5, period=20.0)
+    assert [sq(t) for t in (0.0, 9.99, 10.0, 19.99, 20.0, 35.0)] == [0.5, 0.5, -0.5, -0.5, 0.5, -0.5]
+    assert sq.breakpoints(40.0) == [0.0, 10.0, 20.0, 30.0, 40.0]
+
+
+def test_step_and_impulse():
+    st = Signal(kind="step", amplitude=2.0, offset=1.0, t0=1.0)
+    assert (st(0.5), st(1.0), st(9.0)) == (1.0, 3.0, 3.0)
+    imp = Signal(kind="impulse", area=0.1, width=0.01, t0=0.5)
+    ts = np.linspace(0, 1, 100001)
+    assert np.trapezoid([imp(t) for t in ts], ts) == pytest.approx(0.1, rel=1e-3)
+    assert imp.integral(1.0) == pytest.approx(0.1)
+
+
+def test_band_limited_noise_has_variance_power_over_ts_and_is_held():
+    n = BandLimitedWhiteNoise(power=1e-6, sample_time=0.1, seed=23341, t_end=20000.0)
+    assert np.var(n.samples) == pytest.approx(1e-6 / 0.1, rel=0.03)
+    assert n(0.0) == n(0.0999) != n(0.1)
+    again = BandLimitedWhiteNoise(power=1e-6, sample_time=0.1, seed=23341, t_end=1.0)
+    assert again(0.55) == n(0.55)  # a seed is a realization, reproducible
+    assert BandLimitedWhiteNoise(1e-6, 0.1, 7, 1.0)(0.55) != n(0.55)
