@@ -57,6 +57,7 @@ def closed_loop_poles(setup, eps: float = 1e-6) -> np.ndarray:
     n = loop.np_ + loop.na + loop.nc
     if setup.controller.sample_time:
         raise ValueError("closed_loop_poles is for continuous-time controllers")
-    f = lambda z, _u: loop.rhs(0.0, z, 0.0, None)  # noqa: E731
+    piece = loop.piece(0.0)
+    f = lambda z, _u: loop.rhs(0.0, z, piece, None)  # noqa: E731
     A, _ = finite_difference(f, np.zeros(n), np.zeros(1), eps)
     return np.linalg.eigvals(A)

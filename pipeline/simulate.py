@@ -70,29 +70,36 @@ class ClosedLoop:
     def split(self, z):
         return z[:self.np_], z[self.np_:self.np_ + self.na], z[self.np_ + self.na:]
 
-    def measured(self, t: float, xp) -> np.ndarray:
-        y = np.array(xp, dtype=float)
+    def piece(self, t: float) -> tuple[np.ndarray, float, float]:
+        """The piecewise-constant signals at ``t``: measurement offsets, reference, input."""
+        s = self.s
+        offset = np.zeros(self.np_)
         for i, n in self.noise_idx:
-            y[i] += n(t)
-        return y
+            offset[i] = n(t)
+        return offset, s.reference(t), s.input(t)
 
-    def signals(self, t: float, z, u_held=None):
+    def measured(self, t: float, xp) -> np.ndarray:
+        return np.asarray(xp, dtype=float) + self.piece(t)[0]
+
+    def signals(self, t: float, z, u_held=None, piece=None):
         """Everything at time ``t``: measured state, reference, commanded and applied input."""
         s = self.s
+        offset, r, u_in = self.piece(t) if piece is None else piece
         xp, xa, xc = self.split(z)
-        y = self.measured(t, xp)
-        r = s.reference(t)
+        y = xp + offset
         u_fb = s.controller.output(t, xc, y, r) if u_held is None else u_held
-        u_cmd = u_fb + s.input(t)
+        u_cmd = u_fb + u_in
         u_app, dxa, extra = s.actuator.apply(t, xa, u_cmd, xp)
         return y, r, u_cmd, u_app, dxa, extra
 
-    def rhs(self, t, z, t_sig, u_held):
-        # signals are constant on the piece: evaluate them at its midpoint t_sig
+    def rhs(self, t, z, piece, u_held):
+        # the signals are constant on a piece, computed once for it (see simulate)
         s = self.s
         xp, xa, xc = self.split(z)
-        y, r, _, u_app, dxa, _ = self.signals(t_sig, z, u_held)
+        y, r, _, u_app, dxa, _ = self.signals(t, z, u_held, piece)
         dxp = s.plant.dynamics(t, xp, u_app)
+        if not (self.na or self.nc):
+            return dxp
         dxc = s.controller.update(t, xc, y, r) if self.nc else ()
         return np.concatenate((dxp, dxa, dxc))
 
@@ -135,12 +142,13 @@ def simulate(s: Setup) -> SimResult:
     for a, b in zip(edges[:-1], edges[1:]):
         if b - a < 1e-12:
             continue
-        t_sig = 0.5 * (a + b)
+        piece = loop.piece(0.5 * (a + b))  # midpoint: clear of both jumps
+        offset = piece[0]
         u_held = None
         if s.controller.sample_time:
             xp, _, xc = loop.split(z)
-            u_held = s.controller.output(a, xc, loop.measured(t_sig, xp), s.reference(t_sig))
-        y_now = loop.measured(t_sig, z[:loop.np_])
+            u_held = s.controller.output(a, xc, xp + offset, piece[1])
+        y_now = z[:loop.np_] + offset
         margin = s.controller.singularity_margin(y_now)
         piece_events = list(events)
         if margin is not None:
@@ -148,7 +156,7 @@ def simulate(s: Setup) -> SimResult:
                 outcome, t_event, message = "singular", float(a), "controller singular at start of piece"
                 break
             piece_events.append(_event(
-                lambda t, zz, *args: s.controller.singularity_margin(loop.measured(t_sig, zz[:loop.np_])), True))
+                lambda t, zz, *args: s.controller.singularity_margin(zz[:loop.np_] + offset), True))
         last = b >= s.t_end
         t_eval = t_out[(t_out >= a) & ((t_out < b) | (last & (t_out <= b)))]
         record = np.ones(t_eval.size, dtype=bool)
@@ -156,7 +164,7 @@ def simulate(s: Setup) -> SimResult:
             t_eval, record = np.append(t_eval, b), np.append(record, False)
         try:
             sol = solve_ivp(loop.rhs, (a, b), z, method=s.method, t_eval=t_eval, events=piece_events,
-                            args=(t_sig, u_held), rtol=s.rtol, atol=s.atol, max_step=s.max_step)
+                            args=(piece, u_held), rtol=s.rtol, atol=s.atol, max_step=s.max_step)
         except (FloatingPointError, ZeroDivisionError, OverflowError, ValueError) as exc:
             outcome, t_event, message = "solver_failed", float(a), f"{type(exc).__name__}: {exc}"
             break
