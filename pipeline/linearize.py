@@ -64,7 +64,7 @@ def task(cfg: DictConfig, out: Path, overrides: list[str]) -> dict:
     return report
 
 
-@hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")
+@hydra.main(config_path=str(CONF_DIR), config_name="linearize", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     guarded(task)(cfg)
 

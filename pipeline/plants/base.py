@@ -6,8 +6,6 @@ controller runs on any plant that provides what it needs.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 
@@ -69,8 +67,3 @@ class LinearPlant(Plant):
 
     def jacobian(self, x0=None, u0=None):
         return self.A.copy(), self.B.copy()
-
-
-def wrap_angle(angle: float) -> float:
-    """Angle folded into (-pi, pi]."""
-    return math.atan2(math.sin(angle), math.cos(angle))
