@@ -1,7 +1,8 @@
 """Hydra configuration: the ``conf/`` directory, resolvers and programmatic composition.
 
 ``${deg:5}`` in a config is 5 degrees in radians (states are radians everywhere;
-the thesis states its angles in degrees).
+the thesis states its angles in degrees). ``${pwm_volts:Gu,mu,Vb,Vo}`` is the
+motor voltage ``Gu (mu Vb - Vo)`` of a PWM duty, eq. (7) of the two-wheel document.
 """
 from __future__ import annotations
 
@@ -13,9 +14,20 @@ from omegaconf import DictConfig, OmegaConf
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
 
+def _pwm_volts(duty, mu, Vb, Vo) -> float:
+    """``${pwm_volts:Gu,mu,Vb,Vo}``: the voltage of a PWM duty, Rocha (2019) eq. (7)."""
+    from pipeline.plants.two_wheel import pwm_voltage
+
+    if not -1.0 <= float(duty) <= 1.0:
+        raise ValueError(f"the PWM duty Gu (signals.pwm.Gu) must be in [-1, 1], got {duty!r}")
+    return pwm_voltage(float(duty), float(mu), float(Vb), float(Vo))
+
+
 def _register_resolvers() -> None:
     if not OmegaConf.has_resolver("deg"):
         OmegaConf.register_new_resolver("deg", lambda v: math.radians(float(v)))
+    if not OmegaConf.has_resolver("pwm_volts"):
+        OmegaConf.register_new_resolver("pwm_volts", _pwm_volts)
 
 
 _register_resolvers()

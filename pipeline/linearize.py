@@ -19,7 +19,6 @@ from omegaconf import DictConfig
 from pipeline import linearization as lin
 from pipeline.cli import guarded, write_config
 from pipeline.config import CONF_DIR
-from pipeline.controllers import lqr_design
 from pipeline.io import complex_list, write_json
 from pipeline.plants import PLANTS
 from pipeline.scenario import build_setup
@@ -45,12 +44,11 @@ def linearization_report(cfg) -> dict:
     if printed is not None:
         out["printed"] = {"A": printed[0], "B": printed[1], "A_minus_printed": ss.A - printed[0],
                           "B_minus_printed": ss.B - printed[1]}
-    out["controller"] = built.setup.controller.describe()
-    if ctrl_cfg.get("name") == "lqr":
-        d = lqr_design(ctrl_cfg, plant_cfg, model)
-        out.update({"design_model": d["linear_model"], "K": d["K"],
-                    "poles_closed": complex_list(np.linalg.eigvals(ss.A - ss.B @ d["K"])),
-                    "poles_closed_design": complex_list(d["poles"]), "riccati_P": d["P"]})
+    ctrl = built.setup.controller
+    out["controller"] = ctrl.describe()
+    design = ctrl.linear_design()  # K, poles, ... of a linear design (lqr, servo_lqr); None otherwise
+    if design is not None:
+        out.update({k: complex_list(v) if k.startswith("poles") else v for k, v in design.items()})
     if not built.setup.controller.sample_time and ctrl_cfg.get("name") != "none":
         out["poles_closed_loop"] = complex_list(lin.closed_loop_poles(built.setup))
     return out

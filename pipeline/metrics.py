@@ -89,3 +89,16 @@ def compute_metrics(result, setup, cfg: Mapping[str, Any] | None = None) -> dict
     for name in setup.actuator.output_names:
         m[f"peak_abs_{name}"] = float(np.max(np.abs(traj[name].to_numpy())))
     return m
+
+
+def parting_time(a: pd.DataFrame, b: pd.DataFrame, column: str, tol: float) -> float | None:
+    """First time two runs' ``column`` differ by more than ``tol`` (None: never, over their common span).
+
+    ``b`` is interpolated onto ``a``'s sample times, so the runs may stop at different
+    instants (e.g. a nonlinear and a linear model falling at different times).
+    """
+    t = a["t"].to_numpy()
+    t = t[t <= b["t"].iloc[-1]]
+    diff = np.abs(a[column].to_numpy()[:t.size] - np.interp(t, b["t"].to_numpy(), b[column].to_numpy()))
+    over = np.flatnonzero(diff > tol)
+    return float(t[over[0]]) if over.size else None

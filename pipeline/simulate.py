@@ -66,6 +66,7 @@ class ClosedLoop:
         self.np_, self.na = s.plant.n_states, s.actuator.n_states
         self.nc = s.controller.n_states
         self.noise_idx = [(s.plant.index(k), n) for k, n in s.noise.items()]
+        self._piece_t, self._piece_values = None, None
 
     def split(self, z):
         return z[:self.np_], z[self.np_:self.np_ + self.na], z[self.np_ + self.na:]
@@ -87,11 +88,31 @@ class ClosedLoop:
         u_app, dxa, extra = s.actuator.apply(t, xa, u_cmd, xp)
         return y, r, u_cmd, u_app, dxa, extra
 
+    def _piece(self, t_sig: float):
+        """``(reference, open-loop input, noise offsets or None)`` at ``t_sig``.
+
+        Constant on a piece, so computed once per piece instead of at every
+        right-hand-side call (matters for sampled controllers: thousands of pieces).
+        """
+        if self._piece_t != t_sig:
+            s = self.s
+            offsets = None
+            if self.noise_idx:
+                offsets = np.zeros(self.np_)
+                for i, n in self.noise_idx:
+                    offsets[i] += n(t_sig)
+            self._piece_values = (s.reference(t_sig), s.input(t_sig), offsets)
+            self._piece_t = t_sig
+        return self._piece_values
+
     def rhs(self, t, z, t_sig, u_held):
-        # signals are constant on the piece: evaluate them at its midpoint t_sig
+        # signals are constant on the piece: evaluate them (once) at its midpoint t_sig
         s = self.s
         xp, xa, xc = self.split(z)
-        y, r, _, u_app, dxa, _ = self.signals(t_sig, z, u_held)
+        r, u_in, offsets = self._piece(t_sig)
+        y = np.array(xp, dtype=float) if offsets is None else xp + offsets
+        u_fb = s.controller.output(t_sig, xc, y, r) if u_held is None else u_held
+        u_app, dxa, _ = s.actuator.apply(t_sig, xa, u_fb + u_in, xp)
         dxp = s.plant.dynamics(t, xp, u_app)
         dxc = s.controller.update(t, xc, y, r) if self.nc else ()
         return np.concatenate((dxp, dxa, dxc))

@@ -4,9 +4,12 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from typing import Any
 
+import numpy as np
+
 from pipeline.controllers.base import Controller, OpenLoop
 from pipeline.controllers.feedback_linearization import IOLinearization, IOLyapunov
 from pipeline.controllers.lqr import LQR, design_lqr
+from pipeline.controllers.servo_lqr import DISCRETIZATIONS, ServoLQR, design_servo_lqr
 from pipeline.plants import linear_matrices
 from pipeline.plants.base import Plant
 from pipeline.validation import ConfigError, checked, choice, number, weight_matrix
@@ -55,8 +58,40 @@ def lqr_design(cfg, plant_cfg, model) -> dict:
 def _lqr(cfg, plant_cfg, model):
     d = lqr_design(cfg, plant_cfg, model)
     ref = model.index(model.reference_state) if model.reference_state else None
+    A, B = model.jacobian()
+    linear = {"design_model": d["linear_model"], "K": d["K"],
+              "poles_closed": np.linalg.eigvals(A - B @ d["K"]),   # that K on the recomputed model
+              "poles_closed_design": d["poles"], "riccati_P": d["P"]}
     return LQR(d["K"], ref, {"linear_model": d["linear_model"], "Q": d["Q"].diagonal().tolist(),
-                             "R": d["R"].tolist()})
+                             "R": d["R"].tolist()}, linear)
+
+
+@register("servo_lqr")
+def _servo_lqr(cfg, plant_cfg, model):
+    """Servo LQR (NXTway-GS): K on the plant's linear model augmented with int(x_ref - r)."""
+    if not model.reference_state:
+        raise ConfigError(f"controller=servo_lqr needs a reference state; plant {model.name} has none")
+    which = cfg.get("linear_model", "recomputed")
+    A, B = linear_matrices(plant_cfg, model, which, "controller.linear_model")
+    n = A.shape[0] + 1
+    Q = weight_matrix("controller.Q", cfg.get("Q"), n)
+    R = weight_matrix("controller.R", cfg.get("R"), B.shape[1], positive_definite=True)
+    ts = cfg.get("sample_time")
+    ts = None if ts is None else checked("controller.sample_time", ts, "positive")
+    disc = choice("controller.discretization", cfg.get("discretization", "continuous_gain"), DISCRETIZATIONS)
+    ref = model.index(model.reference_state)
+    d = design_servo_lqr(A, B, ref, Q, R, ts, disc)
+    states = [*model.state_names, f"int_{model.reference_state}_err"]
+    linear = {"design_model": which, "K": d["K"], "K_states": states,
+              "poles_closed": d["poles_closed_design"], "poles_closed_design": d["poles_closed_design"],
+              "riccati_P": d["riccati_P"], "A_aug": d["A_aug"], "B_aug": d["B_aug"]}
+    if ts:
+        linear.update({k: d[k] for k in ("poles_closed_discrete", "poles_closed_discrete_s",
+                                         "max_abs_pole_discrete")},
+                      sample_time=ts, discretization=disc)
+    design = {"linear_model": which, "K_states": states, "Q": Q.diagonal().tolist(), "R": R.diagonal().tolist(),
+              "discretization": disc if ts else None}
+    return ServoLQR(d["K"], ref, model.reference_state, ts, design, linear)
 
 
 def _cos_guard(cfg) -> float:

@@ -29,6 +29,10 @@ class Controller:
         """Gains and settings, for metrics and the report."""
         return {"name": self.name}
 
+    def linear_design(self) -> dict | None:
+        """A linear design's numbers for ``linearization.json`` (``K``, poles, ...); None: none."""
+        return None
+
 
 class OpenLoop(Controller):
     """``controller=none``: no feedback; the plant sees only ``signals.input``."""

@@ -22,10 +22,11 @@ class LQR(Controller):
 
     name = "lqr"
 
-    def __init__(self, K, reference_index: int | None, design: dict):
+    def __init__(self, K, reference_index: int | None, design: dict, linear: dict | None = None):
         self.K = np.atleast_2d(np.asarray(K, dtype=float))
         self.reference_index = reference_index
         self.design = design
+        self._linear = linear
 
     def output(self, t, xc, y, r):
         err = np.array(y, dtype=float)
@@ -35,3 +36,6 @@ class LQR(Controller):
 
     def describe(self):
         return {"name": self.name, "K": self.K.tolist(), **self.design}
+
+    def linear_design(self):
+        return None if self._linear is None else dict(self._linear)

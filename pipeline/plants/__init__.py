@@ -15,6 +15,7 @@ import numpy as np
 
 from pipeline.plants.base import LinearPlant, Plant
 from pipeline.plants.cart_pendulum import PRINTED_A, PRINTED_B, CartPendulum, CartPendulumParams
+from pipeline.plants.two_wheel import TwoWheel, TwoWheelParams
 from pipeline.validation import ConfigError, choice, params_from_config
 
 #: name -> (parameter dataclass, model class, printed linearization or None)
@@ -28,6 +29,10 @@ LINEAR_MODELS = ("printed", "recomputed")
 def register(name: str, params_cls: type, model_cls: type, printed=None) -> None:
     """Add a plant family (used by plant modules beyond the cart)."""
     PLANTS[name] = (params_cls, model_cls, printed)
+
+
+# Rocha (2019) prints no numeric linear model; both parameter sets share the name.
+register("two_wheel", TwoWheelParams, TwoWheel)
 
 
 def _entry(plant_cfg: Mapping[str, Any]):
