@@ -242,11 +242,12 @@ def test_balance_scenarios_recover_within_the_voltage_limit():
 def test_push_is_caught_with_the_limit_and_a_bigger_one_is_not():
     built = build_setup(compose(["scenario=tw_push"]))
     np.testing.assert_allclose(built.setup.x0[2:], built.model.push_velocity(0.3), rtol=1e-12)
-    _, m, _ = run(compose(["scenario=tw_push"]))
-    assert m["outcome"] == "ok" and abs(m["final_psi_deg"]) < 0.05
+    short = ["sim.t_end=6"]  # the body is upright again after 2.6 s; a fall comes within 1 s
+    _, m, _ = run(compose(["scenario=tw_push", *short]))
+    assert m["outcome"] == "ok" and abs(m["final_psi_deg"]) < 0.1 and m["settling_time_psi"] < 3
     assert m["peak_abs_v_l"] > V_MAX and m["peak_abs_v_l_applied"] == pytest.approx(V_MAX)   # saturated
     v = built.model.push_velocity(0.4)
-    bigger = [f"plant.initial_state.theta_dot={v[0]}", f"plant.initial_state.psi_dot={v[1]}"]
+    bigger = [f"plant.initial_state.theta_dot={v[0]}", f"plant.initial_state.psi_dot={v[1]}", *short]
     _, limited, _ = run(compose(["scenario=tw_push", *bigger]))
     _, free, _ = run(compose(["scenario=tw_push", *bigger, "actuator.limit=false"]))
     assert limited["outcome"] == "fallen" and free["outcome"] == "ok"

@@ -18,6 +18,8 @@ scenario:
       theta_dot = 8.3705 rad/s, psi_dot = 1.7525 rad/s. Not signals.input: a voltage pulse
       is the motors' own torque, which reacts on the body, not an external push.
     size: "0.3 N s saturates the driver but is caught; 0.4 N s makes the limited loop fall (it is caught without the limit)."
-    horizon: "10 s."
+    horizon: "15 s: theta needs about 10 s to come back within 0.005 rad."
 plant:
   initial_state: {psi: 0.0, theta_dot: 8.37050835825286, psi_dot: 1.7525368890631874}
+sim:
+  t_end: 15.0
