@@ -77,42 +77,40 @@ class ClosedLoop:
             y[i] += n(t)
         return y
 
-    def signals(self, t: float, z, u_held=None):
-        """Everything at time ``t``: measured state, reference, commanded and applied input."""
-        s = self.s
-        xp, xa, xc = self.split(z)
-        y = self.measured(t, xp)
-        r = s.reference(t)
-        u_fb = s.controller.output(t, xc, y, r) if u_held is None else u_held
-        u_cmd = u_fb + s.input(t)
-        u_app, dxa, extra = s.actuator.apply(t, xa, u_cmd, xp)
-        return y, r, u_cmd, u_app, dxa, extra
+    def _time_signals(self, t: float):
+        """``(reference, open-loop input, noise offsets or None)`` at ``t``, kept for the last ``t``.
 
-    def _piece(self, t_sig: float):
-        """``(reference, open-loop input, noise offsets or None)`` at ``t_sig``.
-
-        Constant on a piece, so computed once per piece instead of at every
-        right-hand-side call (matters for sampled controllers: thousands of pieces).
+        Inside a piece they are evaluated at the same ``t_sig`` at every right-hand-side
+        call; computing them once per piece matters for sampled controllers (thousands
+        of pieces, ~25 calls each).
         """
-        if self._piece_t != t_sig:
+        if self._piece_t != t:
             s = self.s
             offsets = None
             if self.noise_idx:
                 offsets = np.zeros(self.np_)
                 for i, n in self.noise_idx:
-                    offsets[i] += n(t_sig)
-            self._piece_values = (s.reference(t_sig), s.input(t_sig), offsets)
-            self._piece_t = t_sig
+                    offsets[i] += n(t)
+            self._piece_values = (s.reference(t), s.input(t), offsets)
+            self._piece_t = t
         return self._piece_values
 
-    def rhs(self, t, z, t_sig, u_held):
-        # signals are constant on the piece: evaluate them (once) at its midpoint t_sig
+    def signals(self, t: float, z, u_held=None):
+        """Everything at time ``t``: measured state, reference, commanded and applied input."""
         s = self.s
         xp, xa, xc = self.split(z)
-        r, u_in, offsets = self._piece(t_sig)
-        y = np.array(xp, dtype=float) if offsets is None else xp + offsets
-        u_fb = s.controller.output(t_sig, xc, y, r) if u_held is None else u_held
-        u_app, dxa, _ = s.actuator.apply(t_sig, xa, u_fb + u_in, xp)
+        r, u_in, offsets = self._time_signals(t)
+        y = np.array(xp, dtype=float) if offsets is None else xp + offsets   # == measured(t, xp)
+        u_fb = s.controller.output(t, xc, y, r) if u_held is None else u_held
+        u_cmd = u_fb + u_in
+        u_app, dxa, extra = s.actuator.apply(t, xa, u_cmd, xp)
+        return y, r, u_cmd, u_app, dxa, extra
+
+    def rhs(self, t, z, t_sig, u_held):
+        # signals are constant on the piece: evaluate them at its midpoint t_sig
+        s = self.s
+        xp, xa, xc = self.split(z)
+        y, r, _, u_app, dxa, _ = self.signals(t_sig, z, u_held)
         dxp = s.plant.dynamics(t, xp, u_app)
         dxc = s.controller.update(t, xc, y, r) if self.nc else ()
         return np.concatenate((dxp, dxa, dxc))
