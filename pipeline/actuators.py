@@ -2,6 +2,10 @@
 
 ``ideal``: the commanded input is applied unchanged -- what the thesis's
 cart-pendulum simulations assume.
+
+``dc_motor_lqr``: the DC motor (3.36) drives the cart under the motor LQR of
+sec. 4.3 / Appendix C (see :class:`DCMotorLQR` for the coupling, which the thesis
+leaves in a lost Simulink diagram).
 """
 from __future__ import annotations
 
@@ -10,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.plants.base import Plant
+from pipeline.plants.base import LinearPlant, Plant
 from pipeline.validation import ConfigError
 
 
@@ -20,6 +24,8 @@ class Actuator:
     n_states = 0
     #: extra trajectory columns this actuator reports at each sample
     output_names: tuple[str, ...] = ()
+    #: a fast internal loop: ``sim.method=auto`` integrates it with LSODA instead of RK45
+    stiff = False
 
     def plant_for(self, plant: Plant) -> Plant:
         """The plant as the actuator loads it (e.g. with reflected motor inertia)."""
@@ -35,6 +41,10 @@ class Actuator:
 
     def describe(self) -> dict:
         return {"name": self.name}
+
+    def linearization(self) -> dict | None:
+        """The actuator's own linear design data for ``linearization.json`` (None: nothing)."""
+        return None
 
 
 class Ideal(Actuator):
@@ -61,3 +71,143 @@ def build_actuator(cfg: Mapping[str, Any] | None, model: Plant) -> Actuator:
     if name not in ACTUATORS:
         raise ConfigError(f"actuator.name must be one of {', '.join(ACTUATORS)}; got {name!r}")
     return ACTUATORS[name](cfg or {}, model)
+
+
+# --- DC motor + motor LQR (thesis sec. 3.2, 4.3, Appendices A and C) -------------------------
+
+def motor_lqr_design(params, Q, R) -> dict:
+    """The motor LQR of Appendix C on the torque-integrator system ``(A1, B1)``.
+
+    ``K = [K1m, K2m]`` from :func:`~pipeline.controllers.lqr.design_lqr` (python-control);
+    ``K1m`` multiplies the torque integral, ``K2m`` the motor state ``[omega, ia]``.
+    ``poles`` are those of the free motor's loop ``A1 - B1 K`` (no cart attached).
+    """
+    from pipeline.controllers.lqr import design_lqr
+    from pipeline.plants.dc_motor import torque_integrator_system, torque_output
+
+    A1, B1 = torque_integrator_system(params)
+    K, P, poles = design_lqr(A1, B1, Q, R)
+    return {"A1": A1, "B1": B1, "C": torque_output(params), "Q": Q, "R": R, "K": K,
+            "K1m": float(K[0, 0]), "K2m": K[0, 1:], "P": P, "poles": poles}
+
+
+class DCMotorLQR(Actuator):
+    """The cart driven by the DC motor under the motor LQR (cascade).
+
+    The thesis gives the motor (3.36) and its LQR (Appendix C) but not how the motor
+    drives the cart (only in the lost Simulink diagram of Appendix H). Chosen here
+    (SPEC sec. 2), with ``n = Keng / r`` (gear ratio over wheel radius, rad/m):
+
+    - rigid drive: motor speed ``omega = n x_dot``, so the motor adds no state of its own
+      for speed; its rotor equation (3.34) is carried by the cart: the load torque
+      ``TL`` is the wheel's reaction, and with ``reflect_inertia`` the rotor's inertia and
+      friction appear on the cart as ``M + Jm n^2`` and ``Beq + Bm n^2`` (:meth:`plant_for`;
+      the controller keeps its nominal model -- it does not know the motor is there);
+    - force on the cart ``F_delivered = n Kt ia`` (3.33b through gear and wheel);
+    - the force command becomes the torque reference ``tau_ref = F_cmd / n``;
+    - armature current (3.35) with back-EMF ``Kg n x_dot``;
+    - motor LQR ``Va = -K1m z - K2m [omega, ia]`` with ``dz/dt = Kt ia - tau_ref``:
+      Appendix C's ``A1`` integrates ``+tau`` (``dz/dt = C x``), so the reference enters
+      with a minus sign and the integral action drives ``tau`` to ``tau_ref``;
+    - ``v_max``: ``Va`` is clipped to ``+/- v_max`` (None: unlimited); the integrator
+      keeps integrating while clipped (no anti-windup: the thesis shows none).
+
+    Actuator state ``[z, ia]``; trajectory columns ``Va``, ``ia``, ``F_delivered``.
+    """
+
+    name = "dc_motor_lqr"
+    n_states = 2
+    stiff = True  # electrical pole ~ -2.9e3 rad/s: RK45 would need ~1e5 steps per run
+    output_names = ("Va", "ia", "F_delivered")
+
+    def __init__(self, params, design: dict, *, variant: str, speed_index: int,
+                 reflect_inertia: bool, v_max: float | None, source: str | None = None):
+        from pipeline.plants.dc_motor import DCMotor
+
+        self.motor = DCMotor(params)
+        self.params, self.design, self.variant, self.source = params, design, variant, source
+        self.K = np.asarray(design["K"], dtype=float).reshape(-1)
+        self.n = params.drive_ratio
+        self.speed_index = speed_index
+        self.reflect_inertia, self.v_max = reflect_inertia, v_max
+
+    def plant_for(self, plant: Plant) -> Plant:
+        if not self.reflect_inertia:
+            return plant
+        fields = getattr(getattr(plant, "params", None), "__dataclass_fields__", {})
+        if isinstance(plant, LinearPlant) or not {"M", "Beq"} <= set(fields):
+            raise ConfigError(f"actuator.reflect_inertia=true needs a nonlinear plant with cart mass M and "
+                              f"damping Beq; {plant.name} has none (set actuator.reflect_inertia=false)")
+        from dataclasses import replace
+
+        p, n2 = plant.params, self.n ** 2
+        return type(plant)(replace(p, M=p.M + self.params.Jm * n2, Beq=p.Beq + self.params.Bm * n2))
+
+    def voltage(self, z: float, omega: float, ia: float) -> float:
+        """The motor LQR's armature voltage, clipped to the supply."""
+        va = -(self.K[0] * z + self.K[1] * omega + self.K[2] * ia)
+        if self.v_max is not None:
+            va = min(max(va, -self.v_max), self.v_max)
+        return va
+
+    def apply(self, t, xa, u_cmd, x):
+        z, ia = xa[0], xa[1]
+        omega = self.n * x[self.speed_index]
+        tau_ref = float(u_cmd[0]) / self.n
+        va = self.voltage(z, omega, ia)
+        dia = self.motor.dynamics(t, (omega, ia), (va,))[1]  # (3.35); omega is the cart's
+        force = self.n * self.motor.torque(ia)
+        return np.array([force]), np.array([self.motor.torque(ia) - tau_ref, dia]), (va, ia, force)
+
+    def describe(self) -> dict:
+        d = self.design
+        return {"name": self.name, "variant": self.variant, "source": self.source,
+                "Q": np.diag(d["Q"]).tolist(), "R": float(np.asarray(d["R"]).reshape(-1)[0]),
+                "K": self.K.tolist(), "K1m": d["K1m"], "K2m": list(d["K2m"]),
+                "reflect_inertia": self.reflect_inertia, "v_max": self.v_max,
+                "drive_ratio": self.n, "params": dict(vars(self.params)),
+                "reflected_mass": self.params.Jm * self.n ** 2,
+                "reflected_damping": self.params.Bm * self.n ** 2}
+
+    def linearization(self) -> dict:
+        from pipeline.io import complex_list
+
+        d = self.design
+        return {"name": self.name, "variant": self.variant, "state_names": ["z", "omega", "ia"],
+                "A1": d["A1"], "B1": d["B1"], "C": d["C"], "Q": d["Q"], "R": d["R"],
+                "K": d["K"].reshape(-1), "K1m": d["K1m"], "K2m": d["K2m"], "riccati_P": d["P"],
+                "poles_motor_loop": complex_list(d["poles"]),
+                "coupling": "omega = (Keng/r) x_dot, F = (Keng/r) Kt ia, tau_ref = F_cmd r / Keng, "
+                            "dz/dt = Kt ia - tau_ref, Va = -K [z, omega, ia]"}
+
+
+ACTUATOR_KEYS = {"name", "variant", "source", "motor", "Q", "R", "reflect_inertia", "v_max", "speed_state"}
+
+
+@register("dc_motor_lqr")
+def _dc_motor_lqr(cfg, model):
+    from pipeline.plants.dc_motor import DCMotorParams
+    from pipeline.validation import checked, params_from_config, weight_matrix
+
+    unknown = set(cfg) - ACTUATOR_KEYS
+    if unknown:
+        raise ConfigError(f"actuator has unknown key(s): {', '.join(sorted(unknown))}")
+    params = params_from_config(DCMotorParams, dict(cfg.get("motor") or {}), "actuator.motor")
+    Q = weight_matrix("actuator.Q", cfg.get("Q"), 3)
+    R = weight_matrix("actuator.R", cfg.get("R"), 1, positive_definite=True)
+    speed = cfg.get("speed_state", "x_dot")
+    if speed not in model.state_names or model.n_inputs != 1:
+        raise ConfigError(f"actuator={cfg.get('name')} drives one force input through the speed state "
+                          f"actuator.speed_state={speed!r}; plant {model.name} has states "
+                          f"{', '.join(model.state_names)} and {model.n_inputs} input(s)")
+    v_max = cfg.get("v_max")
+    v_max = None if v_max is None else checked("actuator.v_max", v_max, "positive")
+    reflect = cfg.get("reflect_inertia", True)
+    if not isinstance(reflect, bool):
+        raise ConfigError(f"actuator.reflect_inertia must be true or false, got {reflect!r}")
+    try:
+        design = motor_lqr_design(params, Q, R)
+    except Exception as exc:  # python-control: no stabilizing solution for these weights
+        raise ConfigError(f"actuator.Q/R: motor LQR design failed: {exc}".splitlines()[0]) from None
+    return DCMotorLQR(params, design, variant=str(cfg.get("variant", "custom")), speed_index=model.index(speed),
+                      reflect_inertia=reflect, v_max=v_max, source=cfg.get("source"))

@@ -6,7 +6,9 @@ the same from python-control (``numeric``), the source's printed matrices and
 their difference where it prints any, ``poles_open``; with ``controller=lqr`` the
 gain ``K`` (designed on ``controller.linear_model``), ``poles_closed`` (that K on
 the recomputed model) and ``poles_closed_design`` (on the design model); for any
-continuous controller ``poles_closed_loop``, the closed loop linearized as simulated.
+continuous controller ``poles_closed_loop``, the closed loop linearized as simulated
+(actuator states included); with a motor actuator an ``actuator`` object (its
+augmented ``A1, B1``, gain ``K`` and the motor loop's own closed-loop poles).
 """
 from __future__ import annotations
 
@@ -46,6 +48,9 @@ def linearization_report(cfg) -> dict:
         out["printed"] = {"A": printed[0], "B": printed[1], "A_minus_printed": ss.A - printed[0],
                           "B_minus_printed": ss.B - printed[1]}
     out["controller"] = built.setup.controller.describe()
+    actuator = built.setup.actuator.linearization()  # e.g. the motor LQR's A1, B1, K, poles
+    if actuator is not None:
+        out["actuator"] = actuator
     if ctrl_cfg.get("name") == "lqr":
         d = lqr_design(ctrl_cfg, plant_cfg, model)
         out.update({"design_model": d["linear_model"], "K": d["K"],

@@ -22,7 +22,14 @@ from pipeline.signals import noise_from_config, signal_from_config
 from pipeline.simulate import SimResult, Setup, simulate
 from pipeline.validation import ConfigError, checked, choice, number
 
-METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "RK23")
+METHODS = ("auto", "RK45", "DOP853", "Radau", "BDF", "LSODA", "RK23")
+
+
+def integration_method(name: str, actuator) -> str:
+    """``sim.method``; ``auto`` is RK45, or LSODA when the actuator declares a stiff loop."""
+    if name != "auto":
+        return name
+    return "LSODA" if getattr(actuator, "stiff", False) else "RK45"
 
 
 def _plain(cfg) -> dict:
@@ -82,7 +89,7 @@ def build_setup(cfg) -> Built:
         input=signal_from_config(sig.get("input"), "signals.input"),
         noise=noise,
         dt_out=checked("sim.dt_out", sim.get("dt_out", 0.01), "positive"),
-        method=choice("sim.method", sim.get("method", "RK45"), METHODS),
+        method=integration_method(choice("sim.method", sim.get("method", "auto"), METHODS), actuator),
         rtol=checked("sim.rtol", sim.get("rtol", 1e-7), "positive"),
         atol=checked("sim.atol", sim.get("atol", 1e-9), "positive"),
         max_step=math.inf if max_step is None else checked("sim.max_step", max_step, "positive"),

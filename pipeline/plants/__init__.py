@@ -15,11 +15,13 @@ import numpy as np
 
 from pipeline.plants.base import LinearPlant, Plant
 from pipeline.plants.cart_pendulum import PRINTED_A, PRINTED_B, CartPendulum, CartPendulumParams
+from pipeline.plants.dc_motor import DCMotor, DCMotorParams
 from pipeline.validation import ConfigError, choice, params_from_config
 
 #: name -> (parameter dataclass, model class, printed linearization or None)
 PLANTS: dict[str, tuple[type, type, tuple[np.ndarray, np.ndarray] | None]] = {
     "cart_pendulum": (CartPendulumParams, CartPendulum, (PRINTED_A, PRINTED_B)),
+    "dc_motor": (DCMotorParams, DCMotor, None),
 }
 
 LINEAR_MODELS = ("printed", "recomputed")
