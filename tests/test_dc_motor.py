@@ -56,7 +56,7 @@ def test_steady_state_closed_form(va, tl):
 
 def test_motor_alone_settles_on_the_closed_form():
     """``plant=dc_motor`` under a constant 12 V through the ordinary simulator."""
-    result, metrics, built = _run("plant=dc_motor", "signals.input.kind=constant", "+signals.input.offset=12",
+    result, metrics, built = _run("plant=dc_motor", "signals.input.kind=constant", "signals.input.offset=12",
                                   "sim.t_end=2")
     assert result.outcome == "ok"
     w, i = steady_state(built.model.params, 12.0)

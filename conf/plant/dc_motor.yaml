@@ -1,5 +1,5 @@
 # The DC motor (3.36) on its own: state [omega, ia], input Va, outputs omega and ia.
-# e.g. python -m pipeline.run plant=dc_motor signals.input.kind=constant +signals.input.offset=12
+# e.g. python -m pipeline.run plant=dc_motor signals.input.kind=constant signals.input.offset=12
 name: dc_motor
 param_set: appendix_a
 model: nonlinear
