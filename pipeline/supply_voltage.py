@@ -17,7 +17,7 @@ For each closed-loop thesis scenario (Figs 9-13) and each motor-actuator variant
 Bisection assumes that a run which holds at some voltage holds at every higher one;
 nothing guarantees that for a nonlinear loop, so each row also gives the number of
 runs, the peak current at ``v_min`` (the other number a motor driver must meet) and
-whether the cart still settles on its final reference there (``x_settles_at_v_min``).
+whether the cart still settles on every reference segment there (``x_settles_at_v_min``).
 
 ``python -m pipeline.supply_voltage [--scenarios ...] [--actuators ...] [--tol V] [overrides]``
 writes ``outputs/supply_voltage/min_supply_voltage.csv`` and ``.json``; extra
@@ -69,6 +69,7 @@ def min_supply_voltage(scenario: str, actuator: str = "dc_motor_lqr", overrides=
            "peak_F_delivered_unlimited": free["peak_abs_F_delivered"],
            "peak_theta_deg_unlimited": free.get("peak_abs_theta_deg"),
            "v_min": None, "v_fail": None, "peak_ia_at_v_min": None, "x_settles_at_v_min": None,
+           "theta_peak_deg_at_v_min": None,
            "tol": tol, "runs": 1}
     if free["outcome"] != "ok":
         row["note"] = (f"falls even with unlimited voltage ({free['outcome']} at t = {free['t_event']:.2f} s): "
@@ -84,7 +85,8 @@ def min_supply_voltage(scenario: str, actuator: str = "dc_motor_lqr", overrides=
         else:
             lo = mid
     row.update(v_min=hi, v_fail=lo if lo > 0 else None, peak_ia_at_v_min=at_hi["peak_abs_ia"],
-               x_settles_at_v_min=at_hi.get("settling_time_x") is not None,
+               x_settles_at_v_min=all(g["settling_time_x"] is not None for g in at_hi.get("segments", [])),
+               theta_peak_deg_at_v_min=at_hi.get("peak_abs_theta_deg"),
                note=f"holds at {hi:.2f} V, falls at {lo:.2f} V")
     return row
 
