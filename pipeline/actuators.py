@@ -10,12 +10,16 @@ leaves in a lost Simulink diagram).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from pipeline.controllers.lqr import design_lqr
+from pipeline.io import complex_list
 from pipeline.plants.base import LinearPlant, Plant
-from pipeline.validation import ConfigError
+from pipeline.plants.dc_motor import DCMotor, DCMotorParams, torque_integrator_system, torque_output
+from pipeline.validation import ConfigError, checked, params_from_config, weight_matrix
 
 
 class Actuator:
@@ -82,9 +86,6 @@ def motor_lqr_design(params, Q, R) -> dict:
     ``K1m`` multiplies the torque integral, ``K2m`` the motor state ``[omega, ia]``.
     ``poles`` are those of the free motor's loop ``A1 - B1 K`` (no cart attached).
     """
-    from pipeline.controllers.lqr import design_lqr
-    from pipeline.plants.dc_motor import torque_integrator_system, torque_output
-
     A1, B1 = torque_integrator_system(params)
     K, P, poles = design_lqr(A1, B1, Q, R)
     return {"A1": A1, "B1": B1, "C": torque_output(params), "Q": Q, "R": R, "K": K,
@@ -122,8 +123,6 @@ class DCMotorLQR(Actuator):
 
     def __init__(self, params, design: dict, *, variant: str, speed_index: int,
                  reflect_inertia: bool, v_max: float | None, source: str | None = None):
-        from pipeline.plants.dc_motor import DCMotor
-
         self.motor = DCMotor(params)
         self.params, self.design, self.variant, self.source = params, design, variant, source
         self.K = np.asarray(design["K"], dtype=float).reshape(-1)
@@ -138,8 +137,6 @@ class DCMotorLQR(Actuator):
         if isinstance(plant, LinearPlant) or not {"M", "Beq"} <= set(fields):
             raise ConfigError(f"actuator.reflect_inertia=true needs a nonlinear plant with cart mass M and "
                               f"damping Beq; {plant.name} has none (set actuator.reflect_inertia=false)")
-        from dataclasses import replace
-
         p, n2 = plant.params, self.n ** 2
         return type(plant)(replace(p, M=p.M + self.params.Jm * n2, Beq=p.Beq + self.params.Bm * n2))
 
@@ -170,8 +167,6 @@ class DCMotorLQR(Actuator):
                 "reflected_damping": self.params.Bm * self.n ** 2}
 
     def linearization(self) -> dict:
-        from pipeline.io import complex_list
-
         d = self.design
         return {"name": self.name, "variant": self.variant, "state_names": ["z", "omega", "ia"],
                 "A1": d["A1"], "B1": d["B1"], "C": d["C"], "Q": d["Q"], "R": d["R"],
@@ -186,9 +181,6 @@ ACTUATOR_KEYS = {"name", "variant", "source", "motor", "Q", "R", "reflect_inerti
 
 @register("dc_motor_lqr")
 def _dc_motor_lqr(cfg, model):
-    from pipeline.plants.dc_motor import DCMotorParams
-    from pipeline.validation import checked, params_from_config, weight_matrix
-
     unknown = set(cfg) - ACTUATOR_KEYS
     if unknown:
         raise ConfigError(f"actuator has unknown key(s): {', '.join(sorted(unknown))}")
