@@ -6,7 +6,9 @@ the same from python-control (``numeric``), the source's printed matrices and
 their difference where it prints any, ``poles_open``; with ``controller=lqr`` the
 gain ``K`` (designed on ``controller.linear_model``), ``poles_closed`` (that K on
 the recomputed model) and ``poles_closed_design`` (on the design model); for any
-continuous controller ``poles_closed_loop``, the closed loop linearized as simulated.
+continuous controller ``poles_closed_loop``, the closed loop linearized as simulated
+(actuator states included); with a motor actuator an ``actuator`` object (its
+augmented ``A1, B1``, gain ``K`` and the motor loop's own closed-loop poles).
 """
 from __future__ import annotations
 
@@ -49,6 +51,9 @@ def linearization_report(cfg) -> dict:
     design = ctrl.linear_design()  # K, poles, ... of a linear design (lqr, servo_lqr); None otherwise
     if design is not None:
         out.update({k: complex_list(v) if k.startswith("poles") else v for k, v in design.items()})
+    actuator = built.setup.actuator.linearization()  # e.g. the motor LQR's A1, B1, K, poles
+    if actuator is not None:
+        out["actuator"] = actuator
     if not built.setup.controller.sample_time and ctrl_cfg.get("name") != "none":
         out["poles_closed_loop"] = complex_list(lin.closed_loop_poles(built.setup))
     return out
