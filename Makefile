@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test report run-all clean
+.PHONY: install test report run-all baselines bench-report clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -17,11 +17,22 @@ install: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest
 
-# Until the report generator lands: run every scenario into outputs/runs/<scenario>/.
+# The whole reproduction into outputs/report/ (runs cached in outputs/cache/).
 report: $(STAMP)
+	$(PY) -m pipeline.report
+
+# Every scenario into outputs/runs/<scenario>/ (plain runs, no report).
+run-all: $(STAMP)
 	$(PY) -m pipeline.run_all
 
-run-all: report
+# Regenerate the figure-regression references on purpose (README: "The report").
+baselines: $(STAMP)
+	$(PY) -m pipeline.report.golden --write
+	$(PY) -m pytest tests/test_figures.py -k image --mpl-generate-path=tests/baseline -q
+
+# Cold and warm `make report` times -> outputs/bench/report.json
+bench-report: $(STAMP)
+	$(PY) scripts/bench_report.py
 
 clean:
-	rm -rf $(VENV) outputs/runs outputs/multirun
+	rm -rf $(VENV) outputs/runs outputs/multirun outputs/cache outputs/report outputs/test-figures

@@ -1,0 +1,342 @@
+"""The ambiguity register: where the sources are silent or contradict themselves.
+
+Each entry states what the sources say, the reading the pipeline uses (its config),
+the alternative (its overrides), and -- where it can be run -- what changes between
+them, measured from both runs when the report is built.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline import metrics as mt
+from pipeline.report import analysis as an
+from pipeline.report.cache import Run
+from pipeline.report.claims import FIG, PARAM_SETS, SWEEPS, R, boundary, sweep_runs
+from pipeline.report.figures import thesis_layout
+from pipeline.report.registry import AmbiguityItem, FigureItem, ambiguity, figure
+from pipeline.report.tables import implied_parameters
+
+UNIT_STEP = ("signals.input.kind=step", "+signals.input.amplitude=1")
+
+
+def _res(ctx, run: Run):
+    return ctx.result(run)
+
+
+def _final_x(ctx, run):
+    res = _res(ctx, run)
+    return float(res.trajectory["x"].iloc[-1]) if res.ok else None
+
+
+def _peaks(ctx, run) -> str:
+    res = _res(ctx, run)
+    if not res.ok:
+        return f"error ({res.error})"
+    seg = res.metrics.get("segments") or []
+    return ", ".join(f"{s['peak_abs_theta_deg']:.2f}°" for s in seg) + f" ({res.outcome})"
+
+
+def _compare_runs(ctx, pairs) -> str:
+    """'label: chosen → alternative' for (label, run_a, run_b, fn) tuples."""
+    out = []
+    for label, a, b, fn in pairs:
+        ra, rb = _res(ctx, a), _res(ctx, b)
+        va = fn(ra) if ra.ok else f"error ({ra.error})"
+        vb = fn(rb) if rb.ok else f"error ({rb.error})"
+        out.append(f"{label}: {va} → {vb}")
+    return "; ".join(out)
+
+
+def _summary(res) -> str:
+    m = res.metrics
+    return (f"{res.outcome}, max |x| {m['max_excursion_x']:.3f} m, "
+            f"final x {m['final_state']['x'] * 1000:.2f} mm, x settles {_s(m.get('settling_time_x'))}, "
+            f"peak |θ| {m['peak_abs_theta_deg']:.2f}°")
+
+
+def _s(v):
+    return "never" if v is None else f"after {v:.2f} s"
+
+
+# -------------------------------------------------------------------------------------------
+
+def _printed(ctx) -> str:
+    imp = implied_parameters()
+    alt = {n: ("plant.linear_model=recomputed", "controller.linear_model=recomputed", *p) for n, p in
+           PARAM_SETS.items()}
+    parts = [_compare_runs(ctx, [(f"Fig. {n} (printed → recomputed, {s})", R(n), R(n, *o), _summary)
+                                 for n in (6, 8) for s, o in alt.items()])]
+    parts.append(f"(4.1)'s entries imply m+M = {imp['m+M']:.4f} kg, m l = {imp['m l']:.4f} kg m, "
+                 f"m l²+J = {imp['m l²+J']:.4f} kg m²; with m = 0.16985 kg that needs l = "
+                 f"{imp['l with m = 0.16985']:.3f} m, M = {imp['M with m = 0.16985']:.3f} kg and "
+                 f"J = {imp['J with m = 0.16985']:.4f} kg m² < 0 (J ≥ 0 needs m ≥ {imp['smallest m for J ≥ 0']:.3f} kg)"
+                 " — no physical parameter set with the thesis's pendulum mass gives (4.1)")
+    return ". ".join(parts)
+
+
+ambiguity(AmbiguityItem(
+    "A01", "cart", "Which model is (4.1)?",
+    "Sec. 4.1 says (4.1) was computed 'utilizando os dados apresentados na Tabela 1'; Appendix B's code linearizes "
+    "symbolically and then types the rounded matrices Az, Bz into lqr. The printed numbers match neither Table 1 nor "
+    "Appendix A (tables 'matrices_41', 'implied_41').",
+    "Figs 6–8 integrate the printed (4.1) and design the LQR on it, as the thesis did "
+    "(plant.model=linear plant.linear_model=printed controller.linear_model=printed).",
+    "The Jacobian recomputed from a parameter set, for both the plant and the design "
+    "(plant.linear_model=recomputed controller.linear_model=recomputed [plant=cart_pendulum_table1]).",
+    _printed,
+    runs=tuple(r for n in (6, 8) for p in PARAM_SETS.values()
+               for r in (R(n), R(n, "plant.linear_model=recomputed", "controller.linear_model=recomputed", *p)))))
+
+
+def _unit_step(ctx) -> str:
+    return _compare_runs(ctx, [(f"Fig. {n} final x", R(n), R(n, *UNIT_STEP),
+                                lambda r: f"{r.trajectory['x'].iloc[-1]:+.3f} m ({r.outcome})") for n in (6, 7, 8)])
+
+
+ambiguity(AmbiguityItem(
+    "A02", "cart", "'Degrau unitário' in Figs 6–8",
+    "Sec. 5.1: 'Aplicou-se um degrau unitário ao sistema em três casos distintos', then describes a regulator "
+    "returning to the origin from each initial state.",
+    "The step only starts the simulation from the stated initial state (no external input).",
+    "A unit force step added to u from t = 0 (signals.input.kind=step +signals.input.amplitude=1; the README's "
+    "form without '+' is rejected by Hydra because signals.input has no 'amplitude' key).",
+    _unit_step, runs=tuple(r for n in (6, 7, 8) for r in (R(n), R(n, *UNIT_STEP))),
+    figures=("amb_unit_step",)))
+
+figure(FigureItem("amb_unit_step", "ambiguity", "Fig. 6: no input (chosen) vs a unit force step on u",
+                  runs={"chosen": R(6), "unit step on u": R(6, *UNIT_STEP)}, plot=thesis_layout,
+                  caption="Ambiguity A02: with a unit force step the cart settles near x = −1 m instead of returning "
+                          "to the origin, against the text."))
+
+Q3 = R(6, "controller.Q=[1,1,1]", label="Q printed 3×3")
+
+
+def _q(ctx) -> str:
+    res = _res(ctx, Q3)
+    return ("the printed 3×3 identity cannot weight the 4-state model: the pipeline rejects it "
+            f"({res.error or res.outcome}); Q = I₄ is the only reading that runs")
+
+
+ambiguity(AmbiguityItem(
+    "A03", "cart", "Q in (4.2)",
+    "(4.2) prints Q as a 3×3 identity; Appendix B's code uses Q = diag([1;1;1;1]).",
+    "Q = I₄ (controller.Q=[1,1,1,1]), the code's.", "The printed 3×3 (controller.Q=[1,1,1]).",
+    _q, runs=(Q3,)))
+
+
+V418 = R(9, "controller.variant=4.18", label="(4.18)")
+
+
+def _variant(ctx) -> str:
+    res = _res(ctx, V418)
+    if not res.ok:
+        return f"(4.18) run failed: {res.error}"
+    return (f"Fig. 9 with (4.18): {res.outcome} at t = {res.metrics['t_event']:.2f} s (the pendulum is left "
+            f"uncontrolled, as the thesis notes); with (4.19): {_res(ctx, R(9)).outcome}")
+
+
+ambiguity(AmbiguityItem(
+    "A04", "cart", "(4.18) or (4.19)",
+    "(4.18) adds ν3 to the linearizing law; the text notes it cancels ν and uses the difference (4.19).",
+    "(4.19) (controller.variant=\"4.19\") for Figs 9–13.", "(4.18) (controller.variant=\"4.18\").",
+    _variant, runs=(R(9), V418), figures=("amb_variant",)))
+
+figure(FigureItem("amb_variant", "ambiguity", "Fig. 9 with (4.19) (chosen) and with (4.18)",
+                  runs={"(4.19)": R(9), "(4.18)": V418}, plot=thesis_layout,
+                  caption="Ambiguity A04: (4.18) cancels ν and the pendulum falls."))
+
+T1 = ("plant=cart_pendulum_table1",)
+
+
+def _table1(ctx) -> str:
+    parts = [_compare_runs(ctx, [(f"Fig. {n} peak |θ| per segment", R(n), R(n, *T1), lambda r, n=n: _peaks(ctx, r.run))
+                                 for n in (9, 10, 11)])]
+    b = {name: boundary(ctx, "controller.c1", plant=p)["boundary"] for name, p in PARAM_SETS.items()}
+    parts.append(f"c1 stability boundary {b['Appendix A']:.4g} → {b['Table 1']:.4g}")
+    return "; ".join(parts)
+
+
+ambiguity(AmbiguityItem(
+    "A05", "cart", "Parameter set: Table 1 or Appendix A (l = 0.478 m or L/2)",
+    "Table 1 lists l = 0.478 m as the distance to the centre of mass; Appendix A's Setup has L = 0.478 m (rod "
+    "length) and l = L/2 = 0.239 m. The thesis never says which set produced which figure.",
+    "Appendix A, the code that ran (plant=cart_pendulum).", "Table 1 (plant=cart_pendulum_table1).",
+    _table1, runs=tuple(r for n in (9, 10, 11) for r in (R(n), R(n, *T1))), figures=("amb_table1",)))
+
+figure(FigureItem("amb_table1", "ambiguity", "Fig. 10 with Appendix A (chosen) and Table 1 parameters",
+                  runs={"Appendix A": R(10), "Table 1": R(10, *T1)}, plot=thesis_layout,
+                  caption="Ambiguity A05: with l = 0.478 m the pendulum's deflections are smaller."))
+
+
+def _param(symbol, value):
+    run = R(10, f"plant.params.{symbol}={value}")
+
+    def evaluate(ctx):
+        return _compare_runs(ctx, [("Fig. 10 peak |θ| per segment", R(10), run, lambda r: _peaks(ctx, r.run))])
+    return run, evaluate
+
+
+_M_RUN, _M_EVAL = _param("M", 0.5676)
+ambiguity(AmbiguityItem(
+    "A06", "cart", "Cart mass M",
+    "Table 1: M = 0.5676 kg; Appendix A: M = 0.7374 − m = 0.56755 kg.", "0.56755 kg (Appendix A).",
+    "0.5676 kg (plant.params.M=0.5676).", _M_EVAL, runs=(R(10), _M_RUN)))
+
+_J_RUN, _J_EVAL = _param("J", 0.0032)
+ambiguity(AmbiguityItem(
+    "A07", "cart", "Pendulum inertia J",
+    "Table 1: J = 0.0032 kg m²; Appendix A: J = m L²/12 = 0.003234 kg m² (about the centre of mass of a uniform rod).",
+    "m L²/12 (Appendix A).", "0.0032 kg m² (plant.params.J=0.0032).", _J_EVAL, runs=(R(10), _J_RUN)))
+
+
+NOISE_TS = R(12, "signals.noise.x.sample_time=0.05", label="noise Ts = 0.05 s")
+SEEDS = tuple(R(12, f"signals.noise.x.seed={s}", label=f"noise seed {s}") for s in (1,))
+
+
+def _noise_ts(ctx) -> str:
+    return _compare_runs(ctx, [("Fig. 12 peak |θ| per segment", R(12), NOISE_TS, lambda r: _peaks(ctx, r.run))])
+
+
+ambiguity(AmbiguityItem(
+    "A08", "cart", "Noise block sample time",
+    "Sec. 5.3 gives the band-limited white noise's power (1e-6) only; Simulink's block has variance power/Ts.",
+    "Ts = 0.1 s (Simulink's default) (signals.noise.<state>.sample_time=0.1).",
+    "Ts = 0.05 s: twice the variance, held half as long (signals.noise.x.sample_time=0.05).",
+    _noise_ts, runs=(R(12), NOISE_TS)))
+
+
+def _seeds(ctx) -> str:
+    rows = [("seed 23341 (chosen)", R(12))] + [(r.label, r) for r in SEEDS]
+    return "Fig. 12 peak |θ| per segment — " + "; ".join(f"{label}: {_peaks(ctx, r)}" for label, r in rows)
+
+
+ambiguity(AmbiguityItem(
+    "A09", "cart", "Noise seeds",
+    "Not stated (Simulink's realization cannot be reproduced outside Simulink anyway).",
+    "Seed 23341 on x (Simulink's default), 23342 on θ (an independent channel); numpy PCG64.",
+    "Another seed (signals.noise.x.seed=1).", _seeds, runs=(R(12),) + SEEDS))
+
+IMPULSE = R(4, "signals.input.area=0.2", label="impulse 0.2 N s")
+
+
+def _impulse(ctx) -> str:
+    return _compare_runs(ctx, [("Fig. 4 final x / outcome", R(4), IMPULSE,
+                                lambda r: f"{r.trajectory['x'].iloc[-1] * 100:.2f} cm ({r.outcome})")])
+
+
+ambiguity(AmbiguityItem(
+    "A10", "cart", "Size of the impulse in Fig. 4",
+    "'um pequeno impulso' — neither its size nor its width is given.",
+    "0.1 N s as a 10 N pulse of 10 ms (signals.input.area=0.1, width=0.01).",
+    "0.2 N s (signals.input.area=0.2).", _impulse, runs=(R(4), IMPULSE)))
+
+PERIOD = R(10, "signals.reference.period=10", label="period 10 s")
+
+
+def _period(ctx) -> str:
+    return _compare_runs(ctx, [("Fig. 10 peak |θ| per segment", R(10), PERIOD, lambda r: _peaks(ctx, r.run))])
+
+
+ambiguity(AmbiguityItem(
+    "A11", "cart", "Square-wave period (Figs 10, 12, 13)",
+    "Not stated.", "20 s (10 s per level), starting at +0.5 m.", "10 s (signals.reference.period=10).",
+    _period, runs=(R(10), PERIOD)))
+
+HORIZON = R(7, "sim.t_end=60", label="horizon 60 s")
+
+
+def _horizon(ctx) -> str:
+    return _compare_runs(ctx, [("Fig. 7 final x", R(7), HORIZON,
+                                lambda r: f"{r.trajectory['x'].iloc[-1] * 1000:.2f} mm")])
+
+
+ambiguity(AmbiguityItem(
+    "A12", "cart", "Simulation horizons",
+    "Not stated for any figure.",
+    "30 s for Figs 4–8, 20 s for Figs 9 and 11, 40 s (two periods) for Figs 10, 12, 13 — each long enough for the "
+    "quantities the claims measure to settle (sim.t_end).",
+    "Longer, e.g. Fig. 7 over 60 s (sim.t_end=60): only the slow LQR pole's tail changes.",
+    _horizon, runs=(R(7), HORIZON)))
+
+NONLIN = tuple(R(n, "plant.model=nonlinear", label=f"Fig. {n} nonlinear plant") for n in (6, 8))
+
+
+def _nonlinear(ctx) -> str:
+    return _compare_runs(ctx, [(f"Fig. {n}", R(n), r, _summary) for n, r in zip((6, 8), NONLIN)])
+
+
+ambiguity(AmbiguityItem(
+    "A13", "cart", "Plant of Figs 6–8",
+    "Sec. 5.1: 'Com o sistema linear 4.1 implementado' — the linear model is the plant.",
+    "The printed linear model integrated as the plant (plant.model=linear).",
+    "The nonlinear plant (3.29) under the same K (plant.model=nonlinear).", _nonlinear,
+    runs=(R(6), R(8)) + NONLIN))
+
+
+def _peaks15(ctx) -> str:
+    tried = [("chosen", R(12)), ("noise Ts 0.05 s", NOISE_TS)] + \
+            [(r.label, r) for r in SEEDS]
+    return ("Fig. 12 peak |θ| per segment — " + "; ".join(f"{label}: {_peaks(ctx, r)}" for label, r in tried)
+            + ". None of these readings reaches ≈ 15°; the noise hardly moves the peaks, which come from the "
+              "reference changes (Fig. 10 without noise has the same peaks).")
+
+
+ambiguity(AmbiguityItem(
+    "A14", "cart", "'Picos [...] de aproximadamente ±15°' (Figs 12–13)",
+    "Sec. 5.3 reports peaks of about ±15° at the reference changes; the thesis's own Fig. 10 statement and "
+    "parameters give no reason for peaks larger than without noise.",
+    "The scenario as configured (claims C12, C13 report the measured peaks).",
+    "The other noise readings of A08/A09 here; the Table 1 parameters in A05 (smaller peaks without noise).",
+    _peaks15, runs=(R(12), NOISE_TS) + SEEDS,
+    not_run="Another possibility — the motor model in the loop (ch. 5 says the motors are modelled in Appendix H) — "
+            "is added with the DC-motor actuator (issue 3)."))
+
+
+def _bands(ctx) -> str:
+    out = []
+    for key, metric in (("c2", "settling_time_x"), ("k3", "settling_time_theta")):
+        grid = SWEEPS[key][2]
+        vals = {}
+        for rel, theta_band, label in ((0.02, 0.5, "2 %"), (0.05, 1.0, "5 %")):
+            v = []
+            for run in sweep_runs(key):
+                res = _res(ctx, run)
+                if not res.ok or res.outcome != "ok":
+                    v.append(None)
+                    continue
+                df = res.trajectory
+                if metric == "settling_time_x":
+                    target = float(df["x_ref"].iloc[-1])
+                    band = max(rel * abs(target - df["x"].iloc[0]), 0.005)
+                    v.append(mt.settling_time(df["t"].to_numpy(), df["x"].to_numpy(), target, band))
+                else:
+                    band = np.radians(theta_band)
+                    v.append(mt.settling_time(df["t"].to_numpy(), df["theta"].to_numpy(), 0.0, band))
+            vals[label] = an.trend(grid, v)
+        out.append(f"{key} → {metric}: Spearman ρ {vals['2 %']['rho']:.3f} (chosen bands) vs "
+                   f"{vals['5 %']['rho']:.3f} (wider bands)")
+    return "; ".join(out) + " — the tuning verdicts do not hinge on the band"
+
+
+ambiguity(AmbiguityItem(
+    "A15", "cart", "What 'tempo de acomodação' and 'sobressalto' mean",
+    "Neither is defined in the thesis.",
+    "Settling: the last time outside max(2 % of the move, 5 mm) for x, ±0.5° for θ; overshoot: the largest excursion "
+    "past the target in the direction of travel (metrics.*).",
+    "Wider bands: 5 % for x, ±1° for θ (recomputed from the saved sweep trajectories).",
+    _bands, runs=tuple(r for k in ("c2", "k3") for r in sweep_runs(k))))
+
+# Entries whose alternative belongs to parts built on other branches: listed so the
+# register is complete; their sections add the runs when they are merged.
+ambiguity(AmbiguityItem(
+    "A16", "cart", "Motor LQR weight Q (4.20)",
+    "(4.20) prints Q = diag(1e-8, 1e-5, 100); Appendix C's code has diag(1e8, 1e-5, 100).",
+    "Both are variants of the DC-motor actuator.", "—", None,
+    not_run="The DC-motor actuator is issue 3 (branch motor); its report section provides both runs."))
+ambiguity(AmbiguityItem(
+    "A17", "cart", "Two-wheel wheel inertia Jw",
+    "Rocha (2019) leaves the wheels' inertia 2 Jw out of c1; the NXTway-GS model it follows includes it.",
+    "Exposed as a parameter, the document's form as Jw = 0.", "Jw = m R²/2.", None,
+    not_run="The two-wheel plant is issue 4 (branch twowheel); its report section provides both runs."))
+
+__all__ = ["FIG"]

@@ -1,0 +1,367 @@
+"""The report's runs: composed exactly like ``python -m pipeline.run``, cached by content.
+
+A :class:`Run` is a list of Hydra overrides. Its cache key is the sha256 of the
+resolved config plus :func:`code_version` (the simulation code and the pinned
+dependencies), so a run is simulated again only when something it depends on
+changed. Entries live in ``outputs/cache/<key>/`` (``trajectory.csv``,
+``metrics.json``, ``config.json``) and are written to a temporary directory that
+is renamed into place: an interrupted report never leaves a half-written entry.
+
+Composition is Hydra's own, split the way Hydra splits it: the group choices
+(``scenario=``, ``plant=``, ...) build the defaults list and are composed once per
+distinct set (0.15 s each), then the value overrides are applied to a copy with
+Hydra's override code -- the result equals ``pipeline.config.compose`` (a test
+checks this) at a fraction of the cost, which keeps a no-change report fast.
+"""
+from __future__ import annotations
+
+import copy
+import functools
+import hashlib
+import json
+import os
+import shlex
+import shutil
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from omegaconf import DictConfig, OmegaConf
+
+from pipeline.config import CONF_DIR, compose, to_plain
+from pipeline.io import write_atomic, write_json
+
+ROOT = Path(__file__).resolve().parents[2]
+CACHE_DIR = Path("outputs/cache")
+#: config groups of conf/ (an override of one of these changes the defaults list)
+GROUPS = frozenset(p.name for p in CONF_DIR.iterdir() if p.is_dir()) | {"hydra"}
+
+
+@dataclass(frozen=True)
+class Run:
+    """One configured run: the overrides of ``python -m pipeline.run``."""
+
+    overrides: tuple[str, ...]
+    label: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "overrides", tuple(self.overrides))
+
+    @property
+    def command(self) -> str:
+        return "python -m pipeline.run " + " ".join(shlex.quote(o) for o in self.overrides)
+
+    def with_overrides(self, *extra: str, label: str | None = None) -> Run:
+        return Run(self.overrides + tuple(extra), self.label if label is None else label)
+
+
+def scenario_run(name: str, *extra: str, label: str = "") -> Run:
+    return Run((f"scenario={name}",) + tuple(extra), label or name)
+
+
+# ---------------------------------------------------------------------------- composition
+
+@functools.lru_cache(maxsize=None)
+def conf_version() -> str:
+    """sha256 over every file of ``conf/`` and Hydra's version: what a composition depends on."""
+    import hydra
+
+    h = hashlib.sha256(hydra.__version__.encode())
+    for p in sorted(CONF_DIR.rglob("*")):
+        if p.is_file():
+            h.update(str(p.relative_to(CONF_DIR)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+@functools.lru_cache(maxsize=None)
+def _group_config(group_overrides: tuple[str, ...]) -> DictConfig:
+    """Hydra's composition of the group choices, kept on disk (unresolved YAML) keyed by
+    :func:`conf_version`, so a report whose ``conf/`` did not change composes nothing."""
+    path = CACHE_DIR / "compose" / f"{_sha(conf_version() + json.dumps(group_overrides))[:32]}.yaml"
+    if path.exists():
+        cfg = OmegaConf.create(path.read_text())
+    else:
+        cfg = compose(list(group_overrides))
+        try:
+            write_atomic(path, OmegaConf.to_yaml(cfg))
+        except OSError:  # a read-only checkout still reports, only slower
+            pass
+    OmegaConf.set_struct(cfg, True)  # as Hydra leaves it, so unknown keys are rejected alike
+    return cfg
+
+
+def compose_run(overrides: Iterable[str]) -> DictConfig:
+    """The config ``python -m pipeline.run <overrides>`` sees (see module docstring)."""
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parsed = OverridesParser.create().parse_overrides(list(overrides))
+    groups = tuple(o.input_line for o in parsed if o.key_or_group.split("/")[0] in GROUPS)
+    values = [o for o in parsed if o.key_or_group.split("/")[0] not in GROUPS]
+    cfg = copy.deepcopy(_group_config(groups))
+    ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
+    return cfg
+
+
+class _PlainConfigs:
+    """Resolved configs by overrides, kept on disk per :func:`conf_version` (a no-change
+    report then composes nothing at all)."""
+
+    def __init__(self):
+        self.table: dict[str, dict] | None = None
+        self.dirty = False
+
+    @property
+    def path(self) -> Path:
+        return CACHE_DIR / "compose" / f"resolved-{conf_version()[:32]}.json"
+
+    def get(self, overrides: tuple[str, ...]) -> dict:
+        if self.table is None:
+            try:
+                self.table = json.loads(self.path.read_text())
+            except (OSError, ValueError):
+                self.table = {}
+        key = json.dumps(list(overrides))
+        if key not in self.table:
+            self.table[key] = to_plain(compose_run(overrides))
+            self.dirty = True
+        return copy.deepcopy(self.table[key])
+
+    def flush(self) -> None:
+        if self.dirty and self.table is not None:
+            try:
+                write_atomic(self.path, json.dumps(self.table, sort_keys=True))
+            except OSError:
+                pass
+            self.dirty = False
+
+
+_PLAIN = _PlainConfigs()
+
+
+def resolved_config(overrides: Iterable[str]) -> dict:
+    """``to_plain(compose_run(overrides))``, memoized on disk."""
+    return _PLAIN.get(tuple(overrides))
+
+
+# ---------------------------------------------------------------------------- hashing
+
+def _sha(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+@functools.lru_cache(maxsize=None)
+def code_version() -> str:
+    """sha256 over the simulation code (``pipeline/`` without ``pipeline/report/``) and
+    ``constraints.txt``. The report package only reads results, so editing a plot
+    re-renders without re-simulating."""
+    h = hashlib.sha256()
+    files = sorted(p for p in (ROOT / "pipeline").rglob("*.py") if "report" not in p.relative_to(ROOT / "pipeline").parts)
+    for p in files + [ROOT / "constraints.txt"]:
+        if p.exists():
+            h.update(str(p.relative_to(ROOT)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+@functools.lru_cache(maxsize=None)
+def report_version() -> str:
+    """:func:`code_version` plus the report package itself (what a rendered figure depends on)."""
+    h = hashlib.sha256(code_version().encode())
+    for p in sorted((ROOT / "pipeline" / "report").rglob("*.py")):
+        h.update(p.name.encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def data_hash(obj: Any) -> str:
+    """sha256 of JSON-able data that may hold DataFrames (hashed by content)."""
+    def default(o):
+        if isinstance(o, pd.DataFrame):
+            return "df:" + str(int(pd.util.hash_pandas_object(o, index=True).sum())) + ":" + ",".join(o.columns)
+        return str(o)
+    return _sha(json.dumps(obj, sort_keys=True, default=default))
+
+
+def config_hash(plain: dict) -> str:
+    """sha256 of a resolved config (canonical JSON)."""
+    return _sha(json.dumps(plain, sort_keys=True, default=str))
+
+
+# ---------------------------------------------------------------------------- results
+
+@dataclass
+class RunResult:
+    run: Run
+    key: str | None = None
+    config_hash: str | None = None
+    config: dict | None = None
+    trajectory: pd.DataFrame | None = None
+    metrics: dict = field(default_factory=dict)
+    cached: bool = False
+    seconds: float = 0.0
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+    @property
+    def outcome(self) -> str:
+        return "error" if self.error else self.metrics.get("outcome", "?")
+
+
+def simulate_entry(plain: dict, key: str, cache_dir: Path) -> tuple[float, str | None]:
+    """Simulate ``plain`` and store it under ``cache_dir/key``; returns (seconds, error)."""
+    from pipeline.scenario import run
+
+    t0 = time.perf_counter()
+    try:
+        result, metrics, built = run(plain)
+    except Exception as exc:  # a failed scenario is reported, never cached
+        return time.perf_counter() - t0, f"{type(exc).__name__}: {exc}".splitlines()[0]
+    metrics = {**metrics, "controller": built.setup.controller.describe(),
+               "actuator": built.setup.actuator.describe()}
+    seconds = time.perf_counter() - t0
+    final = cache_dir / key
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=cache_dir, prefix=f".tmp-{key[:12]}-"))
+    try:
+        # default float formatting is repr: the CSV round-trips every value exactly
+        result.trajectory.to_csv(tmp / "trajectory.csv", index=False)
+        write_json(tmp / "metrics.json", metrics)
+        write_json(tmp / "config.json", plain)
+        write_json(tmp / "run.json", {"seconds": seconds, "code_version": code_version()})
+        try:
+            os.rename(tmp, final)  # atomic; fails if another process got there first
+        except OSError:
+            shutil.rmtree(tmp, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return seconds, None
+
+
+def load_entry(res: RunResult, cache_dir: Path) -> RunResult:
+    d = cache_dir / res.key
+    res.trajectory = pd.read_csv(d / "trajectory.csv", float_precision="round_trip")
+    res.metrics = json.loads((d / "metrics.json").read_text())
+    return res
+
+
+def _simulate_job(plain, key, cache_dir):
+    return simulate_entry(plain, key, Path(cache_dir))
+
+
+Progress = Callable[[str], None]
+
+
+def _print(line: str) -> None:
+    print(line, flush=True)
+
+
+class Runner:
+    """Executes runs through the cache; one line of progress per run."""
+
+    def __init__(self, cache_dir: Path | str = CACHE_DIR, n_jobs: int | None = None,
+                 progress: Progress | None = _print):
+        self.cache_dir = Path(cache_dir)
+        self.n_jobs = n_jobs or os.cpu_count() or 1
+        self.progress = progress or (lambda line: None)
+        self.results: dict[Run, RunResult] = {}
+        self._count = 0
+
+    def _prepare(self, run: Run) -> RunResult:
+        res = RunResult(run)
+        try:
+            res.config = resolved_config(run.overrides)
+        except Exception as exc:  # a malformed override or an unknown choice
+            res.error = f"{type(exc).__name__}: {exc}".splitlines()[0]
+            return res
+        res.config_hash = config_hash(res.config)
+        res.key = _sha(res.config_hash + code_version())
+        return res
+
+    def _report(self, res: RunResult, total: int) -> None:
+        self._count += 1
+        state = "error" if res.error else ("hit " if res.cached else "miss")
+        tail = f"  {res.error}" if res.error else f"  {res.outcome}  {res.seconds:5.2f} s"
+        label = res.run.label or res.run.overrides[0]
+        self.progress(f"[{self._count:3d}/{total}] {state} {label:34s} {' '.join(res.run.overrides[1:])}{tail}")
+
+    def run_all(self, runs: Iterable[Run]) -> dict[Run, RunResult]:
+        """Execute every run not yet done: cache hits are loaded, misses simulated in parallel."""
+        todo = [r for r in dict.fromkeys(runs) if r not in self.results]
+        prepared = [self._prepare(r) for r in todo]
+        _PLAIN.flush()
+        total = self._count + len(prepared)
+        misses = []
+        for res in prepared:
+            self.results[res.run] = res
+            if res.error:
+                self._report(res, total)
+            elif (self.cache_dir / res.key).is_dir():
+                res.cached = True
+                load_entry(res, self.cache_dir)
+                self._report(res, total)
+            else:
+                misses.append(res)
+        # several runs may share one config (same key): simulate each key once
+        by_key: dict[str, list[RunResult]] = {}
+        for res in misses:
+            by_key.setdefault(res.key, []).append(res)
+        jobs = [(group[0].config, key) for key, group in by_key.items()]
+        for key, (seconds, error) in self._execute(jobs):
+            for res in by_key[key]:
+                res.seconds, res.error = seconds, error
+                if not error:
+                    load_entry(res, self.cache_dir)
+                self._report(res, total)
+        return {r: self.results[r] for r in runs}
+
+    def _execute(self, jobs):
+        if len(jobs) <= 1 or self.n_jobs == 1:
+            for plain, key in jobs:
+                yield key, simulate_entry(plain, key, self.cache_dir)
+            return
+        from joblib import Parallel, delayed
+
+        keys = [key for _, key in jobs]
+        # longest first would need a model of run time; submission order is fine at this size
+        out = Parallel(n_jobs=min(self.n_jobs, len(jobs)), return_as="generator_unordered")(
+            delayed(_indexed)(i, plain, key, str(self.cache_dir)) for i, (plain, key) in enumerate(jobs))
+        for i, value in out:
+            yield keys[i], value
+
+    def get(self, run: Run) -> RunResult:
+        if run not in self.results:
+            self.run_all([run])
+        return self.results[run]
+
+
+def _indexed(i, plain, key, cache_dir):
+    return i, _simulate_job(plain, key, cache_dir)
+
+
+# ---------------------------------------------------------------------------- other computations
+
+def memo_json(cache_dir: Path, kind: str, payload: Any, compute: Callable[[], Any]) -> Any:
+    """A JSON-able computation (e.g. a stability boundary) cached like a run."""
+    key = _sha(kind + json.dumps(payload, sort_keys=True, default=str) + code_version())
+    path = Path(cache_dir) / "memo" / f"{kind}-{key[:24]}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    value = compute()
+    write_json(path, value)
+    return json.loads(path.read_text())
+
+
+def yaml_of(plain: dict) -> str:
+    return OmegaConf.to_yaml(OmegaConf.create(plain))
+
+
+__all__ = ["Run", "RunResult", "Runner", "scenario_run", "compose_run", "code_version", "config_hash",
+           "memo_json", "yaml_of", "write_atomic", "CACHE_DIR"]

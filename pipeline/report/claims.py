@@ -1,0 +1,583 @@
+"""Claims of the thesis that a simulation can test, each measured and judged by a stated rule.
+
+Per-figure statements (sec. 3.3.1, ch. 5) and the tuning statements of ch. 5:
+small k3/k4 do not hold the pendulum, k3 sets the pendulum's settling time, k4
+the cart's overshoot, c1 and c3 the overshoot, c2 the settling time, and the
+growing oscillation for c1 > 84. A verdict is computed from :class:`Check` s
+(all pass: reproduced; some: partly; none: not reproduced); the thresholds are
+in each check's ``criterion``. Nothing here is typed in from a result.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pipeline.report import analysis as an
+from pipeline.report.cache import Run, scenario_run
+from pipeline.report.figures import COLORS, plt
+from pipeline.report.registry import Check, ClaimItem, FigureItem, Verdict, claim, figure
+
+#: "small" cart displacement: less than half the 0.5 m moves the thesis commands elsewhere
+SMALL_CART_M = 0.25
+#: "small" pendulum deviation
+SMALL_ANGLE_DEG = 5.0
+#: "approximately +/-15 deg": within 20 %
+PEAK_15_BAND = (12.0, 18.0)
+
+FIG = {n: name for n, name in [
+    (4, "fig04_impulse"), (5, "fig05_release_5deg"), (6, "fig06_lqr_linear_theta5"),
+    (7, "fig07_lqr_linear_x05"), (8, "fig08_lqr_linear_theta5_x05"), (9, "fig09_step_reference"),
+    (10, "fig10_square_reference"), (11, "fig11_release_10deg"), (12, "fig12_noise_x_square"),
+    (13, "fig13_noise_x_theta_square")]}
+
+
+def R(n: int, *extra: str, label: str = "") -> Run:
+    return scenario_run(FIG[n], *extra, label=label)
+
+
+def _data(ctx, run: Run):
+    res = ctx.result(run)
+    if not res.ok:
+        raise RuntimeError(f"run failed: {res.error}")
+    return res.trajectory, res.metrics
+
+
+def _deg(df, col="theta"):
+    return np.degrees(df[col].to_numpy())
+
+
+def _fmt(v, unit="", digits=3):
+    if v is None:
+        return "—"
+    if isinstance(v, float):
+        return f"{v:.{digits}g}{unit}"
+    return f"{v}{unit}"
+
+
+# ---------------------------------------------------------------------------- open loop (sec. 3.3.1)
+
+def _open_loop(ctx, n: int, origin_band: float, origin_words: str) -> Verdict:
+    df, m = _data(ctx, R(n))
+    theta_final = an.angle_mod_deg(df["theta"].iloc[-1])
+    th = _deg(df)
+    level = 180.0 * round(th[-1] / 180.0)  # the hanging position it ended in (180, -180, 540 ...)
+    x = df["x"].to_numpy()
+    checks = [
+        Check("pendulum falls (max |θ|, deg)", round(m["peak_abs_theta_deg"], 2),
+              m["peak_abs_theta_deg"] > 90, "> 90°"),
+        Check("settles hanging (final θ mod 360°, deg)", round(theta_final, 3), abs(theta_final - 180.0) < 1.0,
+              "within 1° of 180°"),
+        Check("oscillates about the hanging position (crossings of it)", an.crossings(th, level, 1.0),
+              an.crossings(th, level, 1.0) >= 2, "≥ 2 crossings beyond ±1°"),
+        Check("cart moves back and forth (direction reversals)", an.reversals(x, 1e-3),
+              an.reversals(x, 1e-3) >= 2, "≥ 2 reversals larger than 1 mm"),
+        Check(f"cart comes to rest {origin_words} (final |x|, m)", round(abs(x[-1]), 5), abs(x[-1]) <= origin_band,
+              f"≤ {origin_band:g} m"),
+    ]
+    return Verdict.from_checks(checks, f"final θ = {theta_final:.2f}° (mod 360), final x = {x[-1] * 100:.2f} cm, "
+                                       f"max |x| = {np.abs(x).max() * 100:.2f} cm")
+
+
+def _fig4(ctx):
+    v = _open_loop(ctx, 4, 0.05, "near the origin")
+    df, _ = _data(ctx, R(4))
+    cfg = ctx.result(R(4)).config
+    beq, impulse = cfg["plant"]["params"]["Beq"], cfg["signals"]["input"]["area"]
+    v.summary += (f"; momentum balance predicts the rest position impulse/Beq = {impulse / beq * 100:.2f} cm "
+                  f"(the chosen 0.1 N s impulse: see the ambiguity register)")
+    return v
+
+
+claim(ClaimItem(
+    "C04", "cart", "sec. 3.3.1, Fig. 4",
+    "o carro desloca-se para frente e para trás dentro de um pequeno deslocamento da origem, praticamente "
+    "atingindo o repouso, em uma posição próxima à origem [...] o pêndulo cai de sua posição vertical invertida e "
+    "oscila em torno de sua posição vertical para baixo, até atingir o equilíbrio em θ = 180°.",
+    "After a small push the cart moves back and forth a little and comes practically to rest near the origin; the "
+    "pendulum falls, oscillates about the hanging position and settles at 180°.",
+    "Open-loop run of fig04_impulse (30 s): peak and final θ, crossings of the hanging position, direction "
+    "reversals of the cart and its final position.",
+    _fig4, runs=(R(4),), figure=4))
+
+claim(ClaimItem(
+    "C05", "cart", "sec. 3.3.1, Fig. 5",
+    "novamente o pêndulo cai oscilando em torno de sua posição de equilíbrio, até atingir a posição vertical para "
+    "baixo θ = 180° [...] o movimento do pêndulo provoca um deslocamento para frente e para trás do carro, dentro "
+    "de um pequeno deslocamento da origem, praticamente atingindo o repouso, na própria origem",
+    "Released from 5°, the pendulum falls, oscillates and settles at 180°; its motion pushes the cart back and forth "
+    "and the cart comes practically to rest at the origin itself.",
+    "Open-loop run of fig05_release_5deg (30 s): as C04, with the cart's rest position within 1 mm of the origin "
+    "(no external impulse: the momentum balance (3.17) puts it at the origin).",
+    lambda ctx: _open_loop(ctx, 5, 1e-3, "at the origin"), runs=(R(5),), figure=5))
+
+
+# ---------------------------------------------------------------------------- LQR on (4.1) (sec. 5.1)
+
+def _deviation_deg(th: np.ndarray) -> float:
+    """Pendulum deviation: max |θ| on the side opposite its start (the whole run if it starts at 0)."""
+    if abs(th[0]) < 1e-9:
+        return float(np.max(np.abs(th)))
+    opposite = th[np.sign(th) == -np.sign(th[0])]
+    return float(np.max(np.abs(opposite))) if opposite.size else 0.0
+
+
+def _lqr_case(ctx, n: int) -> Verdict:
+    df, m = _data(ctx, R(n))
+    x, th = df["x"].to_numpy(), _deg(df)
+    xband = 0.01 * max(np.abs(x).max(), 1e-3)
+    checks = []
+    if n == 6:
+        checks.append(Check("cart displacement is small (max |x|, m)", round(np.abs(x).max(), 4),
+                            np.abs(x).max() < SMALL_CART_M, f"< {SMALL_CART_M} m"))
+    checks += [
+        Check("cart returns to the origin (settling time of x, s)", m["settling_time_x"],
+              m["settling_time_x"] is not None, "settles in the band max(2 % of the move, 5 mm) within the horizon"),
+        Check("cart does not oscillate (crossings of its final value)", an.crossings(x, x[-1], xband),
+              an.crossings(x, x[-1], xband) <= 1, "≤ 1 crossing beyond 1 % of its largest |x| (one overshoot is "
+                                                  "not an oscillation)"),
+    ]
+    if n in (7, 8):
+        dev = _deviation_deg(th)
+        checks.append(Check("pendulum deviation is small (deg)", round(dev, 3), dev < SMALL_ANGLE_DEG,
+                            f"< {SMALL_ANGLE_DEG}° (on the side opposite its start)"))
+    thband = 0.01 * max(np.abs(th).max(), 1e-3)
+    checks += [
+        Check("pendulum returns to 0 (settling time of θ, s)", m["settling_time_theta"],
+              m["settling_time_theta"] is not None, "within ±0.5° for good within the horizon"),
+        Check("pendulum does not oscillate (crossings of 0)", an.crossings(th, 0.0, thband),
+              an.crossings(th, 0.0, thband) <= 1, "≤ 1 crossing beyond 1 % of its largest |θ|"),
+    ]
+    return Verdict.from_checks(checks, f"max |x| = {np.abs(x).max():.3f} m, final x = {x[-1] * 1000:.2f} mm, "
+                                       f"θ from {th.min():.2f}° to {th.max():.2f}°")
+
+
+_LQR_TEXT = {
+    6: ("o carro apresenta um pequeno deslocamento com relação à origem, rapidamente retornando à sua posição "
+        "original sem sofrer oscilações [...] o pêndulo tende a retornar para sua posição de equilíbrio mais "
+        "próxima, nesse caso, sua própria origem, mantendo-se estável.",
+        "θ0 = 5°: the cart moves a little and returns to the origin without oscillating; the pendulum returns to 0 "
+        "and stays there."),
+    7: ("o carro desloca-se para a posição de origem, sem sofrer oscilações [...] o pêndulo sofre um pequeno "
+        "deslocamento, retornando, sem oscilações, para sua própria origem, mantendo-se estável.",
+        "x0 = 0.5 m: the cart returns to the origin without oscillating; the pendulum deviates a little and returns "
+        "to 0 without oscillating."),
+    8: ("o carro desloca-se para a posição de origem, sem sofrer oscilações [...] o pêndulo sofre um pequeno "
+        "deslocamento, retornando, sem oscilações, para sua posição de equilíbrio mais próxima",
+        "θ0 = 5°, x0 = 0.5 m: as Fig. 7."),
+}
+for _n, (_pt, _en) in _LQR_TEXT.items():
+    claim(ClaimItem(
+        f"C{_n:02d}", "cart", f"sec. 5.1, Fig. {_n}", _pt, _en,
+        f"Run {FIG[_n]} (the printed (4.1) model with the LQR of Appendix B, 30 s): settling of x and θ "
+        "(metrics bands), crossings of the final value / of zero with a 1 % hysteresis band.",
+        (lambda n: lambda ctx: _lqr_case(ctx, n))(_n), runs=(R(_n),), figure=_n))
+
+
+# ---------------------------------------------------------------------------- (4.19), no noise (sec. 5.2)
+
+def _fig9(ctx):
+    df, m = _data(ctx, R(9))
+    x = df["x"].to_numpy()
+    checks = [
+        Check("cart reaches 0.5 m (settling time of x, s)", m["settling_time_x"], m["settling_time_x"] is not None,
+              "settles within max(2 % of 0.5 m, 5 mm)"),
+        Check("final |x − 0.5| (m)", round(abs(x[-1] - 0.5), 5), abs(x[-1] - 0.5) <= 0.005, "≤ 5 mm"),
+        Check("pendulum deflects (max |θ|, deg)", round(m["peak_abs_theta_deg"], 3), m["peak_abs_theta_deg"] >= 1.0,
+              "≥ 1°"),
+        Check("pendulum settles (settling time of θ, s)", m["settling_time_theta"],
+              m["settling_time_theta"] is not None, "within ±0.5° for good within the horizon"),
+    ]
+    return Verdict.from_checks(checks, f"peak |θ| {m['peak_abs_theta_deg']:.2f}°, x settles after "
+                                       f"{_fmt(m['settling_time_x'], ' s')}")
+
+
+claim(ClaimItem(
+    "C09", "cart", "sec. 5.2, Fig. 9",
+    "o carro descola-se até a posição de referência, acarretando ao pêndulo um deslocamento angular, como esperado, "
+    "para compensar a movimentação do carro até que ambos estabilizassem.",
+    "The cart moves to the 0.5 m reference; the pendulum deflects to compensate, and both settle.",
+    "Run fig09_step_reference (20 s): settling of x and θ, final error, peak |θ|.",
+    _fig9, runs=(R(9),), figure=9))
+
+
+def _fig10(ctx):
+    df, m = _data(ctx, R(10))
+    seg = m["segments"]
+    peaks = [s["peak_abs_theta_deg"] for s in seg]
+    settled = [s["settling_time_x"] is not None for s in seg]
+    checks = [
+        Check("cart tracks every level (segments settled)", f"{sum(settled)}/{len(seg)}", all(settled),
+              "x settles within every reference segment"),
+        Check("stays upright (outcome)", m["outcome"], m["outcome"] == "ok", "ok"),
+        Check("deflection at the change to −0.5 m / at the first change", round(peaks[1] / peaks[0], 3),
+              peaks[1] > peaks[0], "> 1"),
+    ]
+    return Verdict.from_checks(checks, f"peak |θ| {peaks[0]:.2f}° after the first change (0 → 0.5 m), "
+                                       f"{peaks[1]:.2f}° after the change to −0.5 m")
+
+
+claim(ClaimItem(
+    "C10", "cart", "sec. 5.2, Fig. 10",
+    "assim que a posição de referência se torna x = −0.5 m, o pêndulo apresenta um deslocamento angular em sentido "
+    "contrário [...] Nota-se que esse deslocamento angular passa a ser maior que o primeiro, visto que a distância a "
+    "ser percorrida pelo carro também é maior.",
+    "With the square-wave reference the cart tracks; the deflection at the change to −0.5 m is larger than the first "
+    "one, since the cart travels farther.",
+    "Run fig10_square_reference (40 s, period 20 s): per-segment settling and peak |θ| (metrics 'segments').",
+    _fig10, runs=(R(10),), figure=10))
+
+
+def _fig11(ctx):
+    df, m = _data(ctx, R(11))
+    th, x = _deg(df), df["x"].to_numpy()
+    n = an.crossings(th, 0.0, 0.01 * np.abs(th).max())
+    checks = [
+        Check("pendulum oscillates about 0 (crossings of 0)", n, n >= 2, "≥ 2 crossings beyond 1 % of 10°"),
+        Check("pendulum settles (settling time of θ, s)", m["settling_time_theta"],
+              m["settling_time_theta"] is not None, "within ±0.5° for good"),
+        Check("cart displacement is small (max |x|, m)", round(np.abs(x).max(), 4), np.abs(x).max() < SMALL_CART_M,
+              f"< {SMALL_CART_M} m"),
+    ]
+    return Verdict.from_checks(checks, f"θ crosses 0 {n} times, settles after {_fmt(m['settling_time_theta'], ' s')}; "
+                                       f"max |x| = {np.abs(x).max() * 100:.1f} cm")
+
+
+claim(ClaimItem(
+    "C11", "cart", "sec. 5.2, Fig. 11",
+    "enquanto o pêndulo oscila em torno de seu ponto de equilíbrio θ = 0°, o carro sofre um pequeno deslocamento "
+    "para auxiliar em sua estabilização",
+    "Released from 10° with reference 0, the pendulum oscillates about 0 and settles; the cart moves a little.",
+    "Run fig11_release_10deg (20 s): crossings of 0, settling of θ, largest |x|.",
+    _fig11, runs=(R(11),), figure=11))
+
+
+# ---------------------------------------------------------------------------- with noise (sec. 5.3)
+
+def _noise_case(ctx, n: int) -> Verdict:
+    df, m = _data(ctx, R(n))
+    seg = m["segments"]
+    changes = seg[1:]  # the +-1 m changes; Fig. 13's first segment is dominated by its 10 deg start
+    peaks = [s["peak_abs_theta_deg"] for s in changes]
+    rms_x = an.segment_residual_rms(df, "x", "x_ref", seg)
+    df["theta_deg"] = _deg(df)
+    df["zero"] = 0.0
+    rms_th = an.segment_residual_rms(df, "theta_deg", "zero", seg)
+    lo, hi = PEAK_15_BAND
+    checks = [
+        Check("stays upright (outcome)", m["outcome"], m["outcome"] == "ok", "ok"),
+        Check("tracks with small oscillations (RMS x − x_ref, settled halves, m)", round(rms_x, 5), rms_x < 0.02,
+              "< 2 cm"),
+        Check("small oscillations about 0 (RMS θ, settled halves, deg)", round(rms_th, 3), rms_th < 1.0, "< 1°"),
+        Check("peaks at the reference changes ≈ ±15° (deg)", ", ".join(f"{p:.2f}" for p in peaks),
+              all(lo <= p <= hi for p in peaks), f"each in [{lo:g}, {hi:g}]° (±20 %)"),
+    ]
+    summary = f"peaks at the ±1 m changes {min(peaks):.2f}–{max(peaks):.2f}° (thesis: ≈ 15°)"
+    if n == 13:
+        df12, m12 = _data(ctx, R(12))
+        rms12 = an.segment_residual_rms(df12, "x", "x_ref", m12["segments"])
+        checks.insert(1, Check("cart oscillation more visible than Fig. 12 (RMS ratio 13/12)",
+                               round(rms_x / rms12, 3), rms_x > rms12, "> 1"))
+    return Verdict.from_checks(checks, summary)
+
+
+claim(ClaimItem(
+    "C12", "cart", "sec. 5.3, Fig. 12",
+    "o controlador rastreia a posição de referência satisfatoriamente, com pequenas oscilações em torno da mesma. "
+    "[...] o pêndulo mantenha-se em sua posição invertida, com pequenas oscilações em torno da posição θ = 0° e picos "
+    "durante as mudanças de posição do carro de aproximadamente ±15°.",
+    "With noise (power 1e-6) on the measured cart position the controller tracks the square wave with small "
+    "oscillations; the pendulum stays upright, oscillating a little about 0, with peaks of about ±15° at the changes.",
+    "Run fig12_noise_x_square (40 s): outcome, RMS tracking error and RMS θ over the settled half of each segment, "
+    "peak |θ| after each ±1 m change.",
+    lambda ctx: _noise_case(ctx, 12), runs=(R(12),), figure=12))
+
+claim(ClaimItem(
+    "C13", "cart", "sec. 5.3, Fig. 13",
+    "a amplitude de oscilação do carro em relação à origem é mais perceptível. Entretanto, o controlador apresenta "
+    "uma resposta satisfatória ao garantir a estabilidade do sistema, acompanhar a posição de referência e garantir "
+    "que o pêndulo mantenha-se em sua posição invertida, [...] picos [...] de aproximadamente ±15°",
+    "With noise on the measured cart position and pendulum angle (θ0 = 10°) the cart's oscillation is more visible; "
+    "the loop stays stable, tracks, keeps the pendulum upright, with peaks of about ±15° at the changes.",
+    "Run fig13_noise_x_theta_square (40 s): as C12, and the RMS tracking error compared with Fig. 12's.",
+    lambda ctx: _noise_case(ctx, 13), runs=(R(12), R(13)), figure=13))
+
+
+# ---------------------------------------------------------------------------- tuning (ch. 5)
+
+BOUNDARY_GRIDS = {
+    "controller.k3": [1, 2, 4, 6, 8, 12, 16, 24, 32, 48, 64, 90],
+    "controller.k4": [0.5, 1, 2, 4, 6, 8, 12, 16],
+    "controller.c1": [10, 20, 40, 60, 70, 80, 90, 100, 120],
+}
+NOMINAL = {"controller.k3": 90.0, "controller.k4": 16.0, "controller.c1": 10.0, "controller.c2": 1.0,
+           "controller.c3": 15.0}
+PARAM_SETS = {"Appendix A": (), "Table 1": ("plant=cart_pendulum_table1",)}
+
+
+def boundary(ctx, param: str, scenario: int = 11, plant: tuple[str, ...] = ()) -> dict:
+    base = [f"scenario={FIG[scenario]}", *plant]
+    payload = {"base": base, "param": param, "grid": BOUNDARY_GRIDS[param],
+               "config": ctx.config_hash(Run(tuple(base)))}
+    return ctx.memo("boundary", payload,
+                    lambda: an.stability_boundary(base, param, BOUNDARY_GRIDS[param], NOMINAL[param]))
+
+
+def _small_gain_runs(ctx) -> tuple[Run, ...]:
+    out = []
+    for p in ("controller.k3", "controller.k4"):
+        b = boundary(ctx, p)["boundary"]
+        if b is not None:
+            out += [R(11, f"{p}={0.8 * b:.4g}", "sim.t_end=60", label=f"{p} = 0.8 × boundary"),
+                    R(11, f"{p}={1.25 * b:.4g}", "sim.t_end=60", label=f"{p} = 1.25 × boundary")]
+    return tuple(out)
+
+
+def _small_gains(ctx):
+    checks, parts = [], []
+    runs = iter(_small_gain_runs(ctx))
+    for p in ("controller.k3", "controller.k4"):
+        name = p.split(".")[1]
+        b = boundary(ctx, p)
+        checks.append(Check(f"{name}: a lower stability limit exists (eigenvalues, others at nominal)",
+                            None if b["boundary"] is None else round(b["boundary"], 3),
+                            b["boundary"] is not None and b["stable_side"] == "above",
+                            f"largest Re(pole) crosses 0 below the nominal {name} = {NOMINAL[p]:g}"))
+        if b["boundary"] is None:
+            continue
+        below, above = ctx.result(next(runs)), ctx.result(next(runs))
+        checks.append(Check(f"{name} = 0.8 × limit: pendulum not held (outcome, 60 s from 10°)", below.outcome,
+                            below.outcome in ("fallen", "singular"), "fallen or singular"))
+        checks.append(Check(f"{name} = 1.25 × limit: pendulum held (outcome)", above.outcome,
+                            above.outcome == "ok", "ok"))
+        parts.append(f"{name} ≥ {b['boundary']:.3g} holds ({name} nominal {NOMINAL[p]:g})")
+    return Verdict.from_checks(checks, "; ".join(parts) + " — with the other gains at their nominal values",
+                               figures=("tuning_k_boundaries",))
+
+
+claim(ClaimItem(
+    "T1", "cart", "ch. 5 (tuning)",
+    "verificou-se que, para valores pequenos de k3 e k4 o sistema não mantinha o pêndulo em sua posição invertida",
+    "For small k3 and k4 the system did not hold the pendulum upright.",
+    "Closed-loop eigenvalues of (4.19) linearized at the origin (pipeline.linearization.closed_loop_poles), scanned "
+    "over k3 (k4 = 16) and over k4 (k3 = 90) and bisected to the smallest stabilizing value; confirmed by simulating "
+    "Fig. 11's 10° release for 60 s at 0.8× and 1.25× that value.",
+    _small_gains, runs=_small_gain_runs))
+
+# Sweeps: (param, scenario, grid, metric, label, effect rule)
+SWEEP_T_END = "sim.t_end=40"   # long enough for the slowest settling in the grids below
+SWEEPS = {
+    "k3": ("controller.k3", 11, [12, 15, 20, 30, 45, 90, 180, 270], "settling_time_theta",
+           "pendulum settling time [s]", ()),
+    "k4": ("controller.k4", 9, [10, 12, 16, 24, 32, 64], "overshoot_x", "cart overshoot [m]", (SWEEP_T_END,)),
+    "c1": ("controller.c1", 9, [2.5, 5, 10, 20, 40, 60, 80], "overshoot_x", "cart overshoot [m]", (SWEEP_T_END,)),
+    "c3": ("controller.c3", 9, [3, 5, 7.5, 10, 15, 20, 25], "overshoot_x", "cart overshoot [m]", (SWEEP_T_END,)),
+    "c2": ("controller.c2", 9, [0.75, 1, 1.5, 2, 4, 8], "settling_time_x", "cart settling time [s]",
+           (SWEEP_T_END,)),
+}
+#: an effect counts when the metric spans at least this much over the holding points
+EFFECT_RULE = {"overshoot_x": (0.005, "max − min ≥ 5 mm (1 % of the 0.5 m step)"),
+               "settling_time_theta": (0.25, "max − min ≥ 25 % of the value at the nominal gain"),
+               "settling_time_x": (0.25, "max − min ≥ 25 % of the value at the nominal gain")}
+RHO_MIN = 0.8
+
+
+def sweep_runs(key: str) -> list[Run]:
+    param, fig, grid, _, _, extra = SWEEPS[key]
+    return [R(fig, f"{param}={v}", *extra, label=f"sweep {key}") for v in grid]
+
+
+def sweep_data(ctx, key: str) -> dict:
+    param, fig, grid, metric, ylabel, _ = SWEEPS[key]
+    values, outcomes = [], []
+    for run in sweep_runs(key):
+        res = ctx.result(run)
+        outcomes.append(res.outcome)
+        values.append(res.metrics.get(metric) if res.ok and res.outcome == "ok" else None)
+    return {"param": key, "grid": grid, "metric": metric, "values": values, "outcomes": outcomes,
+            "ylabel": ylabel, "nominal": NOMINAL[param], "scenario": FIG[fig]}
+
+
+def _sweep_verdict(ctx, key: str) -> Verdict:
+    d = sweep_data(ctx, key)
+    tr = an.trend(d["grid"], d["values"])
+    threshold, words = EFFECT_RULE[d["metric"]]
+    checks = [Check("holding sweep points with the metric defined", tr["n"], tr["n"] >= 4, "≥ 4")]
+    if tr["rho"] is not None:
+        spread = tr["max"] - tr["min"]
+        if d["metric"].startswith("settling"):
+            ref = d["values"][d["grid"].index(d["nominal"])]
+            effect, need = spread, threshold * (ref or 0.0)
+        else:
+            effect, need = spread, threshold
+        checks.append(Check(f"effect size (max − min of {d['metric']})", round(effect, 4), effect >= need, words))
+        checks.append(Check("monotone trend (Spearman ρ)", round(tr["rho"], 3), abs(tr["rho"]) >= RHO_MIN,
+                            f"|ρ| ≥ {RHO_MIN}"))
+    vals = ", ".join(f"{g:g}: {_fmt(v)}" + ("" if o == "ok" else f" ({o})")
+                     for g, v, o in zip(d["grid"], d["values"], d["outcomes"]))
+    direction = "" if tr["rho"] is None else (" rises" if tr["rho"] > 0 else " falls") + f" with {key}"
+    return Verdict.from_checks(checks, f"{d['metric']}{direction} on {d['scenario']}: {vals}",
+                               figures=(f"tuning_sweep_{key}",))
+
+
+_TUNING = [
+    ("T2", "k3", "percebeu-se que k3 tem influência no tempo de acomodação do pêndulo",
+     "k3 influences the pendulum's settling time."),
+    ("T3", "k4", "[percebeu-se que] k4 [tem influência] no sobressalto para a posição do carro",
+     "k4 influences the overshoot of the cart position."),
+    ("T4", "c1", "constatou-se que as constantes c1 e c3 influenciavam o sobressalto do sistema",
+     "c1 influences the overshoot."),
+    ("T5", "c3", "constatou-se que as constantes c1 e c3 influenciavam o sobressalto do sistema",
+     "c3 influences the overshoot."),
+    ("T6", "c2", "enquanto c2 manipulava seu tempo de acomodação", "c2 changes the settling time."),
+]
+for _id, _key, _pt, _en in _TUNING:
+    _param, _fig, _grid, _metric, _, _extra = SWEEPS[_key]
+    claim(ClaimItem(
+        _id, "cart", "ch. 5 (tuning)", _pt, _en,
+        f"Sweep {_key} over {_grid} (other gains nominal) on {FIG[_fig]}"
+        + (f" with {' '.join(_extra)}" if _extra else "") + f"; metric {_metric} of the runs that hold. "
+        "Rule: an effect (see the check) and a monotone trend (|Spearman ρ| ≥ 0.8).",
+        (lambda k: lambda ctx: _sweep_verdict(ctx, k))(_key), runs=tuple(sweep_runs(_key))))
+
+
+# c1 > 84: eigenvalues, then simulation on both sides
+C1_START = "plant.initial_state.theta=${deg:1}"   # a small push, so the linear growth is visible
+C1_T_END = "sim.t_end=60"
+
+
+def _c1_runs(ctx) -> tuple[Run, ...]:
+    out = []
+    for set_name, plant in PARAM_SETS.items():
+        b = boundary(ctx, "controller.c1", plant=plant)["boundary"]
+        if b is None:
+            continue
+        for factor in (0.98, 1.02):
+            out.append(R(11, *plant, f"controller.c1={factor * b:.4g}", C1_START, C1_T_END,
+                         label=f"c1 = {factor:g} × boundary ({set_name})"))
+    return tuple(out)
+
+
+def _c1(ctx):
+    checks, parts = [], []
+    runs = {r.label: r for r in _c1_runs(ctx)}
+    for set_name, plant in PARAM_SETS.items():
+        b = boundary(ctx, "controller.c1", plant=plant)
+        c1b = b["boundary"]
+        parts.append(f"{set_name}: boundary c1 = {_fmt(c1b, '', 4)}")
+        if set_name == "Appendix A":
+            checks.append(Check("c1 boundary, Appendix A (eigenvalues)", None if c1b is None else round(c1b, 3),
+                                c1b is not None and abs(c1b - 84) <= 1 and b["stable_side"] == "below",
+                                "a complex pair crosses into Re > 0 within 84 ± 1, stable below"))
+        if c1b is None:
+            continue
+        below = ctx.result(runs[f"c1 = 0.98 × boundary ({set_name})"])
+        above = ctx.result(runs[f"c1 = 1.02 × boundary ({set_name})"])
+        rb, ra = an.envelope_ratio(below.trajectory), an.envelope_ratio(above.trajectory)
+        amp = an.window_peak(above.trajectory, "theta", 40, 60)
+        parts.append(f"envelope ratio (peak |θ| 40–60 s / 5–25 s) {rb:.3g} at c1 = {0.98 * c1b:.4g}, "
+                     f"{ra:.3g} at {1.02 * c1b:.4g} (peak |θ| {math.degrees(amp):.1f}° at the end, "
+                     f"outcome {above.outcome})")
+        if set_name == "Appendix A":
+            checks.append(Check("just below: oscillation decays (envelope ratio)", round(rb, 4), rb < 1, "< 1"))
+            checks.append(Check("just above: oscillation grows (envelope ratio)", round(ra, 4), ra > 1, "> 1"))
+    return Verdict.from_checks(checks, "; ".join(parts) + ". Above the boundary the growth saturates in a limit "
+                                                          "cycle rather than a fall (see the figure).",
+                               figures=("tuning_c1_boundary",))
+
+
+claim(ClaimItem(
+    "T7", "cart", "ch. 5 (tuning)",
+    "Notou-se também que, para c1 > 84, o sistema começa a oscilar de forma crescente.",
+    "For c1 > 84 the system starts to oscillate with growing amplitude.",
+    "Closed-loop eigenvalues of (4.19) at the origin scanned over c1 and bisected to where the largest real part "
+    "crosses 0 (both parameter sets); then Fig. 11's loop started from θ0 = 1° simulated for 60 s at 0.98× and "
+    "1.02× the boundary: the oscillation's envelope must decay below and grow above.",
+    _c1, runs=_c1_runs))
+
+
+# ---------------------------------------------------------------------------- tuning figures
+
+def _sweep_plot(trajs, item, extra):
+    d = extra
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    fig.subplots_adjust(left=0.12, right=0.97, top=0.9, bottom=0.14)
+    ok = [(g, v) for g, v in zip(d["grid"], d["values"]) if v is not None]
+    bad = [(g, o) for g, v, o in zip(d["grid"], d["values"], d["outcomes"]) if v is None]
+    if ok:
+        ax.plot(*zip(*ok), "o-", color=COLORS[0], label="holds")
+    for g, o in bad:
+        ax.axvline(g, color=COLORS[1], linestyle=":", linewidth=1.0)
+    if bad:
+        ax.plot([], [], ":", color=COLORS[1], label="not held / not settled: " + ", ".join(f"{g:g}" for g, _ in bad))
+    ax.axvline(d["nominal"], color="k", linestyle="--", linewidth=0.8, label=f"nominal {d['param']} = {d['nominal']:g}")
+    ax.set_xscale("log")
+    ax.set_xlabel(d["param"])
+    ax.set_ylabel(d["ylabel"])
+    ax.set_title(item.title, fontsize=10)
+    ax.legend(loc="best")
+    return fig
+
+
+for _key in SWEEPS:
+    figure(FigureItem(
+        f"tuning_sweep_{_key}", "tuning", f"Sweep of {_key} on {FIG[SWEEPS[_key][1]]}: {SWEEPS[_key][4]}",
+        runs={}, plot=_sweep_plot, data=(lambda k: lambda ctx: sweep_data(ctx, k))(_key),
+        caption=f"Claim {[c[0] for c in _TUNING if c[1] == _key][0]}: {SWEEPS[_key][3]} against {_key} (others "
+                "nominal); dotted lines mark gains at which the run falls or does not settle within the horizon."))
+
+
+def _k_boundary_data(ctx):
+    return {p: boundary(ctx, p) for p in ("controller.k3", "controller.k4")}
+
+
+def _scan_axes(ax, b, title):
+    ax.plot(b["grid"], b["max_real"], "o-", color=COLORS[0])
+    ax.axhline(0.0, color="k", linewidth=0.8)
+    if b["boundary"] is not None:
+        ax.axvline(b["boundary"], color=COLORS[1], linestyle="--", label=f"boundary {b['boundary']:.4g}")
+        ax.legend(loc="best")
+    ax.set_xscale("log")
+    ax.set_xlabel(b["param"].split(".")[1])
+    ax.set_ylabel("largest Re(pole) [1/s]")
+    ax.set_title(title, fontsize=10)
+
+
+def _k_boundary_plot(trajs, item, extra):
+    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.4))
+    fig.subplots_adjust(left=0.08, right=0.98, top=0.9, bottom=0.15, wspace=0.28)
+    for ax, p in zip(axes, ("controller.k3", "controller.k4")):
+        _scan_axes(ax, extra[p], f"{p.split('.')[1]} (others nominal)")
+    return fig
+
+
+figure(FigureItem("tuning_k_boundaries", "tuning", "Small k3, k4: closed-loop stability limits", runs={},
+                  plot=_k_boundary_plot, data=_k_boundary_data,
+                  caption="Claim T1: largest real part of the closed loop's poles (linearized at the origin) "
+                          "against k3 and k4; the dashed line is the bisected limit."))
+
+
+def _c1_data(ctx):
+    runs = {r.label: r for r in _c1_runs(ctx)}
+    return {"scan": boundary(ctx, "controller.c1"),
+            "runs": {label: ctx.result(r).trajectory for label, r in runs.items() if "Appendix A" in label}}
+
+
+def _c1_plot(trajs, item, extra):
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(9.0, 3.6), gridspec_kw={"width_ratios": [1, 1.6]})
+    fig.subplots_adjust(left=0.08, right=0.98, top=0.9, bottom=0.14, wspace=0.25)
+    _scan_axes(ax0, extra["scan"], "c1 (Appendix A, others nominal)")
+    ax0.set_xscale("linear")
+    for i, (label, df) in enumerate(extra["runs"].items()):
+        ax1.plot(df["t"], np.degrees(df["theta"]), color=COLORS[i], linewidth=0.9, label=label)
+    ax1.set_xlabel("time t [s]")
+    ax1.set_ylabel("pendulum angle θ [deg]")
+    ax1.set_title("θ0 = 1°, just below and just above the boundary", fontsize=10)
+    ax1.legend(loc="upper left")
+    return fig
+
+
+figure(FigureItem("tuning_c1_boundary", "tuning", "c1 > 84: the growing oscillation", runs={},
+                  plot=_c1_plot, data=_c1_data,
+                  caption="Claim T7: left, the largest real part of the closed loop's poles against c1; right, the "
+                          "pendulum angle just below (decays) and just above (grows to a limit cycle) the boundary."))

@@ -1,0 +1,184 @@
+"""What the report is made of: registries of small items, filled by the item modules.
+
+The reporter's core (:mod:`pipeline.report.report`) knows only these types. A new
+part of the reproduction (the DC-motor actuator, the two-wheel plant, regions of
+attraction) adds a module that appends to the lists below -- figures, tables,
+claims, ambiguities, and a :class:`Section` for each new heading -- and is named in
+:data:`ITEM_MODULES`; nothing else changes.
+
+Every item computes from run results (:class:`~pipeline.report.cache.RunResult`,
+whose trajectory is the saved CSV) at report time; nothing is typed in.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import pandas as pd
+
+from pipeline.report.cache import Run
+
+#: modules whose import registers report items, in order
+ITEM_MODULES: list[str] = [
+    "pipeline.report.figures",
+    "pipeline.report.tables",
+    "pipeline.report.claims",
+    "pipeline.report.ambiguities",
+]
+
+VERDICTS = ("reproduced", "partly", "not reproduced", "failed")
+
+
+@dataclass
+class Section:
+    """A heading of the report. ``kind`` picks the template block; ``key`` selects the
+    registered items whose ``section`` equals it."""
+
+    key: str
+    title: str
+    kind: str  # figures | tables | claims | ambiguities | provenance
+    intro: str = ""
+
+
+@dataclass
+class FigureItem:
+    """A figure: a function of saved trajectories (``{role: DataFrame}``), never of a live run."""
+
+    id: str
+    section: str
+    title: str
+    runs: Mapping[str, Run]
+    #: ``plot(trajectories, item, extra) -> matplotlib Figure``; ``extra = data(ctx)``
+    plot: Callable[[Mapping[str, pd.DataFrame], FigureItem, dict], Any]
+    caption: str = ""
+    thesis_figure: int | None = None
+    #: extra data the plot needs that is not a trajectory (computed at report time)
+    data: Callable[[Any], dict] | None = None
+
+
+@dataclass
+class TableItem:
+    id: str
+    section: str
+    title: str
+    build: Callable[[Any], pd.DataFrame]  # ctx -> DataFrame
+    note: str = ""
+    runs: tuple[Run, ...] = ()
+    float_format: str = "{:.4g}"
+
+
+@dataclass
+class Check:
+    """One measured condition of a claim, with the rule that judges it."""
+
+    name: str
+    value: Any
+    passed: bool
+    criterion: str
+
+
+@dataclass
+class Verdict:
+    verdict: str
+    checks: list[Check] = field(default_factory=list)
+    summary: str = ""
+    figures: tuple[str, ...] = ()
+
+    @staticmethod
+    def from_checks(checks: list[Check], summary: str = "", figures: tuple[str, ...] = ()) -> Verdict:
+        """All checks pass: reproduced; none: not reproduced; some: partly."""
+        n = sum(c.passed for c in checks)
+        verdict = "reproduced" if n == len(checks) else "not reproduced" if n == 0 else "partly"
+        return Verdict(verdict, checks, summary, figures)
+
+
+@dataclass
+class ClaimItem:
+    """A statement of the thesis that a simulation can test."""
+
+    id: str
+    section: str
+    source: str          # where in the thesis
+    quote_pt: str        # the thesis's words
+    text_en: str
+    method: str          # how it is measured, in words
+    evaluate: Callable[[Any], Verdict]  # ctx -> Verdict
+    #: runs to prefetch (in parallel) before evaluating; or ``ctx -> runs`` when they
+    #: depend on a computed value (e.g. a stability boundary)
+    runs: tuple[Run, ...] | Callable[[Any], tuple[Run, ...]] = ()
+    figure: int | None = None
+
+
+@dataclass
+class AmbiguityItem:
+    """A place where the sources are silent or contradict themselves."""
+
+    id: str
+    section: str
+    topic: str
+    sources: str         # what the sources say
+    chosen: str          # the reading the pipeline uses (and its config)
+    alternative: str     # the other reading (and its overrides)
+    evaluate: Callable[[Any], str] | None = None  # ctx -> what changes, with numbers
+    runs: tuple[Run, ...] | Callable[[Any], tuple[Run, ...]] = ()
+    not_run: str = ""    # why the alternative is not run, when it is not
+    figures: tuple[str, ...] = ()
+
+
+SECTIONS: list[Section] = []
+FIGURES: list[FigureItem] = []
+TABLES: list[TableItem] = []
+CLAIMS: list[ClaimItem] = []
+AMBIGUITIES: list[AmbiguityItem] = []
+
+
+def _add(registry: list, item):
+    if any(x.id == item.id for x in registry):
+        raise ValueError(f"duplicate report item id {item.id!r}")
+    registry.append(item)
+    return item
+
+
+def figure(item: FigureItem) -> FigureItem:
+    return _add(FIGURES, item)
+
+
+def table(item: TableItem) -> TableItem:
+    return _add(TABLES, item)
+
+
+def claim(item: ClaimItem) -> ClaimItem:
+    return _add(CLAIMS, item)
+
+
+def ambiguity(item: AmbiguityItem) -> AmbiguityItem:
+    return _add(AMBIGUITIES, item)
+
+
+def section(item: Section) -> Section:
+    if any(s.key == item.key and s.kind == item.kind for s in SECTIONS):
+        raise ValueError(f"duplicate section {item.kind}:{item.key}")
+    SECTIONS.append(item)
+    return item
+
+
+# The report's headings, in order. Extension modules insert theirs where they belong,
+# e.g. ``SECTIONS.insert(index_of("figures", "thesis") + 1, Section("motor", ..., "figures"))``.
+section(Section("thesis", "Figures 4–13 of the thesis", "figures",
+                "Each figure is rendered from its scenario's saved trajectory, in the thesis's layout: "
+                "cart position x [m] and pendulum angle θ [deg] against time, the reference dashed."))
+section(Section("cart", "Tables", "tables"))
+section(Section("cart", "Claims of the thesis, checked", "claims",
+                "Each statement of the text that a simulation can test, with the number measured and a verdict "
+                "computed by the stated rule when the report is built: all checks pass → reproduced; some → "
+                "partly; none → not reproduced."))
+section(Section("tuning", "Tuning sweeps", "figures"))
+section(Section("cart", "Ambiguity register", "ambiguities",
+                "Every place the sources are silent or contradict themselves: the reading the pipeline uses, "
+                "the alternative, and — run where it can be — what changes between them."))
+section(Section("provenance", "Provenance", "provenance"))
+
+
+def index_of(kind: str, key: str) -> int:
+    return next(i for i, s in enumerate(SECTIONS) if s.kind == kind and s.key == key)

@@ -1,0 +1,247 @@
+"""``python -m pipeline.report``: rebuild the whole reproduction under ``outputs/report/``.
+
+Two phases. First every run that any registered item needs is collected and
+executed through the cache (misses in parallel, one progress line per run).
+Then every item is built from the saved results -- figures, tables, claims,
+ambiguities -- each on its own, so one that fails is reported in its section and
+the others go on; finally the templates are rendered (``index.html``,
+``report.md``) next to ``figures/``, ``tables/``, ``configs/`` and ``report.json``.
+"""
+from __future__ import annotations
+
+import importlib
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pipeline.io import write_atomic, write_json
+from pipeline.report import registry as reg
+from pipeline.report.cache import (CACHE_DIR, Run, Runner, config_hash, data_hash, memo_json, report_version,
+                                   resolved_config, yaml_of)
+from pipeline.report.cache import _PLAIN
+
+flush_configs = _PLAIN.flush
+
+OUT_DIR = Path("outputs/report")
+
+
+def load_items() -> None:
+    for name in reg.ITEM_MODULES:
+        importlib.import_module(name)
+
+
+class Context:
+    """What an item sees: cached run results, composed configs, memoized computations."""
+
+    def __init__(self, runner: Runner):
+        self.runner = runner
+        self._configs: dict[Run, dict] = {}
+
+    def result(self, run: Run):
+        return self.runner.get(run)
+
+    def config(self, run: Run) -> dict:
+        if run not in self._configs:
+            self._configs[run] = resolved_config(run.overrides)
+        return self._configs[run]
+
+    def config_hash(self, run: Run) -> str:
+        return config_hash(self.config(run))
+
+    def memo(self, kind: str, payload: Any, compute):
+        return memo_json(self.runner.cache_dir, kind, payload, compute)
+
+
+def _error(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}".splitlines()[0]
+
+
+@dataclass
+class Built:
+    figures: dict[str, dict] = field(default_factory=dict)
+    tables: dict[str, dict] = field(default_factory=dict)
+    claims: list[dict] = field(default_factory=list)
+    ambiguities: list[dict] = field(default_factory=list)
+    failures: list[str] = field(default_factory=list)
+
+
+def _runs_of(item, ctx) -> tuple[Run, ...]:
+    runs = item.runs
+    if callable(runs):
+        runs = runs(ctx)
+    return tuple(runs.values()) if isinstance(runs, dict) else tuple(runs)
+
+
+def collect_runs(ctx: Context, built: Built) -> list[Run]:
+    runs: list[Run] = []
+    for kind, items in (("figure", reg.FIGURES), ("claim", reg.CLAIMS), ("ambiguity", reg.AMBIGUITIES),
+                        ("table", reg.TABLES)):
+        for item in items:
+            try:
+                runs += _runs_of(item, ctx)
+            except Exception as exc:  # reported again when the item itself is built
+                built.failures.append(f"{kind} {item.id}: collecting runs: {_error(exc)}")
+    return list(dict.fromkeys(runs))
+
+
+def build_figure(ctx: Context, item: reg.FigureItem, out: Path) -> dict:
+    from pipeline.report.figures import render, save, thesis_title
+
+    entry = {"id": item.id, "section": item.section, "title": item.title, "caption": item.caption,
+             "thesis_figure": item.thesis_figure, "runs": {}, "error": None}
+    try:
+        trajectories = {}
+        for role, run in item.runs.items():
+            res = ctx.result(run)
+            entry["runs"][role] = {"command": run.command, "config_hash": res.config_hash, "outcome": res.outcome}
+            if not res.ok:
+                raise RuntimeError(f"run '{role}' failed: {res.error}")
+            trajectories[role] = res.trajectory
+        main = next(iter(item.runs.values()), None)
+        if main is not None and item.thesis_figure is not None:
+            scen = ctx.result(main).config["scenario"]
+            entry["title"] = thesis_title(item, scen)
+            entry["caption"] = entry["caption"] or f"Thesis: {scen['claim']}"
+        shown = reg.FigureItem(**{**item.__dict__, "title": entry["title"]})
+        extra = item.data(ctx) if item.data else {}
+        base = out / "figures" / item.id
+        # the image is a function of the data, the title and the report code: re-draw only if one changed
+        key = data_hash({"title": entry["title"], "runs": [ctx.result(r).key for r in item.runs.values()],
+                         "extra": extra, "code": report_version()})
+        stamp = base.with_suffix(".key")
+        png, svg = base.with_suffix(".png"), base.with_suffix(".svg")
+        if stamp.exists() and stamp.read_text() == key and png.exists() and svg.exists():
+            entry["cached"] = True
+        else:
+            save(render(shown, trajectories, extra), base)
+            write_atomic(stamp, key)
+            entry["cached"] = False
+        entry["png"] = png.relative_to(out).as_posix()
+        entry["svg"] = svg.relative_to(out).as_posix()
+    except Exception as exc:
+        entry["error"] = _error(exc)
+        entry["traceback"] = traceback.format_exc(limit=4)
+    return entry
+
+
+def build_table(ctx: Context, item: reg.TableItem, out: Path) -> dict:
+    from pipeline.report.tables import write_table
+
+    entry = {"id": item.id, "section": item.section, "title": item.title, "note": item.note, "error": None}
+    try:
+        df = item.build(ctx)
+        paths = write_table(df, out / "tables" / item.id, item.float_format)
+        entry.update({k: p.relative_to(out).as_posix() for k, p in paths.items()})
+        entry["markdown"] = paths["md"].read_text()
+        entry["html"] = paths["html"].read_text()
+    except Exception as exc:
+        entry["error"] = _error(exc)
+        entry["traceback"] = traceback.format_exc(limit=4)
+    return entry
+
+
+def build_claim(ctx: Context, item: reg.ClaimItem) -> dict:
+    entry = {"id": item.id, "section": item.section, "source": item.source, "quote_pt": item.quote_pt,
+             "text_en": item.text_en, "method": item.method, "figure": item.figure, "error": None}
+    try:
+        v = item.evaluate(ctx)
+        if v.verdict not in reg.VERDICTS:
+            raise ValueError(f"unknown verdict {v.verdict!r}")
+        entry.update(verdict=v.verdict, summary=v.summary, figures=list(v.figures),
+                     checks=[{"name": c.name, "value": c.value, "passed": bool(c.passed), "criterion": c.criterion}
+                             for c in v.checks])
+    except Exception as exc:
+        entry.update(verdict="failed", summary=_error(exc), checks=[], figures=[], error=_error(exc))
+    return entry
+
+
+def build_ambiguity(ctx: Context, item: reg.AmbiguityItem) -> dict:
+    entry = {k: getattr(item, k) for k in ("id", "section", "topic", "sources", "chosen", "alternative", "not_run")}
+    entry.update(figures=list(item.figures), error=None, changes=None, runs=[])
+    try:
+        entry["runs"] = [{"label": r.label, "command": r.command} for r in _runs_of(item, ctx)]
+        if item.evaluate is not None:
+            entry["changes"] = item.evaluate(ctx)
+    except Exception as exc:
+        entry["error"] = _error(exc)
+    return entry
+
+
+def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: int | None = None,
+          progress=print) -> dict:
+    """Build the report; returns the summary written to ``report.json``."""
+    from pipeline.report import provenance, render
+
+    t0 = time.perf_counter()
+    out = Path(out)
+    load_items()
+    runner = Runner(cache_dir, n_jobs=n_jobs, progress=progress)
+    ctx = Context(runner)
+    built = Built()
+    runs = collect_runs(ctx, built)
+    progress(f"report: {len(runs)} runs ({runner.cache_dir}/)")
+    runner.run_all(runs)
+    t_runs = time.perf_counter()
+    progress(f"report: building {len(reg.FIGURES)} figures, {len(reg.TABLES)} tables, {len(reg.CLAIMS)} claims, "
+             f"{len(reg.AMBIGUITIES)} ambiguities")
+    for item in reg.CLAIMS:
+        built.claims.append(build_claim(ctx, item))
+    for item in reg.AMBIGUITIES:
+        built.ambiguities.append(build_ambiguity(ctx, item))
+    for item in reg.TABLES:
+        built.tables[item.id] = build_table(ctx, item, out)
+    for item in reg.FIGURES:
+        built.figures[item.id] = build_figure(ctx, item, out)
+    # configs of every run, by hash, for the provenance section
+    results = list(runner.results.values())
+    for res in results:
+        if res.config is not None:
+            path = out / "configs" / f"{res.config_hash[:16]}.yaml"
+            if not path.exists():
+                write_atomic(path, yaml_of(res.config))
+    for kind, entries in (("figure", built.figures.values()), ("table", built.tables.values()),
+                          ("ambiguity", built.ambiguities)):
+        built.failures += [f"{kind} {e['id']}: {e['error']}" for e in entries if e.get("error")]
+    built.failures += [f"claim {c['id']}: {c['error']}" for c in built.claims if c.get("error")]
+    summary = {
+        "environment": provenance.environment(),
+        "runs": provenance.run_rows(results),
+        "claims": built.claims, "ambiguities": built.ambiguities,
+        "figures": built.figures,
+        "tables": {k: {kk: vv for kk, vv in v.items() if kk not in ("html", "markdown")} for k, v in
+                   built.tables.items()},
+        "failures": sorted(set(built.failures)),
+        "timing": {"runs_seconds": t_runs - t0, "total_seconds": None,
+                   "simulated": sum(1 for r in results if not r.cached and r.ok),
+                   "cached": sum(1 for r in results if r.cached)},
+    }
+    render.render_report(out, summary, built, reg.SECTIONS)
+    flush_configs()
+    summary["timing"]["total_seconds"] = time.perf_counter() - t0
+    write_json(out / "report.json", summary)
+    verdicts = [c["verdict"] for c in built.claims]
+    progress(f"report: {out / 'index.html'} — claims: " + ", ".join(f"{verdicts.count(v)} {v}" for v in reg.VERDICTS
+                                                                    if verdicts.count(v))
+             + f"; {len(summary['failures'])} failure(s); {summary['timing']['total_seconds']:.1f} s")
+    for f in summary["failures"]:
+        progress(f"  FAILED {f}")
+    return summary
+
+
+def build_one_figure(figure_id: str, out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR,
+                     n_jobs: int | None = None, progress=print) -> int:
+    """Re-render one registered figure (its runs from the cache, simulated if missing)."""
+    load_items()
+    items = {f.id: f for f in reg.FIGURES}
+    if figure_id not in items:
+        progress(f"error: unknown figure {figure_id!r}; figures are {', '.join(items)}")
+        return 2
+    ctx = Context(Runner(cache_dir, n_jobs=n_jobs, progress=progress))
+    entry = build_figure(ctx, items[figure_id], Path(out))
+    if entry["error"]:
+        progress(f"error: figure {figure_id}: {entry['error']}")
+        return 1
+    progress(f"{figure_id}: {Path(out) / entry['png']}, {Path(out) / entry['svg']}")
+    return 0

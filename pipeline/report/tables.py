@@ -1,0 +1,221 @@
+"""Tables: pandas DataFrames computed at report time, written as CSV, Markdown, LaTeX and HTML.
+
+Cart-pendulum tables: Table 1 next to the Appendix A values, the printed (4.1)
+next to the matrices recomputed from each parameter set, what (4.1)'s entries
+imply about the parameters, the LQR gains from the printed and the recomputed
+matrices, the c1 stability boundary, and the tuning sweeps.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pipeline.controllers import lqr_design
+from pipeline.io import write_atomic
+from pipeline.plants import build_model, linear_matrices
+from pipeline.plants.cart_pendulum import PRINTED_A, PRINTED_B
+from pipeline.report.cache import Run
+from pipeline.report.registry import TableItem, table
+
+#: the thesis's Appendix A `Setup` script, line by line (the source's own primitives)
+APPENDIX_A = {"m": 0.16985, "L": 0.478, "M_total": 0.7374, "g": 9.81, "Beq": 5.4, "Bp": 2.4e-3}
+PLANTS = {"Appendix A": "plant=cart_pendulum", "Table 1": "plant=cart_pendulum_table1"}
+DESCRIPTIONS = {"M": "cart mass [kg]", "m": "pendulum mass [kg]", "l": "pivot to centre of mass [m]",
+                "J": "pendulum inertia [kg m²]", "Beq": "cart damping [N s/m]", "Bp": "pivot damping [N m s/rad]",
+                "g": "gravity [m/s²]"}
+
+
+def write_table(df: pd.DataFrame, base: Path, float_format: str = "{:.4g}") -> dict[str, Path]:
+    """``base.csv`` (full precision), ``.md``, ``.tex`` and ``.html`` (formatted)."""
+    shown = df.map(lambda v: float_format.format(v) if isinstance(v, (float, np.floating)) and np.isfinite(v)
+                   else ("—" if v is None or (isinstance(v, float) and not np.isfinite(v)) else v))
+    out = {"csv": base.with_suffix(".csv"), "md": base.with_suffix(".md"), "tex": base.with_suffix(".tex"),
+           "html": base.with_suffix(".html")}
+    write_atomic(out["csv"], df.to_csv(index=False))
+    write_atomic(out["md"], shown.to_markdown(index=False) + "\n")
+    write_atomic(out["tex"], shown.style.hide(axis="index").to_latex(hrules=True))
+    write_atomic(out["html"], shown.to_html(index=False, border=0, classes="table", escape=True))
+    return out
+
+
+def plant_config(ctx, set_name: str) -> dict:
+    return ctx.config(Run((PLANTS[set_name],)))["plant"]
+
+
+def _model(ctx, set_name: str):
+    cfg = plant_config(ctx, set_name)
+    return cfg, build_model(cfg)
+
+
+# ---------------------------------------------------------------------------- Table 1 vs Appendix A
+
+def appendix_a_values() -> dict[str, float]:
+    """The Appendix A expressions evaluated: M = 0.7374 − m, l = L/2, J = m L²/12."""
+    a = APPENDIX_A
+    return {"M": a["M_total"] - a["m"], "m": a["m"], "l": a["L"] / 2, "J": a["m"] * a["L"] ** 2 / 12,
+            "Beq": a["Beq"], "Bp": a["Bp"], "g": a["g"]}
+
+
+EXPRESSIONS = {"M": "0.7374 − m", "l": "L/2, L = 0.478", "J": "m L²/12"}
+
+
+def params_table(ctx) -> pd.DataFrame:
+    t1, aa = plant_config(ctx, "Table 1")["params"], plant_config(ctx, "Appendix A")["params"]
+    expr = appendix_a_values()
+    rows = []
+    for k in DESCRIPTIONS:
+        rows.append({"symbol": k, "parameter": DESCRIPTIONS[k], "Table 1": t1[k],
+                     "Appendix A (config)": aa[k], "Appendix A expression": EXPRESSIONS.get(k, "value"),
+                     "config = expression": bool(np.isclose(aa[k], expr[k], rtol=1e-9)),
+                     "Table 1 − Appendix A": t1[k] - aa[k],
+                     "relative difference": (t1[k] - aa[k]) / aa[k] if aa[k] else 0.0})
+    return pd.DataFrame(rows)
+
+
+table(TableItem("params", "cart", "Table 1 next to Appendix A", params_table,
+                "The two parameter sets of the thesis. The default config (plant=cart_pendulum) is Appendix A; "
+                "'config = expression' checks that conf/plant/cart_pendulum.yaml holds the Appendix A expressions. "
+                "Table 1 uses the rod length L as l (Appendix A: l = L/2)."))
+
+
+# ---------------------------------------------------------------------------- (4.1) printed vs recomputed
+
+ENTRIES = [("A", 1, 1), ("A", 1, 2), ("A", 1, 3), ("A", 3, 1), ("A", 3, 2), ("A", 3, 3), ("B", 1, 0), ("B", 3, 0)]
+
+
+def matrices_table(ctx) -> pd.DataFrame:
+    rec = {}
+    for name in PLANTS:
+        cfg, model = _model(ctx, name)
+        rec[name] = linear_matrices(cfg, model, "recomputed", "plant.linear_model")
+    rows = []
+    for mat, i, j in ENTRIES:
+        printed = (PRINTED_A if mat == "A" else PRINTED_B)[i, j]
+        row = {"entry": f"{mat}{i + 1}{j + 1}" if mat == "A" else f"B{i + 1}", "printed (4.1)": printed}
+        for name, (A, B) in rec.items():
+            v = (A if mat == "A" else B)[i, j]
+            row[f"recomputed, {name}"] = v
+            row[f"printed − {name}"] = printed - v
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+table(TableItem("matrices_41", "cart", "(4.1) as printed next to the Jacobian recomputed from each parameter set",
+                matrices_table,
+                "Non-trivial entries only (the others are 0 or 1 in all three). The thesis says (4.1) comes from "
+                "Table 1; it matches neither set — see the ambiguity register for what its entries imply.",
+                float_format="{:.4g}"))
+
+
+def implied_parameters() -> dict[str, float]:
+    """What (4.1)'s entries imply, from the structure of the Jacobian at the origin.
+
+    With ``d0 = m M l^2 + J (m+M)``: ``B2 = (m l^2 + J)/d0``, ``B4 = m l/d0``,
+    ``A23 = (m l)^2 g/d0``, ``A43 = (m+M) m g l/d0``, ``A22 = -(m l^2 + J) Beq/d0``,
+    ``A24 = -m l Bp/d0``. Hence ``m+M = A43/(g B4)``, ``m l = A23/(g B4)``,
+    ``m l^2 + J = B2 m l/B4``; given m, ``J = (m l^2 + J) - (m l)^2/m``.
+    """
+    g, A, B = APPENDIX_A["g"], PRINTED_A, PRINTED_B
+    mu = A[3, 2] / (g * B[3, 0])
+    ml = A[1, 2] / (g * B[3, 0])
+    d0 = ml / B[3, 0]
+    beta = B[1, 0] * d0
+    m = APPENDIX_A["m"]
+    return {"m+M": mu, "m l": ml, "d0": d0, "m l²+J": beta, "d0 check: (m+M)(m l²+J) − (m l)²": mu * beta - ml ** 2,
+            "Beq from A22/B2": -A[1, 1] / B[1, 0], "Beq from A42/B4": -A[3, 1] / B[3, 0],
+            "Bp from A24/B4": -A[1, 3] / B[3, 0],
+            "l with m = 0.16985": ml / m, "M with m = 0.16985": mu - m, "J with m = 0.16985": beta - ml ** 2 / m,
+            "smallest m for J ≥ 0": ml ** 2 / beta}
+
+
+def implied_table(ctx) -> pd.DataFrame:
+    aa = plant_config(ctx, "Appendix A")["params"]
+    t1 = plant_config(ctx, "Table 1")["params"]
+
+    def physical(p):
+        return {"m+M": p["m"] + p["M"], "m l": p["m"] * p["l"], "m l²+J": p["m"] * p["l"] ** 2 + p["J"],
+                "d0": p["m"] * p["M"] * p["l"] ** 2 + p["J"] * (p["m"] + p["M"]), "Beq from A22/B2": p["Beq"],
+                "Beq from A42/B4": p["Beq"], "Bp from A24/B4": p["Bp"]}
+    phys = {"Appendix A": physical(aa), "Table 1": physical(t1)}
+    rows = [{"quantity": k, "implied by (4.1)": v, "Appendix A": phys["Appendix A"].get(k),
+             "Table 1": phys["Table 1"].get(k)} for k, v in implied_parameters().items()]
+    return pd.DataFrame(rows)
+
+
+table(TableItem("implied_41", "cart", "What the printed (4.1) implies about the parameters", implied_table,
+                "Read backwards from (4.1)'s entries (formulas in pipeline.report.tables.implied_parameters). With "
+                "the thesis's pendulum mass m = 0.16985 kg the implied inertia J is negative: no physical parameter "
+                "set with that mass gives (4.1)."))
+
+
+# ---------------------------------------------------------------------------- LQR gains
+
+def lqr_table(ctx) -> pd.DataFrame:
+    ctrl = ctx.config(Run(("controller=lqr",)))["controller"]
+    rows = []
+    designs = [("printed (4.1)", "Appendix A", "printed")] + [(f"recomputed, {n}", n, "recomputed") for n in PLANTS]
+    for label, set_name, which in designs:
+        cfg, model = _model(ctx, set_name)
+        d = lqr_design({**ctrl, "linear_model": which}, cfg, model)
+        K = d["K"].ravel()
+        row = {"design model": label, "Q": "diag(1, 1, 1, 1)", "R": float(d["R"][0, 0])}
+        row.update({f"K{i + 1}": float(v) for i, v in enumerate(K)})
+        row["slowest pole (design model) [1/s]"] = float(np.max(d["poles"].real))
+        for n in PLANTS:
+            c2, m2 = _model(ctx, n)
+            A, B = linear_matrices(c2, m2, "recomputed", "plant.linear_model")
+            row[f"slowest pole with this K on recomputed {n} [1/s]"] = float(
+                np.max(np.linalg.eigvals(A - B @ d["K"]).real))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+table(TableItem("lqr_gains", "cart", "LQR gains (Q = I₄, R = 1) from the printed and the recomputed matrices",
+                lqr_table,
+                "u = −K x (Appendix B; python-control lqr). Figs 6–8 use the first row, as the thesis did. The last "
+                "columns apply each K to the linearizations recomputed from the two parameter sets."))
+
+
+# ---------------------------------------------------------------------------- c1 boundary, sweeps
+
+def c1_table(ctx) -> pd.DataFrame:
+    from pipeline.report import analysis as an
+    from pipeline.report.claims import FIG, PARAM_SETS, boundary
+
+    rows = []
+    for name, plant in PARAM_SETS.items():
+        b = boundary(ctx, "controller.c1", plant=plant)
+        base = [f"scenario={FIG[11]}", *plant]
+        probes = ctx.memo("c1_probes", {"base": base, "config": ctx.config_hash(Run(tuple(base)))},
+                          lambda: {str(c): an.max_real_pole([*base, f"controller.c1={c}"]) for c in (80, 84, 85, 90)})
+        rows.append({"parameter set": name, "c1 boundary": b["boundary"], "stable": b["stable_side"],
+                     **{f"largest Re(pole) at c1 = {c}": v for c, v in probes.items()}})
+    return pd.DataFrame(rows)
+
+
+table(TableItem("c1_boundary", "cart", "c1 stability boundary of (4.19) (k3 = 90, k4 = 16, c2 = 1, c3 = 15)",
+                c1_table, "Closed loop linearized at the origin as simulated (pipeline.linearization.closed_loop_poles); "
+                          "the boundary is bisected to 1e-4 relative.", float_format="{:.5g}"))
+
+
+def sweeps_table(ctx) -> pd.DataFrame:
+    from pipeline.report.claims import SWEEPS, sweep_runs
+
+    rows = []
+    for key, (param, *_rest) in SWEEPS.items():
+        for run, value in zip(sweep_runs(key), SWEEPS[key][2]):
+            res = ctx.result(run)
+            m = res.metrics
+            rows.append({"sweep": key, "value": value, "scenario": _rest[0], "outcome": res.outcome,
+                         "settling_time_theta [s]": m.get("settling_time_theta"),
+                         "settling_time_x [s]": m.get("settling_time_x"), "overshoot_x [m]": m.get("overshoot_x"),
+                         "peak |θ| [deg]": m.get("peak_abs_theta_deg")})
+    df = pd.DataFrame(rows)
+    df["scenario"] = df["scenario"].map(lambda n: f"Fig. {n}")
+    return df
+
+
+table(TableItem("tuning_sweeps", "cart", "Tuning sweeps (one gain at a time, the others nominal)", sweeps_table,
+                "The runs behind claims T2–T6; '—': not settled within the horizon, or the run did not hold."))
