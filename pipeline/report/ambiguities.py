@@ -11,7 +11,7 @@ import numpy as np
 from pipeline import metrics as mt
 from pipeline.report import analysis as an
 from pipeline.report.cache import Run
-from pipeline.report.claims import FIG, PARAM_SETS, SWEEPS, R, boundary, sweep_runs
+from pipeline.report.claims import FIG, PARAM_SETS, RHO_MIN, SWEEPS, R, boundary, sweep_runs
 from pipeline.report.figures import thesis_layout
 from pipeline.report.registry import AmbiguityItem, FigureItem, ambiguity, figure
 from pipeline.report.tables import implied_parameters
@@ -273,12 +273,23 @@ ambiguity(AmbiguityItem(
     runs=(R(6), R(8)) + NONLIN))
 
 
+def _change_peaks(ctx, run) -> list[float]:
+    res = _res(ctx, run)
+    return [seg["peak_abs_theta_deg"] for seg in (res.metrics.get("segments") or [])[1:]] if res.ok else []
+
+
 def _peaks15(ctx) -> str:
-    tried = [("chosen", R(12)), ("noise Ts 0.05 s", NOISE_TS)] + \
-            [(r.label, r) for r in SEEDS]
+    from pipeline.report.claims import PEAK_15_BAND
+
+    tried = [("chosen", R(12)), ("noise Ts 0.05 s", NOISE_TS)] + [(r.label, r) for r in SEEDS]
+    peaks = {label: _change_peaks(ctx, r) for label, r in tried}
+    no_noise = _change_peaks(ctx, R(10))
+    reach = [label for label, p in peaks.items() if p and min(p) >= PEAK_15_BAND[0]]
+    shift = max(abs(a - b) for p in peaks.values() for a, b in zip(p, no_noise))
     return ("Fig. 12 peak |θ| per segment — " + "; ".join(f"{label}: {_peaks(ctx, r)}" for label, r in tried)
-            + ". None of these readings reaches ≈ 15°; the noise hardly moves the peaks, which come from the "
-              "reference changes (Fig. 10 without noise has the same peaks).")
+            + f". Readings reaching ≥ {PEAK_15_BAND[0]:g}° at every ±1 m change: {', '.join(reach) or 'none'}. "
+            f"Without noise (Fig. 10) the peaks at those changes are {', '.join(f'{p:.2f}°' for p in no_noise)}; "
+            f"the noise moves them by at most {shift:.2f}°, so they come from the reference changes.")
 
 
 ambiguity(AmbiguityItem(
@@ -287,7 +298,7 @@ ambiguity(AmbiguityItem(
     "parameters give no reason for peaks larger than without noise.",
     "The scenario as configured (claims C12, C13 report the measured peaks).",
     "The other noise readings of A08/A09 here; the Table 1 parameters in A05 (smaller peaks without noise).",
-    _peaks15, runs=(R(12), NOISE_TS) + SEEDS,
+    _peaks15, runs=(R(10), R(12), NOISE_TS) + SEEDS,
     not_run="Another possibility — the motor model in the loop (ch. 5 says the motors are modelled in Appendix H) — "
             "is added with the DC-motor actuator (issue 3)."))
 
@@ -313,9 +324,11 @@ def _bands(ctx) -> str:
                     band = np.radians(theta_band)
                     v.append(mt.settling_time(df["t"].to_numpy(), df["theta"].to_numpy(), 0.0, band))
             vals[label] = an.trend(grid, v)
-        out.append(f"{key} → {metric}: Spearman ρ {vals['2 %']['rho']:.3f} (chosen bands) vs "
-                   f"{vals['5 %']['rho']:.3f} (wider bands)")
-    return "; ".join(out) + " — the tuning verdicts do not hinge on the band"
+        a, b = vals["2 %"]["rho"], vals["5 %"]["rho"]
+        same = (abs(a) >= RHO_MIN) == (abs(b) >= RHO_MIN)
+        out.append(f"{key} → {metric}: Spearman ρ {a:.3f} (chosen bands) vs {b:.3f} (wider bands): the monotone-trend "
+                   f"check (|ρ| ≥ {RHO_MIN}) " + ("gives the same answer" if same else "changes its answer"))
+    return "; ".join(out)
 
 
 ambiguity(AmbiguityItem(

@@ -247,7 +247,7 @@ def simulate_entry(plain: dict, key: str, cache_dir: Path) -> tuple[float, str |
 
 def load_entry(res: RunResult, cache_dir: Path) -> RunResult:
     d = cache_dir / res.key
-    res.trajectory = pd.read_csv(d / "trajectory.csv", float_precision="round_trip")
+    res.trajectory = pd.read_csv(d / "trajectory.csv")  # pandas >= 3 parses floats round-trip
     res.metrics = json.loads((d / "metrics.json").read_text())
     return res
 

@@ -1,0 +1,192 @@
+"""The report generator: composition, cache, measurements, and a small end-to-end build."""
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from pipeline.config import compose, to_plain
+from pipeline.plants.cart_pendulum import PRINTED_A, PRINTED_B, CartPendulum, CartPendulumParams
+from pipeline.report import analysis as an
+from pipeline.report import registry as reg
+from pipeline.report import report as rp
+from pipeline.report.cache import Run, Runner, compose_run, scenario_run
+from pipeline.report.tables import implied_parameters
+
+SHORT = ("sim.t_end=1",)
+
+
+@pytest.mark.parametrize("overrides", [
+    ["scenario=fig09_step_reference", "controller.c1=85"],
+    ["scenario=fig06_lqr_linear_theta5", "signals.input.kind=step", "+signals.input.amplitude=1"],
+    ["scenario=fig11_release_10deg", "plant=cart_pendulum_table1", "plant.initial_state.theta=${deg:1}"],
+    ["controller=lqr", "controller.Q=[10,1,10,1]"],
+])
+def test_compose_run_equals_hydra_compose(overrides):
+    assert to_plain(compose_run(overrides)) == to_plain(compose(overrides))
+
+
+@pytest.mark.parametrize("bad", [["scenario=fig09_step_reference", "controller.nokey=1"],
+                                 ["scenario=fig06_lqr_linear_theta5", "signals.input.amplitude=1"],
+                                 ["scenario=no_such_scenario"]])
+def test_compose_run_rejects_what_hydra_rejects(bad):
+    with pytest.raises(Exception) as ours:
+        compose_run(bad)
+    with pytest.raises(Exception) as hydras:
+        compose(bad)
+    assert type(ours.value) is type(hydras.value)
+
+
+def test_cache_miss_then_hit_returns_the_same_trajectory(tmp_path):
+    from pipeline.scenario import run as run_scenario
+
+    run = scenario_run("fig09_step_reference", *SHORT)
+    lines = []
+    first = Runner(tmp_path, n_jobs=1, progress=lines.append).get(run)
+    second = Runner(tmp_path, n_jobs=1, progress=lines.append).get(run)
+    assert not first.cached and second.cached
+    assert "miss" in lines[0] and "hit" in lines[1]
+    result, metrics, _ = run_scenario(compose_run(run.overrides))
+    fresh = result.trajectory
+    # the CSV round-trips every float exactly
+    np.testing.assert_array_equal(second.trajectory[fresh.columns].to_numpy(), fresh.to_numpy())
+    assert second.metrics["outcome"] == metrics["outcome"] == "ok"
+    assert (tmp_path / first.key / "config.json").exists()
+
+
+def test_a_different_config_is_a_different_entry(tmp_path):
+    runner = Runner(tmp_path, n_jobs=1, progress=None)
+    a = runner.get(scenario_run("fig09_step_reference", *SHORT))
+    b = runner.get(scenario_run("fig09_step_reference", *SHORT, "controller.c1=20"))
+    assert a.key != b.key and a.config_hash != b.config_hash
+
+
+def test_failed_runs_are_reported_not_cached_and_do_not_stop_others(tmp_path):
+    runs = [scenario_run("fig09_step_reference", *SHORT, "plant.params.m=-1"),
+            scenario_run("fig09_step_reference", *SHORT, "controller.nokey=3"),
+            scenario_run("fig11_release_10deg", *SHORT)]
+    out = Runner(tmp_path, n_jobs=2, progress=None).run_all(runs)
+    bad_param, bad_key, good = (out[r] for r in runs)
+    assert "plant.params.m must be > 0" in bad_param.error
+    assert bad_key.error and bad_key.key is None
+    assert good.ok and good.outcome == "ok"
+    entries = [p for p in tmp_path.iterdir() if not p.name.startswith(".")]
+    assert [p.name for p in entries] == [good.key]
+
+
+def test_leftover_temporary_directory_is_not_an_entry(tmp_path):
+    run = scenario_run("fig09_step_reference", *SHORT)
+    runner = Runner(tmp_path, n_jobs=1, progress=None)
+    key = runner._prepare(run).key
+    (tmp_path / f".tmp-{key[:12]}-interrupted").mkdir()   # what a killed writer leaves behind
+    assert not runner.get(run).cached
+
+
+def test_crossings_and_reversals_on_known_signals():
+    t = np.linspace(0, 10, 2001)
+    assert an.crossings(np.sin(t), 0.0, 0.01) == 3          # zeros at pi, 2 pi, 3 pi
+    assert an.reversals(np.sin(t), 0.01) == 3               # extrema at pi/2, 3 pi/2, 5 pi/2
+    assert an.reversals(t, 0.01) == 0
+    assert an.crossings(1e-3 * np.sin(50 * t), 0.0, 0.01) == 0  # chatter inside the band
+
+
+def test_verdict_rule():
+    c = [reg.Check("a", 1, True, ""), reg.Check("b", 2, False, "")]
+    assert reg.Verdict.from_checks(c).verdict == "partly"
+    assert reg.Verdict.from_checks(c[:1]).verdict == "reproduced"
+    assert reg.Verdict.from_checks(c[1:]).verdict == "not reproduced"
+
+
+def test_c1_boundary_is_the_thesis_84():
+    # the thesis (ch. 5): 'para c1 > 84, o sistema começa a oscilar de forma crescente'
+    from pipeline.report.claims import BOUNDARY_GRIDS
+
+    b = an.stability_boundary(["scenario=fig11_release_10deg"], "controller.c1",
+                              BOUNDARY_GRIDS["controller.c1"], 10.0)
+    assert b["stable_side"] == "below"
+    assert 83.5 < b["boundary"] < 84.5
+
+
+def test_implied_parameters_reproduce_the_printed_matrices():
+    imp = implied_parameters()
+    # by hand from (4.1): 37/(9.81*3.22), 2.4/(9.81*3.22), 1.06 * (2.4/(9.81*3.22))/3.22
+    assert imp["m+M"] == pytest.approx(1.1713, abs=1e-4)
+    assert imp["m l"] == pytest.approx(0.07598, abs=1e-5)
+    assert imp["m l²+J"] == pytest.approx(0.02501, abs=1e-5)
+    assert imp["J with m = 0.16985"] < 0
+    # a mass above the bound gives a physical set whose Jacobian is (4.1) to its printed digits
+    m = 1.05 * imp["smallest m for J ≥ 0"]
+    l = imp["m l"] / m
+    p = CartPendulumParams(M=imp["m+M"] - m, m=m, l=l, J=imp["m l²+J"] - m * l ** 2, Beq=5.4, Bp=2.4e-3, g=9.81)
+    A, B = CartPendulum(p).jacobian()
+    np.testing.assert_allclose(A, PRINTED_A, rtol=0.01, atol=1e-4)
+    np.testing.assert_allclose(B, PRINTED_B, rtol=0.01)
+
+
+def test_fig4_cart_rests_at_impulse_over_beq(tmp_path):
+    # momentum balance (3.17): d/dt [(M+m) x_dot - m l cos(theta) theta_dot] = F - Beq x_dot, and the
+    # system starts and ends at rest, so Beq * x_final = the impulse
+    res = Runner(tmp_path, n_jobs=1, progress=None).get(scenario_run("fig04_impulse"))
+    x_final = res.trajectory["x"].iloc[-1]
+    assert x_final == pytest.approx(0.1 / 5.4, abs=2e-4)
+
+
+def _failing(trajectories, item, extra):
+    raise RuntimeError("plot exploded")
+
+
+def test_small_build_reports_failures_in_place_and_reruns_from_cache(tmp_path, monkeypatch):
+    rp.load_items()
+    figs = {f.id: f for f in reg.FIGURES}
+    claims = {c.id: c for c in reg.CLAIMS}
+    tables = {t.id: t for t in reg.TABLES}
+    bad_run = scenario_run("fig09_step_reference", "plant.params.m=-1")
+    monkeypatch.setattr(reg, "FIGURES", [
+        figs["fig09"],
+        reg.FigureItem("broken_run", "thesis", "a run that cannot be built", {"x": bad_run}, plot=figs["fig09"].plot),
+        reg.FigureItem("broken_plot", "thesis", "a plot that raises", {"x": figs["fig09"].runs["simulated"]},
+                       plot=_failing)])
+    monkeypatch.setattr(reg, "CLAIMS", [claims["C09"]])
+    monkeypatch.setattr(reg, "TABLES", [tables["params"]])
+    monkeypatch.setattr(reg, "AMBIGUITIES", [])
+    out, cache = tmp_path / "report", tmp_path / "cache"
+    summary = rp.build(out, cache, n_jobs=1, progress=lambda s: None)
+    assert {f.split(":")[0] for f in summary["failures"]} == {"figure broken_run", "figure broken_plot"}
+    assert summary["claims"][0]["verdict"] == "reproduced"
+    html = (out / "index.html").read_text()
+    assert 'src="figures/fig09.png"' in html and (out / "figures" / "fig09.png").exists()
+    assert "plot exploded" in html and "plant.params.m must be &gt; 0" in html
+    assert (out / "tables" / "params.csv").exists() and "| symbol" in (out / "report.md").read_text()
+    report = json.loads((out / "report.json").read_text())
+    assert report["runs"][0]["command"].startswith("python -m pipeline.run scenario=fig09_step_reference")
+    again = rp.build(out, cache, n_jobs=1, progress=lambda s: None)
+    assert again["timing"]["simulated"] == 0
+    assert again["figures"]["fig09"]["cached"] is True
+
+
+def test_registry_rejects_duplicate_ids():
+    rp.load_items()
+    with pytest.raises(ValueError):
+        reg.figure(reg.FIGURES[0])
+
+
+def _letters(text: str) -> str:
+    """Lower-case letters and digits only, with the thesis's LaTeX symbols spelled as in the quotes."""
+    for latex, plain in (("\\theta", "θ"), ("^\\circ", "°"), ("\\pm", "±"), ("−", "-")):
+        text = text.replace(latex, plain)
+    return "".join(ch for ch in text.lower() if ch.isalnum())
+
+
+def test_every_claim_quotes_the_thesis():
+    from pipeline.report.cache import ROOT
+
+    path = ROOT.parent / "shared" / "seeds" / "cart_pendulum_thesis.txt"
+    if not path.exists():
+        pytest.skip("thesis text not beside the checkout")
+    thesis = _letters(path.read_text(encoding="utf-8"))
+    rp.load_items()
+    for c in reg.CLAIMS:
+        for piece in re.split(r"\[[^\]]*\]", c.quote_pt):  # [...] and [editorial words] are not quoted
+            assert _letters(piece) in thesis, (c.id, piece[:60])
