@@ -78,11 +78,24 @@ def conf_version() -> str:
     return h.hexdigest()
 
 
+_COMPOSE = {"dir": CACHE_DIR / "compose"}
+
+
+def use_cache_dir(cache_dir: Path) -> None:
+    """Keep compositions under ``cache_dir/compose`` (with the runs they belong to)."""
+    new = Path(cache_dir) / "compose"
+    if new != _COMPOSE["dir"]:
+        _PLAIN.flush()
+        _COMPOSE["dir"] = new
+        _PLAIN.table = None
+        _group_config.cache_clear()
+
+
 @functools.lru_cache(maxsize=None)
 def _group_config(group_overrides: tuple[str, ...]) -> DictConfig:
     """Hydra's composition of the group choices, kept on disk (unresolved YAML) keyed by
     :func:`conf_version`, so a report whose ``conf/`` did not change composes nothing."""
-    path = CACHE_DIR / "compose" / f"{_sha(conf_version() + json.dumps(group_overrides))[:32]}.yaml"
+    path = _COMPOSE["dir"] / f"{_sha(conf_version() + json.dumps(group_overrides))[:32]}.yaml"
     if path.exists():
         cfg = OmegaConf.create(path.read_text())
     else:
@@ -118,7 +131,7 @@ class _PlainConfigs:
 
     @property
     def path(self) -> Path:
-        return CACHE_DIR / "compose" / f"resolved-{conf_version()[:32]}.json"
+        return _COMPOSE["dir"] / f"resolved-{conf_version()[:32]}.json"
 
     def get(self, overrides: tuple[str, ...]) -> dict:
         if self.table is None:
@@ -269,6 +282,7 @@ class Runner:
     def __init__(self, cache_dir: Path | str = CACHE_DIR, n_jobs: int | None = None,
                  progress: Progress | None = _print):
         self.cache_dir = Path(cache_dir)
+        use_cache_dir(self.cache_dir)
         self.n_jobs = n_jobs or os.cpu_count() or 1
         self.progress = progress or (lambda line: None)
         self.results: dict[Run, RunResult] = {}
@@ -313,7 +327,8 @@ class Runner:
         by_key: dict[str, list[RunResult]] = {}
         for res in misses:
             by_key.setdefault(res.key, []).append(res)
-        jobs = [(group[0].config, key) for key, group in by_key.items()]
+        # longest first, so the last job to finish is a short one (cost ~ horizon, x10 with noise pieces)
+        jobs = sorted(((group[0].config, key) for key, group in by_key.items()), key=_expected_cost, reverse=True)
         for key, (seconds, error) in self._execute(jobs):
             for res in by_key[key]:
                 res.seconds, res.error = seconds, error
@@ -330,7 +345,6 @@ class Runner:
         from joblib import Parallel, delayed
 
         keys = [key for _, key in jobs]
-        # longest first would need a model of run time; submission order is fine at this size
         out = Parallel(n_jobs=min(self.n_jobs, len(jobs)), return_as="generator_unordered")(
             delayed(_indexed)(i, plain, key, str(self.cache_dir)) for i, (plain, key) in enumerate(jobs))
         for i, value in out:
@@ -340,6 +354,12 @@ class Runner:
         if run not in self.results:
             self.run_all([run])
         return self.results[run]
+
+
+def _expected_cost(job) -> float:
+    plain = job[0]
+    noise = bool(((plain.get("signals") or {}).get("noise") or {}))
+    return float((plain.get("sim") or {}).get("t_end", 1.0)) * (10.0 if noise else 1.0)
 
 
 def _indexed(i, plain, key, cache_dir):

@@ -86,8 +86,10 @@ def collect_runs(ctx: Context, built: Built) -> list[Run]:
     return list(dict.fromkeys(runs))
 
 
-def build_figure(ctx: Context, item: reg.FigureItem, out: Path) -> dict:
-    from pipeline.report.figures import render, save, thesis_title
+def prepare_figure(ctx: Context, item: reg.FigureItem, out: Path) -> tuple[dict, tuple | None]:
+    """The figure's entry and, unless its image is up to date, the drawing job
+    ``(item, trajectories, extra, base, key)`` for :func:`draw_figure`."""
+    from pipeline.report.figures import thesis_title
 
     entry = {"id": item.id, "section": item.section, "title": item.title, "caption": item.caption,
              "thesis_figure": item.thesis_figure, "runs": {}, "error": None}
@@ -104,25 +106,59 @@ def build_figure(ctx: Context, item: reg.FigureItem, out: Path) -> dict:
             scen = ctx.result(main).config["scenario"]
             entry["title"] = thesis_title(item, scen)
             entry["caption"] = entry["caption"] or f"Thesis: {scen['claim']}"
-        shown = reg.FigureItem(**{**item.__dict__, "title": entry["title"]})
+        shown = reg.FigureItem(**{**item.__dict__, "title": entry["title"], "data": None})
         extra = item.data(ctx) if item.data else {}
         base = out / "figures" / item.id
+        png, svg, stamp = base.with_suffix(".png"), base.with_suffix(".svg"), base.with_suffix(".key")
+        entry["png"], entry["svg"] = png.relative_to(out).as_posix(), svg.relative_to(out).as_posix()
         # the image is a function of the data, the title and the report code: re-draw only if one changed
         key = data_hash({"title": entry["title"], "runs": [ctx.result(r).key for r in item.runs.values()],
                          "extra": extra, "code": report_version()})
-        stamp = base.with_suffix(".key")
-        png, svg = base.with_suffix(".png"), base.with_suffix(".svg")
-        if stamp.exists() and stamp.read_text() == key and png.exists() and svg.exists():
-            entry["cached"] = True
-        else:
-            save(render(shown, trajectories, extra), base)
-            write_atomic(stamp, key)
-            entry["cached"] = False
-        entry["png"] = png.relative_to(out).as_posix()
-        entry["svg"] = svg.relative_to(out).as_posix()
+        entry["cached"] = stamp.exists() and stamp.read_text() == key and png.exists() and svg.exists()
+        return entry, None if entry["cached"] else (shown, trajectories, extra, base, key)
     except Exception as exc:
         entry["error"] = _error(exc)
         entry["traceback"] = traceback.format_exc(limit=4)
+        return entry, None
+
+
+def draw_figure(job: tuple) -> str | None:
+    """Draw and save one figure (``png``, ``svg``, then the ``.key`` stamp); an error message or None."""
+    from pipeline.report.figures import render, save
+
+    item, trajectories, extra, base, key = job
+    try:
+        save(render(item, trajectories, extra), base)
+        write_atomic(base.with_suffix(".key"), key)
+        return None
+    except Exception as exc:
+        return _error(exc)
+
+
+def build_figures(ctx: Context, items, out: Path, n_jobs: int) -> dict[str, dict]:
+    """Every figure; the ones to redraw are drawn in parallel when there are several."""
+    entries, jobs = {}, []
+    for item in items:
+        entry, job = prepare_figure(ctx, item, out)
+        entries[item.id] = entry
+        if job is not None:
+            jobs.append((item.id, job))
+    if len(jobs) > 2 and n_jobs > 1:
+        from joblib import Parallel, delayed
+
+        errors = Parallel(n_jobs=n_jobs)(delayed(draw_figure)(job) for _, job in jobs)
+    else:
+        errors = [draw_figure(job) for _, job in jobs]
+    for (fid, _), err in zip(jobs, errors):
+        if err:
+            entries[fid]["error"] = err
+    return entries
+
+
+def build_figure(ctx: Context, item: reg.FigureItem, out: Path) -> dict:
+    entry, job = prepare_figure(ctx, item, out)
+    if job is not None:
+        entry["error"] = draw_figure(job)
     return entry
 
 
@@ -192,8 +228,7 @@ def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: 
         built.ambiguities.append(build_ambiguity(ctx, item))
     for item in reg.TABLES:
         built.tables[item.id] = build_table(ctx, item, out)
-    for item in reg.FIGURES:
-        built.figures[item.id] = build_figure(ctx, item, out)
+    built.figures = build_figures(ctx, reg.FIGURES, out, runner.n_jobs)
     # configs of every run, by hash, for the provenance section
     results = list(runner.results.values())
     for res in results:

@@ -77,7 +77,7 @@ def params_table(ctx) -> pd.DataFrame:
 table(TableItem("params", "cart", "Table 1 next to Appendix A", params_table,
                 "The two parameter sets of the thesis. The default config (plant=cart_pendulum) is Appendix A; "
                 "'config = expression' checks that conf/plant/cart_pendulum.yaml holds the Appendix A expressions. "
-                "Table 1 uses the rod length L as l (Appendix A: l = L/2)."))
+                "Table 1 uses the rod length L as l (Appendix A: l = L/2).", float_format="{:.6g}"))
 
 
 # ---------------------------------------------------------------------------- (4.1) printed vs recomputed
@@ -211,7 +211,7 @@ def sweeps_table(ctx) -> pd.DataFrame:
             rows.append({"sweep": key, "value": value, "scenario": _rest[0], "outcome": res.outcome,
                          "settling_time_theta [s]": m.get("settling_time_theta"),
                          "settling_time_x [s]": m.get("settling_time_x"), "overshoot_x [m]": m.get("overshoot_x"),
-                         "peak |θ| [deg]": m.get("peak_abs_theta_deg")})
+                         "peak abs θ [deg]": m.get("peak_abs_theta_deg")})
     df = pd.DataFrame(rows)
     df["scenario"] = df["scenario"].map(lambda n: f"Fig. {n}")
     return df
