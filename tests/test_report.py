@@ -72,7 +72,7 @@ def test_failed_runs_are_reported_not_cached_and_do_not_stop_others(tmp_path):
     assert "plant.params.m must be > 0" in bad_param.error
     assert bad_key.error and bad_key.key is None
     assert good.ok and good.outcome == "ok"
-    entries = [p for p in tmp_path.iterdir() if not p.name.startswith(".")]
+    entries = [p for p in tmp_path.iterdir() if not p.name.startswith(".") and p.name not in ("compose", "memo")]
     assert [p.name for p in entries] == [good.key]
 
 

@@ -189,8 +189,11 @@ ambiguity(AmbiguityItem(
     "m L²/12 (Appendix A).", "0.0032 kg m² (plant.params.J=0.0032).", _J_EVAL, runs=(R(10), _J_RUN)))
 
 
-NOISE_TS = R(12, "signals.noise.x.sample_time=0.05", label="noise Ts = 0.05 s")
-SEEDS = tuple(R(12, f"signals.noise.x.seed={s}", label=f"noise seed {s}") for s in (1,))
+# The noise alternatives run one period (20 s: the first +-1 m change) -- the noise runs are the
+# report's slowest, and a seed's samples over 20 s are the first samples of its 40 s run.
+ALT_T_END = "sim.t_end=20"
+NOISE_TS = R(12, "signals.noise.x.sample_time=0.05", ALT_T_END, label="noise Ts = 0.05 s")
+SEEDS = tuple(R(12, f"signals.noise.x.seed={s}", ALT_T_END, label=f"noise seed {s}") for s in (1,))
 
 
 def _noise_ts(ctx) -> str:
@@ -201,7 +204,8 @@ ambiguity(AmbiguityItem(
     "A08", "cart", "Noise block sample time",
     "Sec. 5.3 gives the band-limited white noise's power (1e-6) only; Simulink's block has variance power/Ts.",
     "Ts = 0.1 s (Simulink's default) (signals.noise.<state>.sample_time=0.1).",
-    "Ts = 0.05 s: twice the variance, held half as long (signals.noise.x.sample_time=0.05).",
+    "Ts = 0.05 s: twice the variance, held half as long (signals.noise.x.sample_time=0.05; run over the first "
+    "20 s).",
     _noise_ts, runs=(R(12), NOISE_TS)))
 
 
@@ -214,7 +218,7 @@ ambiguity(AmbiguityItem(
     "A09", "cart", "Noise seeds",
     "Not stated (Simulink's realization cannot be reproduced outside Simulink anyway).",
     "Seed 23341 on x (Simulink's default), 23342 on θ (an independent channel); numpy PCG64.",
-    "Another seed (signals.noise.x.seed=1).", _seeds, runs=(R(12),) + SEEDS))
+    "Another seed (signals.noise.x.seed=1; run over the first 20 s).", _seeds, runs=(R(12),) + SEEDS))
 
 IMPULSE = R(4, "signals.input.area=0.2", label="impulse 0.2 N s")
 

@@ -447,8 +447,9 @@ C1_T_END = "sim.t_end=60"
 
 
 def _c1_runs(ctx) -> tuple[Run, ...]:
+    """Simulations on both sides of the boundary for the default set (Table 1: eigenvalues only)."""
     out = []
-    for set_name, plant in PARAM_SETS.items():
+    for set_name, plant in list(PARAM_SETS.items())[:1]:
         b = boundary(ctx, "controller.c1", plant=plant)["boundary"]
         if b is None:
             continue
@@ -469,21 +470,23 @@ def _c1(ctx):
             checks.append(Check("c1 boundary, Appendix A (eigenvalues)", None if c1b is None else round(c1b, 3),
                                 c1b is not None and abs(c1b - 84) <= 1 and b["stable_side"] == "below",
                                 "a complex pair crosses into Re > 0 within 84 ± 1, stable below"))
-        if c1b is None:
+        if c1b is None or f"c1 = 0.98 × boundary ({set_name})" not in runs:
             continue
         below = ctx.result(runs[f"c1 = 0.98 × boundary ({set_name})"])
         above = ctx.result(runs[f"c1 = 1.02 × boundary ({set_name})"])
         rb, ra = an.envelope_ratio(below.trajectory), an.envelope_ratio(above.trajectory)
         amp = an.window_peak(above.trajectory, "theta", 40, 60)
+        # how the growth ends: a fall, still growing, or a limit cycle (last 10 s within 5 % of the 10 s before)
+        late = an.window_peak(above.trajectory, "theta", 50, 60) / an.window_peak(above.trajectory, "theta", 40, 50)
+        ending = (f"falls ({above.outcome})" if above.outcome != "ok" else
+                  "saturates in a limit cycle" if late < 1.05 else "is still growing at 60 s")
         parts.append(f"envelope ratio (peak |θ| 40–60 s / 5–25 s) {rb:.3g} at c1 = {0.98 * c1b:.4g}, "
-                     f"{ra:.3g} at {1.02 * c1b:.4g} (peak |θ| {math.degrees(amp):.1f}° at the end, "
-                     f"outcome {above.outcome})")
+                     f"{ra:.3g} at {1.02 * c1b:.4g}, where the oscillation {ending} (peak |θ| "
+                     f"{math.degrees(amp):.1f}°, last-10-s / previous-10-s peak ratio {late:.3f})")
         if set_name == "Appendix A":
             checks.append(Check("just below: oscillation decays (envelope ratio)", round(rb, 4), rb < 1, "< 1"))
             checks.append(Check("just above: oscillation grows (envelope ratio)", round(ra, 4), ra > 1, "> 1"))
-    return Verdict.from_checks(checks, "; ".join(parts) + ". Above the boundary the growth saturates in a limit "
-                                                          "cycle rather than a fall (see the figure).",
-                               figures=("tuning_c1_boundary",))
+    return Verdict.from_checks(checks, "; ".join(parts), figures=("tuning_c1_boundary",))
 
 
 claim(ClaimItem(
@@ -491,8 +494,8 @@ claim(ClaimItem(
     "Notou-se também que, para c1 > 84, o sistema começa a oscilar de forma crescente.",
     "For c1 > 84 the system starts to oscillate with growing amplitude.",
     "Closed-loop eigenvalues of (4.19) at the origin scanned over c1 and bisected to where the largest real part "
-    "crosses 0 (both parameter sets); then Fig. 11's loop started from θ0 = 1° simulated for 60 s at 0.98× and "
-    "1.02× the boundary: the oscillation's envelope must decay below and grow above.",
+    "crosses 0 (both parameter sets); then Fig. 11's loop (Appendix A) started from θ0 = 1° simulated for 60 s at "
+    "0.98× and 1.02× the boundary: the oscillation's envelope must decay below and grow above.",
     _c1, runs=_c1_runs))
 
 
@@ -512,6 +515,8 @@ def _sweep_plot(trajs, item, extra):
         ax.plot([], [], ":", color=COLORS[1], label="not held / not settled: " + ", ".join(f"{g:g}" for g, _ in bad))
     ax.axvline(d["nominal"], color="k", linestyle="--", linewidth=0.8, label=f"nominal {d['param']} = {d['nominal']:g}")
     ax.set_xscale("log")
+    ax.set_xticks(d["grid"], [f"{g:g}" for g in d["grid"]])
+    ax.xaxis.set_minor_formatter(plt.NullFormatter())
     ax.set_xlabel(d["param"])
     ax.set_ylabel(d["ylabel"])
     ax.set_title(item.title, fontsize=10)
@@ -580,4 +585,4 @@ def _c1_plot(trajs, item, extra):
 figure(FigureItem("tuning_c1_boundary", "tuning", "c1 > 84: the growing oscillation", runs={},
                   plot=_c1_plot, data=_c1_data,
                   caption="Claim T7: left, the largest real part of the closed loop's poles against c1; right, the "
-                          "pendulum angle just below (decays) and just above (grows to a limit cycle) the boundary."))
+                          "pendulum angle just below and just above the boundary, from θ0 = 1°."))
