@@ -11,7 +11,7 @@ import numpy as np
 from pipeline import metrics as mt
 from pipeline.report import analysis as an
 from pipeline.report.cache import Run
-from pipeline.report.claims import FIG, PARAM_SETS, RHO_MIN, SWEEPS, R, boundary, sweep_runs
+from pipeline.report.claims import PARAM_SETS, RHO_MIN, SWEEPS, R, boundary, sweep_runs
 from pipeline.report.figures import thesis_layout
 from pipeline.report.registry import AmbiguityItem, FigureItem, ambiguity, figure
 from pipeline.report.tables import implied_parameters
@@ -356,4 +356,3 @@ ambiguity(AmbiguityItem(
     "Exposed as a parameter, the document's form as Jw = 0.", "Jw = m R²/2.", None,
     not_run="The two-wheel plant is issue 4 (branch twowheel); its report section provides both runs."))
 
-__all__ = ["FIG"]

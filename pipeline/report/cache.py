@@ -22,7 +22,6 @@ import json
 import os
 import shlex
 import shutil
-import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterable
@@ -384,4 +383,4 @@ def yaml_of(plain: dict) -> str:
 
 
 __all__ = ["Run", "RunResult", "Runner", "scenario_run", "compose_run", "code_version", "config_hash",
-           "memo_json", "yaml_of", "write_atomic", "CACHE_DIR"]
+           "memo_json", "yaml_of", "CACHE_DIR"]
