@@ -20,7 +20,7 @@ SHORT = ("sim.t_end=1",)
 
 @pytest.mark.parametrize("overrides", [
     ["scenario=fig09_step_reference", "controller.c1=85"],
-    ["scenario=fig06_lqr_linear_theta5", "signals.input.kind=step", "+signals.input.amplitude=1"],
+    ["scenario=fig06_lqr_linear_theta5", "signals.input.kind=step", "signals.input.amplitude=1"],
     ["scenario=fig11_release_10deg", "plant=cart_pendulum_table1", "plant.initial_state.theta=${deg:1}"],
     ["controller=lqr", "controller.Q=[10,1,10,1]"],
 ])
@@ -29,7 +29,7 @@ def test_compose_run_equals_hydra_compose(overrides):
 
 
 @pytest.mark.parametrize("bad", [["scenario=fig09_step_reference", "controller.nokey=1"],
-                                 ["scenario=fig06_lqr_linear_theta5", "signals.input.amplitude=1"],
+                                 ["scenario=fig06_lqr_linear_theta5", "+signals.input.amplitude=1"],
                                  ["scenario=no_such_scenario"]])
 def test_compose_run_rejects_what_hydra_rejects(bad):
     with pytest.raises(Exception) as ours:

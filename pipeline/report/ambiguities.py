@@ -16,7 +16,7 @@ from pipeline.report.figures import thesis_layout
 from pipeline.report.registry import AmbiguityItem, FigureItem, ambiguity, figure
 from pipeline.report.tables import implied_parameters
 
-UNIT_STEP = ("signals.input.kind=step", "+signals.input.amplitude=1")
+UNIT_STEP = ("signals.input.kind=step", "signals.input.amplitude=1")
 
 
 def _res(ctx, run: Run):
@@ -98,8 +98,7 @@ ambiguity(AmbiguityItem(
     "Sec. 5.1: 'Aplicou-se um degrau unitário ao sistema em três casos distintos', then describes a regulator "
     "returning to the origin from each initial state.",
     "The step only starts the simulation from the stated initial state (no external input).",
-    "A unit force step added to u from t = 0 (signals.input.kind=step +signals.input.amplitude=1; the README's "
-    "form without '+' is rejected by Hydra because signals.input has no 'amplitude' key).",
+    "A unit force step added to u from t = 0 (signals.input.kind=step signals.input.amplitude=1).",
     _unit_step, runs=tuple(r for n in (6, 7, 8) for r in (R(n), R(n, *UNIT_STEP))),
     figures=("amb_unit_step",)))
 
