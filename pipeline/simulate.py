@@ -93,8 +93,11 @@ class ClosedLoop:
         xp, xa, xc = self.split(z)
         y, r, _, u_app, dxa, _ = self.signals(t_sig, z, u_held)
         dxp = s.plant.dynamics(t, xp, u_app)
-        dxc = s.controller.update(t, xc, y, r) if self.nc else ()
-        return np.concatenate((dxp, dxa, dxc))
+        if not (self.na or self.nc):
+            return dxp
+        parts = [dxp] + ([dxa] if self.na else []) + ([s.controller.update(t, xc, y, r)] if self.nc else [])
+        # axis 0 is the state; a batch of runs (pipeline.batch) adds a trailing run axis
+        return np.concatenate(parts, axis=0)
 
     def breakpoints(self) -> np.ndarray:
         s = self.s

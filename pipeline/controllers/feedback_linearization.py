@@ -3,10 +3,12 @@
 Output ``y = x3 = theta`` has relative degree 2 (4.5-4.6): ``theta_ddot = f4 + g4 u``.
 Both laws use the controller's own *model* of the plant (its ``affine_terms``),
 which is the nominal plant unless a study perturbs the true one.
+
+Every law here works on one measured state (shape ``(4,)``) or on many (shape
+``(4, N)``, a column per run, with ``r`` a number or shape ``(N,)``): the batch
+engine (:mod:`pipeline.batch`) evaluates the same code for all runs at once.
 """
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -35,7 +37,7 @@ class IOLinearization(Controller):
         return np.array([(self.nu(y) - f4) / g4])
 
     def singularity_margin(self, y):
-        return abs(math.cos(y[2])) - self.cos_guard
+        return np.abs(np.cos(y[2])) - self.cos_guard
 
     def describe(self):
         return {"name": self.name, "k3": self.k3, "k4": self.k4}

@@ -18,7 +18,10 @@ def design_lqr(A, B, Q, R) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 class LQR(Controller):
-    """``u = -K (y - r e_ref)``: the reference ``r`` shifts the commanded state only."""
+    """``u = -K (y - r e_ref)``: the reference ``r`` shifts the commanded state only.
+
+    ``y`` is one state (shape ``(n,)``) or a column per run (shape ``(n, N)``).
+    """
 
     name = "lqr"
 

@@ -64,9 +64,14 @@ class CartPendulum(Plant):
 
         ``d = m M l^2 + J (m+M) + m^2 l^2 sin^2(theta)`` is never zero for physical
         parameters, so these are defined everywhere.
+
+        ``x`` is one state (shape ``(4,)``) or many (shape ``(4, N)``, one column per
+        run, as :mod:`pipeline.batch` integrates them); the parameters may likewise be
+        arrays of shape ``(N,)`` (one plant per run). numpy ufuncs make one code path
+        serve both.
         """
         p = self.params
-        s, c = math.sin(x[2]), math.cos(x[2])
+        s, c = np.sin(x[2]), np.cos(x[2])
         d = self._d0 + (self._alpha * s) ** 2
         grav = p.m * p.g * p.l * s - p.Bp * x[3]          # m g l sin(th) - Bp th_dot
         fric = p.Beq * x[1] + self._alpha * s * x[3] ** 2  # Beq x_dot + m l sin(th) th_dot^2
@@ -75,7 +80,7 @@ class CartPendulum(Plant):
         return f2, self._beta / d, f4, self._alpha * c / d
 
     def dynamics(self, t, x, u) -> np.ndarray:
-        """State derivative (3.29): ``[x2, f2 + g2 F, x4, f4 + g4 F]``."""
+        """State derivative (3.29): ``[x2, f2 + g2 F, x4, f4 + g4 F]`` (also for ``x`` of shape ``(4, N)``)."""
         f2, g2, f4, g4 = self.affine_terms(x)
         force = u[0]
         return np.array([x[1], f2 + g2 * force, x[3], f4 + g4 * force])
@@ -117,8 +122,8 @@ class CartPendulum(Plant):
         """Total mechanical energy ``K + U`` from (3.10) and (3.12)."""
         p = self.params
         _, v, th, w = x
-        kinetic = 0.5 * self._mu * v ** 2 - self._alpha * math.cos(th) * v * w + 0.5 * self._beta * w ** 2
-        return kinetic + p.m * p.g * p.l * math.cos(th)
+        kinetic = 0.5 * self._mu * v ** 2 - self._alpha * np.cos(th) * v * w + 0.5 * self._beta * w ** 2
+        return kinetic + p.m * p.g * p.l * np.cos(th)
 
     def momentum(self, x) -> float:
         """Horizontal momentum ``dL/dx_dot = (M+m) x_dot - m l cos(theta) theta_dot`` (3.17).
@@ -126,4 +131,4 @@ class CartPendulum(Plant):
         Its rate is ``F - Beq x_dot``: with no net impulse, the cart travels
         ``(impulse - change of momentum) / Beq`` -- a check on the open-loop figures.
         """
-        return self._mu * x[1] - self._alpha * math.cos(x[2]) * x[3]
+        return self._mu * x[1] - self._alpha * np.cos(x[2]) * x[3]

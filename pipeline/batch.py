@@ -1,0 +1,454 @@
+"""Many closed-loop runs at once: fixed-step RK4 on arrays with a trailing run axis.
+
+The right-hand side is the simulator's own :class:`~pipeline.simulate.ClosedLoop`
+(the same plant, controller and actuator code as one run), evaluated on states of
+shape ``(n, N)`` -- one column per run -- so no equation is typed twice. What may
+differ from run to run is collected in :class:`Runs`: the initial state, the true
+plant's parameters and the seeds of the measurement noise; the controller, the
+actuator, the signals and the horizon are shared.
+
+Integration: classical 4th-order Runge-Kutta with a fixed step ``dt`` (default
+5 ms, ``|lambda| dt <= 0.11`` for the fastest closed-loop pole of the project's
+cart controllers, -21 rad/s). Every breakpoint of the signals (steps, square
+waves, held noise, a sampled controller's instants) must lie on the ``dt`` grid,
+so a step never straddles a jump; inside a step the signals are held at their
+value at the step's midpoint, as :func:`pipeline.simulate.simulate` holds them on
+a piece.
+
+Outcomes follow :func:`pipeline.simulate.simulate`: ``fallen`` when the plant's
+``fall_margin`` (``fall_angle - |angle|``) reaches 0, ``singular`` when the
+controller's ``singularity_margin`` reaches 0 (checked on the measured state),
+``solver_failed`` when a state is non-finite or exceeds ``simulate.BLOWUP``; if two
+happen within one step the earlier one (linear interpolation of the margins) wins.
+A run is frozen at its event (the batch always stops a run there, as
+``sim.stop_on_fall=true`` does) and dropped from the arrays, so the work shrinks as
+runs end. A run with no event by ``t_end`` is ``ok``.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from pipeline.signals import BandLimitedWhiteNoise
+from pipeline.simulate import BLOWUP, ClosedLoop, Setup, simulate
+
+#: default fixed step, s
+DT = 0.005
+
+
+class BatchNoise:
+    """Band-limited white noise with one realization per run: ``(N, K)`` held samples.
+
+    Row ``i`` is exactly ``BandLimitedWhiteNoise(power, sample_time, seeds[i])``,
+    so run ``i`` can be replayed alone with ``signals.noise.<state>.seed=seeds[i]``.
+    """
+
+    breakpoints = BandLimitedWhiteNoise.breakpoints
+
+    def __init__(self, samples: np.ndarray, sample_time: float):
+        self.samples, self.sample_time = samples, sample_time
+
+    @classmethod
+    def from_seeds(cls, like: BandLimitedWhiteNoise, seeds: Sequence[int], t_end: float) -> BatchNoise:
+        rows = [BandLimitedWhiteNoise(like.power, like.sample_time, int(s), t_end).samples for s in seeds]
+        return cls(np.vstack(rows), like.sample_time)
+
+    def __call__(self, t: float) -> np.ndarray:
+        k = min(int(t / self.sample_time), self.samples.shape[1] - 1)
+        return self.samples[:, max(k, 0)]
+
+    def take(self, idx) -> BatchNoise:
+        return BatchNoise(self.samples[idx], self.sample_time)
+
+
+def stack_params(params: Sequence[Any]):
+    """One parameter dataclass whose fields are arrays over runs, from one per run."""
+    first = params[0]
+    return replace(first, **{f.name: np.array([getattr(p, f.name) for p in params], dtype=float)
+                             for f in fields(first)})
+
+
+def take_params(stacked, idx):
+    return replace(stacked, **{f.name: getattr(stacked, f.name)[idx] for f in fields(stacked)})
+
+
+@dataclass
+class Runs:
+    """What varies from run to run; everything else comes from the shared :class:`Setup`.
+
+    ``x0``: ``(N, n)`` initial plant states. ``params``: one parameter dataclass per
+    run for the *true* plant (the controller keeps its nominal model) with
+    ``make_plant(params) -> Plant`` building the simulated plant from it (the
+    plant class must accept array-valued parameters, as ``CartPendulum`` does).
+    ``noise_seeds``: state -> ``N`` seeds, with power and sample time from
+    ``setup.noise[state]``.
+    """
+
+    x0: np.ndarray
+    params: Sequence[Any] | None = None
+    make_plant: Callable[[Any], Any] | None = None
+    noise_seeds: Mapping[str, Sequence[int]] = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.x0 = np.atleast_2d(np.asarray(self.x0, dtype=float))
+        n = len(self)
+        if self.params is not None:
+            if self.make_plant is None or len(self.params) != n:
+                raise ValueError("Runs.params needs one entry per run and make_plant")
+        for k, seeds in self.noise_seeds.items():
+            if len(seeds) != n:
+                raise ValueError(f"Runs.noise_seeds[{k!r}] needs one seed per run")
+
+    def __len__(self) -> int:
+        return self.x0.shape[0]
+
+    def subset(self, idx) -> Runs:
+        idx = np.asarray(idx)
+        return Runs(self.x0[idx], None if self.params is None else [self.params[i] for i in idx],
+                    self.make_plant, {k: np.asarray(v)[idx] for k, v in self.noise_seeds.items()})
+
+    def setup_for(self, setup: Setup, i: int) -> Setup:
+        """The single-run :class:`Setup` of run ``i`` (for :func:`pipeline.simulate.simulate`)."""
+        changes: dict[str, Any] = {"x0": self.x0[i].copy()}
+        if self.params is not None:
+            changes["plant"] = self.make_plant(self.params[i])
+        if self.noise_seeds:
+            noise = dict(setup.noise)
+            for k, seeds in self.noise_seeds.items():
+                like = setup.noise[k]
+                noise[k] = BandLimitedWhiteNoise(like.power, like.sample_time, int(seeds[i]), setup.t_end)
+            changes["noise"] = noise
+        return replace(setup, **changes)
+
+
+@dataclass
+class BatchResult:
+    """Per-run outcome and end state of a batch (arrays of length ``N``)."""
+
+    outcome: np.ndarray
+    t_event: np.ndarray          # s; NaN for runs without an event
+    z_final: np.ndarray          # (N, nz): plant, actuator, controller states at the end or the event
+    peak_abs_angle: np.ndarray   # rad; max |angle state| over the step grid up to the end/event
+    state_names: tuple[str, ...]
+    x0: np.ndarray
+    dt: float
+    t_end: float
+    wall_seconds: float
+    steps: int
+    #: run-steps actually integrated (frozen runs cost nothing)
+    run_steps: int
+    t_rec: np.ndarray | None = None
+    #: (n_samples, nz, N) states every ``dt_out`` (NaN after a run's event); with ``record=True``
+    rec: np.ndarray | None = None
+
+    @property
+    def n_runs(self) -> int:
+        return self.outcome.size
+
+    @classmethod
+    def concatenate(cls, parts: Sequence[BatchResult], wall_seconds: float) -> BatchResult:
+        """The result of chunks integrated apart (in order), as one batch."""
+        cat = lambda name, axis=0: np.concatenate([getattr(p, name) for p in parts], axis=axis)  # noqa: E731
+        first = parts[0]
+        return cls(outcome=cat("outcome"), t_event=cat("t_event"), z_final=cat("z_final"),
+                   peak_abs_angle=cat("peak_abs_angle"), state_names=first.state_names, x0=cat("x0"),
+                   dt=first.dt, t_end=first.t_end, wall_seconds=wall_seconds, steps=first.steps,
+                   run_steps=sum(p.run_steps for p in parts), t_rec=first.t_rec,
+                   rec=None if first.rec is None else cat("rec", 2))
+
+    def frame(self) -> pd.DataFrame:
+        """One row per run: start, outcome, event time, final plant state, peak angle."""
+        cols: dict[str, Any] = {f"{k}0": self.x0[:, i] for i, k in enumerate(self.state_names)}
+        cols.update(outcome=self.outcome, t_event=self.t_event)
+        for i, k in enumerate(self.state_names):
+            cols[f"{k}_final"] = self.z_final[:, i]
+        cols["peak_abs_angle_deg"] = np.degrees(self.peak_abs_angle)
+        return pd.DataFrame(cols)
+
+
+def breakpoints_on_grid(loop: ClosedLoop, dt: float) -> None:
+    """Raise unless every signal breakpoint is a multiple of ``dt`` (so no step straddles a jump)."""
+    pts = loop.breakpoints()
+    k = pts / dt
+    bad = pts[np.abs(k - np.round(k)) > 1e-6]
+    if bad.size:
+        raise ValueError(f"batch dt = {dt:g} s does not divide the signal breakpoint(s) "
+                         f"{', '.join(f'{b:g}' for b in bad[:3])} s; choose a dt that does")
+
+
+EVENTS = ("ok", "fallen", "singular", "solver_failed")
+
+
+def _margins(loop: ClosedLoop, t_sig: float, z: np.ndarray):
+    """``(fall margin, singularity margin or None)`` of every run, as :func:`simulate` tests them."""
+    s = loop.s
+    xp = z[:loop.np_]
+    fall = s.plant.fall_margin(xp, s.fall_angle)
+    sing = s.controller.singularity_margin(loop.measured(t_sig, xp))
+    return np.asarray(fall, float), None if sing is None else np.asarray(sing, float)
+
+
+def _crossing(m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
+    """Fraction of the step at which a margin going from ``m0 > 0`` to ``m1 <= 0`` crosses 0."""
+    return np.clip(np.where(m0 > m1, m0 / (m0 - m1), 1.0), 0.0, 1.0)
+
+
+def _events(loop: ClosedLoop, t_sig: float, m0, z1: np.ndarray):
+    """Per run: event code (index into ``EVENTS``), fraction of the step, margins at ``z1``."""
+    m1 = _margins(loop, t_sig, z1)
+    blown = ~(np.all(np.isfinite(z1), axis=0) & (np.max(np.abs(z1), axis=0) < BLOWUP))
+    f_fall = np.where(m1[0] <= 0, _crossing(m0[0], m1[0]), np.inf)
+    f_sing = np.where(m1[1] <= 0, _crossing(m0[1], m1[1]), np.inf) if m1[1] is not None else np.inf
+    code = np.where(blown, 3, np.where(f_sing < f_fall, 2, np.where(np.isfinite(f_fall), 1, 0)))
+    frac = np.where(blown, 1.0, np.minimum(f_fall, f_sing))
+    return code, frac, m1
+
+
+def _rk4(loop: ClosedLoop, z, t, h, t_sig, u_held):
+    k1 = loop.rhs(t, z, t_sig, u_held)
+    k2 = loop.rhs(t + 0.5 * h, z + (0.5 * h) * k1, t_sig, u_held)
+    k3 = loop.rhs(t + 0.5 * h, z + (0.5 * h) * k2, t_sig, u_held)
+    k4 = loop.rhs(t + h, z + h * k3, t_sig, u_held)
+    return z + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+
+
+def _refine(loop: ClosedLoop, z, m0, t, dt, t_sig, u_held, n: int):
+    """Re-take one step of the runs that had an event in ``n`` sub-steps: which event came first.
+
+    Needed because a margin that is not monotonic (``|cos theta| - guard`` past
+    90 deg) can be stepped over; returns code, fraction of ``dt`` and state at the event.
+    """
+    h = dt / n
+    code = np.zeros(z.shape[1], dtype=int)
+    frac = np.ones(z.shape[1])
+    z_at = z.copy()
+    for j in range(n):
+        z1 = _rk4(loop, z, t + j * h, h, t_sig, u_held)
+        c, f, m1 = _events(loop, t_sig, m0, z1)
+        new = (code == 0) & (c > 0)
+        code[new], frac[new], z_at[:, new] = c[new], (j + f[new]) / n, z1[:, new]
+        if (code > 0).all():
+            break
+        z, m0 = z1, m1
+    return code, frac, z_at
+
+
+def _progress_printer(label: str, stream=sys.stderr):
+    def show(t, t_end, active, total, elapsed):
+        print(f"{label}: t = {t:5.1f}/{t_end:g} s, {active}/{total} runs still going, "
+              f"{elapsed:5.1f} s", file=stream, flush=True)
+    return show
+
+
+def simulate_batch(setup: Setup, runs: Runs, dt: float = DT, *, record: bool = False,
+                   progress: bool | str | Callable = False, n_jobs: int = 1, substeps: int = 20) -> BatchResult:
+    """Integrate all ``runs`` of ``setup`` together with RK4 at step ``dt``.
+
+    ``n_jobs > 1`` splits the runs into that many chunks integrated in parallel
+    processes (joblib). A step in which a run meets an event is re-taken for that
+    run in ``substeps`` sub-steps to find which event came first. ``record=True``
+    also keeps every run's closed-loop state every ``setup.dt_out`` (a multiple of
+    ``dt``) in ``rec``, for metrics of the whole trajectory. ``progress`` prints
+    the state of the batch to stderr every 10 % of the horizon (a string is the label).
+    """
+    n_runs = len(runs)
+    if n_jobs != 1 and n_runs > 1:
+        from joblib import Parallel, cpu_count, delayed
+
+        n = min(n_runs, cpu_count() if n_jobs < 0 else n_jobs)
+        t0 = time.perf_counter()
+        chunks = np.array_split(np.arange(n_runs), n)
+        label = progress if isinstance(progress, str) else "batch"
+        parts = Parallel(n_jobs=n)(
+            delayed(_simulate_batch)(setup, runs.subset(c), dt, record,
+                                     f"{label}[{i + 1}/{n}]" if progress else False, substeps)
+            for i, c in enumerate(chunks))
+        return BatchResult.concatenate(parts, time.perf_counter() - t0)
+    return _simulate_batch(setup, runs, dt, record, progress, substeps)
+
+
+def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress, substeps: int) -> BatchResult:
+    t_wall = time.perf_counter()
+    n_runs = len(runs)
+    x0 = runs.x0
+    n_steps = int(round(setup.t_end / dt))
+    if abs(n_steps * dt - setup.t_end) > 1e-9 * max(1.0, setup.t_end):
+        raise ValueError(f"batch dt = {dt:g} s does not divide t_end = {setup.t_end:g} s")
+
+    stacked = stack_params(runs.params) if runs.params is not None else None
+    noise_full = {k: BatchNoise.from_seeds(setup.noise[k], seeds, setup.t_end)
+                  for k, seeds in runs.noise_seeds.items()}
+
+    def setup_for(idx) -> Setup:
+        changes: dict[str, Any] = {}
+        if stacked is not None:
+            changes["plant"] = runs.make_plant(take_params(stacked, idx))
+        if noise_full:
+            changes["noise"] = {**setup.noise, **{k: n.take(idx) for k, n in noise_full.items()}}
+        return replace(setup, **changes) if changes else setup
+
+    alive = np.arange(n_runs)
+    loop = ClosedLoop(setup_for(alive))
+    breakpoints_on_grid(loop, dt)
+    s = loop.s
+    sample_every = None
+    if s.controller.sample_time:
+        sample_every = s.controller.sample_time / dt
+        if abs(sample_every - round(sample_every)) > 1e-6:
+            raise ValueError(f"batch dt = {dt:g} s does not divide the controller's sample time")
+        sample_every = int(round(sample_every))
+
+    xa0 = np.asarray(s.actuator.initial_state(x0.T), dtype=float)
+    if xa0.ndim == 1:
+        xa0 = np.repeat(xa0[:, None], n_runs, axis=1)
+    z = np.vstack((x0.T, xa0.reshape(loop.na, n_runs), np.zeros((loop.nc, n_runs))))
+    nz = z.shape[0]
+
+    outcome = np.full(n_runs, "ok", dtype=object)
+    t_event = np.full(n_runs, np.nan)
+    z_final = np.full((n_runs, nz), np.nan)
+    angle_i = s.plant.index(s.plant.angle_state) if s.plant.angle_state else None
+    peak = np.abs(x0[:, angle_i]) if angle_i is not None else np.zeros(n_runs)
+
+    rec_every = t_rec = rec = None
+    if record:
+        rec_every = s.dt_out / dt
+        if abs(rec_every - round(rec_every)) > 1e-6:
+            raise ValueError(f"record needs sim.dt_out ({s.dt_out:g} s) to be a multiple of dt ({dt:g} s)")
+        rec_every = int(round(rec_every))
+        t_rec = np.arange(0, n_steps + 1, rec_every) * dt
+        if t_rec.size * nz * n_runs * 8 > 2e9:
+            raise ValueError("record would need more than 2 GB; record fewer runs or a coarser dt_out")
+        rec = np.full((t_rec.size, nz, n_runs), np.nan)
+        rec[0] = z
+
+    show = None
+    if progress:
+        show = progress if callable(progress) else _progress_printer(progress if isinstance(progress, str)
+                                                                      else "batch")
+    tick = max(1, n_steps // 10)
+    run_steps = 0
+    u_held = None
+
+    def sub(m, keep):
+        return (m[0][keep], None if m[1] is None else m[1][keep])
+
+    with np.errstate(all="ignore"):  # a diverging run is caught as an event and frozen, not warned about
+        # a start already past the singularity or the fall angle (simulate's start-of-piece check)
+        m = _margins(loop, 0.5 * dt, z)
+        bad = np.zeros(n_runs, dtype=bool) if m[1] is None else m[1] <= 0
+        outcome[bad] = "singular"
+        outcome[~bad & (m[0] <= 0)] = "fallen"
+        bad |= m[0] <= 0
+        t_event[bad], z_final[bad] = 0.0, z[:, bad].T
+        if bad.any():
+            keep = ~bad
+            alive, z, m = alive[keep], z[:, keep], sub(m, keep)
+            loop = ClosedLoop(setup_for(alive))
+        for k in range(n_steps):
+            if not alive.size:
+                break
+            t = k * dt
+            t_mid = t + 0.5 * dt
+            if sample_every is not None and k % sample_every == 0:
+                xp, _, xc = loop.split(z)
+                u_held = s.controller.output(t, xc, loop.measured(t_mid, xp), s.reference(t_mid))
+            z1 = _rk4(loop, z, t, dt, t_mid, u_held)
+            run_steps += alive.size
+            code, frac, m1 = _events(loop, t_mid, m, z1)
+            hit = code > 0
+            if hit.any():
+                idx = np.flatnonzero(hit)
+                sub_loop = ClosedLoop(setup_for(alive[idx]))
+                c2, f2, z_at = _refine(sub_loop, z[:, idx], sub(m, idx), t, dt, t_mid,
+                                       None if u_held is None else u_held[:, idx], substeps)
+                found = c2 > 0  # else keep the coarse step's verdict
+                code[idx[found]], frac[idx[found]] = c2[found], f2[found]
+                z_ev = z1[:, idx]
+                z_ev[:, found] = z_at[:, found]
+                g = alive[idx]
+                outcome[g] = np.array(EVENTS, dtype=object)[code[idx]]
+                t_event[g] = t + dt * frac[idx]
+                z_final[g] = z_ev.T
+                if angle_i is not None:
+                    peak[g] = np.maximum(peak[g], np.minimum(np.abs(z_ev[angle_i]), s.fall_angle))
+                keep = ~hit
+                alive, z1, m1 = alive[keep], z1[:, keep], sub(m1, keep)
+                if u_held is not None:
+                    u_held = u_held[:, keep]
+                loop = ClosedLoop(setup_for(alive))
+            z, m = z1, m1
+            if angle_i is not None and alive.size:
+                peak[alive] = np.maximum(peak[alive], np.abs(z[angle_i]))
+            if rec is not None and (k + 1) % rec_every == 0:
+                rec[(k + 1) // rec_every][:, alive] = z
+            if show is not None and ((k + 1) % tick == 0 or k + 1 == n_steps):
+                show(t + dt, setup.t_end, int(alive.size), n_runs, time.perf_counter() - t_wall)
+    if alive.size:
+        z_final[alive] = z.T
+    return BatchResult(outcome=outcome, t_event=t_event, z_final=z_final, peak_abs_angle=peak,
+                       state_names=tuple(setup.plant.state_names), x0=x0, dt=dt, t_end=setup.t_end,
+                       wall_seconds=time.perf_counter() - t_wall, steps=n_steps, run_steps=run_steps,
+                       t_rec=t_rec, rec=rec)
+
+
+def _one(setup: Setup) -> tuple[str, float, np.ndarray, float]:
+    res = simulate(setup)
+    traj = res.trajectory
+    xf = traj[list(setup.plant.state_names)].to_numpy()[-1]
+    angle = setup.plant.angle_state
+    peak = float(np.max(np.abs(traj[angle].to_numpy()))) if angle else 0.0
+    return res.outcome, (math.nan if res.t_event is None else res.t_event), xf, peak
+
+
+def simulate_each(setup: Setup, runs: Runs, n_jobs: int = 1, progress: bool = False) -> pd.DataFrame:
+    """The same runs one by one through :func:`pipeline.simulate.simulate` (scipy ``solve_ivp``).
+
+    The reference the batch engine is checked against, and the fallback for a
+    plant, controller or actuator whose code does not broadcast over runs.
+    Returns the columns of :meth:`BatchResult.frame`.
+    """
+    setups = (runs.setup_for(setup, i) for i in range(len(runs)))
+    if n_jobs == 1:
+        out = [_one(s) for s in setups]
+    else:
+        from joblib import Parallel, delayed
+
+        out = Parallel(n_jobs=n_jobs, batch_size=32, verbose=5 if progress else 0)(
+            delayed(_one)(s) for s in setups)
+    cols: dict[str, Any] = {f"{k}0": runs.x0[:, i] for i, k in enumerate(setup.plant.state_names)}
+    cols["outcome"] = np.array([o[0] for o in out], dtype=object)
+    cols["t_event"] = np.array([o[1] for o in out])
+    xf = np.array([o[2] for o in out]).reshape(len(runs), -1)
+    for i, k in enumerate(setup.plant.state_names):
+        cols[f"{k}_final"] = xf[:, i]
+    cols["peak_abs_angle_deg"] = np.degrees([o[3] for o in out])
+    return pd.DataFrame(cols)
+
+
+def broadcasts(setup: Setup, n: int = 3, seed: int = 0) -> str | None:
+    """``None`` if the closed loop of ``setup`` evaluates a batch column by column alike.
+
+    Otherwise a one-line reason (an exception, or a column that differs) -- then
+    the analyses fall back to :func:`simulate_each`. Plants, controllers and
+    actuators broadcast when they index states as ``x[i]`` and use numpy ufuncs.
+    """
+    loop = ClosedLoop(setup)
+    nz = loop.np_ + loop.na + loop.nc
+    rng = np.random.default_rng(seed)
+    z = 0.05 * rng.standard_normal((nz, n))
+    try:
+        many = np.asarray(loop.rhs(0.0, z, 0.0, None), dtype=float)
+        one = np.column_stack([loop.rhs(0.0, z[:, j], 0.0, None) for j in range(n)])
+    except Exception as exc:  # noqa: BLE001 - any failure means "not batch-capable"
+        return f"{type(exc).__name__}: {exc}"
+    if many.shape != one.shape or not np.allclose(many, one, rtol=1e-12, atol=1e-12):
+        return f"batched right-hand side has shape {many.shape} or values different from column-wise {one.shape}"
+    return None
