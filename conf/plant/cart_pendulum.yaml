@@ -13,4 +13,7 @@ params:
   Beq: 5.4                  # cart viscous damping, N s/m
   Bp: 0.0024                # pivot viscous damping, N m s/rad
   g: 9.81                   # m/s^2
+# Robustness studies: the *simulated* plant's params scaled by factors uniform in
+# [1 - fraction, 1 + fraction] (numpy seed `seed`); the controller keeps the nominal model.
+perturbation: {fraction: 0.0, seed: 0, params: [M, m, l, J, Beq, Bp]}
 initial_state: {x: 0.0, x_dot: 0.0, theta: 0.0, theta_dot: 0.0}   # m, m/s, rad, rad/s

@@ -8,14 +8,15 @@ analytic Jacobian at the upright equilibrium from the current parameters).
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import fields, replace
 from typing import Any
 
 import numpy as np
 
 from pipeline.plants.base import LinearPlant, Plant
 from pipeline.plants.cart_pendulum import PRINTED_A, PRINTED_B, CartPendulum, CartPendulumParams
-from pipeline.validation import ConfigError, choice, params_from_config
+from pipeline.validation import ConfigError, checked, choice, number, params_from_config
 
 #: name -> (parameter dataclass, model class, printed linearization or None)
 PLANTS: dict[str, tuple[type, type, tuple[np.ndarray, np.ndarray] | None]] = {
@@ -55,11 +56,56 @@ def linear_matrices(plant_cfg: Mapping[str, Any], model: Plant, which: str, key:
     return printed[0].copy(), printed[1].copy()
 
 
+def perturbed_params(params, fraction: float, seed: int, keys: Sequence[str]):
+    """``params`` with each of ``keys`` scaled by its own factor, uniform in ``[1 - f, 1 + f]``.
+
+    The factors come from ``numpy.random.default_rng(seed)``, drawn in the order of
+    ``keys``: one seed is one perturbed plant, reproducible on any machine.
+    """
+    factors = np.random.default_rng(seed).uniform(1.0 - fraction, 1.0 + fraction, len(keys))
+    return replace(params, **{k: float(getattr(params, k) * f) for k, f in zip(keys, factors)})
+
+
+def perturbation(plant_cfg: Mapping[str, Any]) -> tuple[float, int, tuple[str, ...]] | None:
+    """``plant.perturbation`` as ``(fraction, seed, keys)``, or None when absent or zero.
+
+    ``{fraction, seed, params}``: the *true* (simulated) plant's ``params`` are each
+    scaled by a factor uniform in ``[1 - fraction, 1 + fraction]``; the controller
+    is still built on the nominal model (see :func:`build_sim_plant`).
+    """
+    spec = plant_cfg.get("perturbation")
+    if not spec:
+        return None
+    fraction = checked("plant.perturbation.fraction", spec.get("fraction", 0.0), "nonnegative")
+    if fraction >= 1:
+        raise ConfigError(f"plant.perturbation.fraction must be < 1, got {fraction:g}")
+    seed = number("plant.perturbation.seed", spec.get("seed", 0))
+    if seed != int(seed) or seed < 0:
+        raise ConfigError(f"plant.perturbation.seed must be a non-negative integer, got {spec.get('seed')!r}")
+    params_cls = _entry(plant_cfg)[0]
+    names = [f.name for f in fields(params_cls)]
+    keys = tuple(spec.get("params") or [n for n in names if n != "g"])
+    unknown = [k for k in keys if k not in names]
+    if unknown:
+        raise ConfigError(f"plant.perturbation.params: unknown parameter(s) {', '.join(unknown)}; "
+                          f"parameters are {', '.join(names)}")
+    return (fraction, int(seed), keys) if fraction > 0 else None
+
+
 def build_sim_plant(plant_cfg: Mapping[str, Any], model: Plant) -> Plant:
-    """The plant the simulator integrates (``plant.model``: nonlinear or linear)."""
+    """The plant the simulator integrates (``plant.model``: nonlinear or linear).
+
+    With ``plant.perturbation`` it is built from the perturbed parameters, while
+    ``model`` -- what the controller is designed on -- stays nominal.
+    """
     kind = choice("plant.model", plant_cfg.get("model", "nonlinear"), ("nonlinear", "linear"))
+    pert = perturbation(plant_cfg)
+    true = model if pert is None else type(model)(perturbed_params(model.params, *pert))
     if kind == "nonlinear":
-        return model
+        return true
     which = plant_cfg.get("linear_model", "recomputed")
-    A, B = linear_matrices(plant_cfg, model, which, "plant.linear_model")
-    return LinearPlant(model, A, B, which)
+    if pert is not None and which == "printed":
+        raise ConfigError("plant.perturbation needs plant.linear_model=recomputed: "
+                          "the printed matrices have no parameters to perturb")
+    A, B = linear_matrices(plant_cfg, true, which, "plant.linear_model")
+    return LinearPlant(true, A, B, which)
