@@ -41,6 +41,8 @@ from pipeline.simulate import BLOWUP, ClosedLoop, Setup, simulate
 
 #: default fixed step, s
 DT = 0.005
+#: fewest runs worth a process of their own when ``n_jobs > 1``
+MIN_CHUNK = 2000
 
 
 class BatchNoise:
@@ -251,18 +253,19 @@ def simulate_batch(setup: Setup, runs: Runs, dt: float = DT, *, record: bool = F
                    progress: bool | str | Callable = False, n_jobs: int = 1, substeps: int = 20) -> BatchResult:
     """Integrate all ``runs`` of ``setup`` together with RK4 at step ``dt``.
 
-    ``n_jobs > 1`` splits the runs into that many chunks integrated in parallel
-    processes (joblib). A step in which a run meets an event is re-taken for that
+    ``n_jobs > 1`` (-1: every core) splits the runs into that many chunks of at
+    least ``MIN_CHUNK`` runs, integrated in parallel processes (joblib). A step in which a run meets an event is re-taken for that
     run in ``substeps`` sub-steps to find which event came first. ``record=True``
     also keeps every run's closed-loop state every ``setup.dt_out`` (a multiple of
     ``dt``) in ``rec``, for metrics of the whole trajectory. ``progress`` prints
     the state of the batch to stderr every 10 % of the horizon (a string is the label).
     """
     n_runs = len(runs)
-    if n_jobs != 1 and n_runs > 1:
-        from joblib import Parallel, cpu_count, delayed
+    from joblib import Parallel, cpu_count, delayed
 
-        n = min(n_runs, cpu_count() if n_jobs < 0 else n_jobs)
+    # a chunk below a few thousand runs is not worth a process: numpy's per-call cost dominates
+    n = min(-(-n_runs // MIN_CHUNK), cpu_count() if n_jobs < 0 else n_jobs)
+    if n > 1:
         t0 = time.perf_counter()
         chunks = np.array_split(np.arange(n_runs), n)
         label = progress if isinstance(progress, str) else "batch"
@@ -401,21 +404,27 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
 
 def _one(setup: Setup) -> tuple[str, float, np.ndarray, float]:
     res = simulate(setup)
-    traj = res.trajectory
-    xf = traj[list(setup.plant.state_names)].to_numpy()[-1]
+    states = res.trajectory[list(setup.plant.state_names)].to_numpy()
+    if not len(states):  # ended at t = 0 (a start at the singularity): the start is the end
+        states = setup.x0[None, :]
+    xf = states[-1]
     angle = setup.plant.angle_state
-    peak = float(np.max(np.abs(traj[angle].to_numpy()))) if angle else 0.0
+    peak = float(np.max(np.abs(states[:, setup.plant.index(angle)]))) if angle else 0.0
     return res.outcome, (math.nan if res.t_event is None else res.t_event), xf, peak
 
 
-def simulate_each(setup: Setup, runs: Runs, n_jobs: int = 1, progress: bool = False) -> pd.DataFrame:
+def simulate_each(setup: Setup, runs: Runs, n_jobs: int = 1, progress: bool = False,
+                  dt_out: float | None = None) -> pd.DataFrame:
     """The same runs one by one through :func:`pipeline.simulate.simulate` (scipy ``solve_ivp``).
 
     The reference the batch engine is checked against, and the fallback for a
     plant, controller or actuator whose code does not broadcast over runs.
-    Returns the columns of :meth:`BatchResult.frame`.
+    Returns the columns of :meth:`BatchResult.frame`. ``dt_out`` coarsens the
+    trajectory each run keeps (the outcome and final state do not depend on it;
+    the peak angle is then read off fewer samples).
     """
-    setups = (runs.setup_for(setup, i) for i in range(len(runs)))
+    base = setup if dt_out is None else replace(setup, dt_out=dt_out)
+    setups = (runs.setup_for(base, i) for i in range(len(runs)))
     if n_jobs == 1:
         out = [_one(s) for s in setups]
     else:

@@ -1,0 +1,41 @@
+# python -m pipeline.roa [overrides]: region of attraction of the configured closed loop.
+# python -m pipeline.roa -m        : every controller below, in parallel (joblib launcher).
+defaults:
+  - config                          # plant, actuator, controller, sim as for pipeline.run
+  - roa/grid: cart_theta            # the grid of starts (conf/roa/grid/)
+  - override controller: io_lyapunov   # a single run's default; the multirun sweeps controllers
+  - override hydra/launcher: joblib
+  - _self_
+
+roa:
+  # fine 1-D search for the largest recoverable |angle| with every other state 0:
+  # starts at 0, step/2, ..., max on both sides
+  line: {max: "${deg:90}", step: "${deg:0.1}"}
+  # 'recovered': no event over sim.t_end AND it ends near upright
+  upright_deg: 2.0                  # |angle(t_end)| <= this
+  upright_rate: 0.2                 # |angle rate(t_end)| <= this (rad/s)
+  engine: auto                      # auto (batch if the loop broadcasts, else scipy per run) | batch | scipy
+  dt: 0.005                         # batch RK4 step, s
+  n_jobs: 2                         # processes for the batch chunks / scipy runs
+  verify: 0                         # grid starts re-run through pipeline.simulate to check agreement (or 'all')
+  progress: true
+
+sim:
+  t_end: 20.0
+
+hydra:
+  job:
+    name: roa
+  run:
+    dir: outputs/analysis/roa/${hydra:runtime.choices.plant}/${hydra:runtime.choices.actuator}/${hydra:runtime.choices.controller}
+  sweep:
+    dir: outputs/analysis/roa
+    subdir: ${hydra:runtime.choices.plant}/${hydra:runtime.choices.actuator}/${hydra:runtime.choices.controller}
+  sweeper:
+    params:
+      controller: lqr,lqr_recomputed,io_linearization,io_lyapunov
+  launcher:
+    n_jobs: 1                       # one controller at a time: each job already uses roa.n_jobs cores
+  callbacks:
+    roa_summary:
+      _target_: pipeline.roa.SummaryCallback
