@@ -82,14 +82,18 @@ def perturbation(plant_cfg: Mapping[str, Any]) -> tuple[float, int, tuple[str, .
     seed = number("plant.perturbation.seed", spec.get("seed", 0))
     if seed != int(seed) or seed < 0:
         raise ConfigError(f"plant.perturbation.seed must be a non-negative integer, got {spec.get('seed')!r}")
-    params_cls = _entry(plant_cfg)[0]
-    names = [f.name for f in fields(params_cls)]
-    keys = tuple(spec.get("params") or [n for n in names if n != "g"])
+    return (fraction, int(seed), perturbation_keys(plant_cfg)) if fraction > 0 else None
+
+
+def perturbation_keys(plant_cfg: Mapping[str, Any]) -> tuple[str, ...]:
+    """``plant.perturbation.params``: the parameters a perturbation scales (default: all but g)."""
+    names = [f.name for f in fields(_entry(plant_cfg)[0])]
+    keys = tuple((plant_cfg.get("perturbation") or {}).get("params") or [n for n in names if n != "g"])
     unknown = [k for k in keys if k not in names]
     if unknown:
         raise ConfigError(f"plant.perturbation.params: unknown parameter(s) {', '.join(unknown)}; "
                           f"parameters are {', '.join(names)}")
-    return (fraction, int(seed), keys) if fraction > 0 else None
+    return keys
 
 
 def build_sim_plant(plant_cfg: Mapping[str, Any], model: Plant) -> Plant:

@@ -1,0 +1,40 @@
+# python -m pipeline.robustness [overrides]: Monte Carlo of one scenario and controller.
+# python -m pipeline.robustness -m        : every controller below, in parallel (joblib launcher).
+# Noise seeds instead of parameters:
+#   python -m pipeline.robustness -m robustness.parameters=false robustness.noise=true \
+#     scenario=fig12_noise_x_square,fig13_noise_x_theta_square controller=io_lyapunov
+defaults:
+  - config
+  - override scenario: fig09_step_reference  # cart reference 0.5 m from rest (the multirun adds fig11)
+  - override hydra/launcher: joblib
+  - _self_
+
+robustness:
+  n: 200              # Monte Carlo runs
+  parameters: true    # perturb the true plant (plant.perturbation.params), controller nominal
+  fraction: 0.2       # each parameter uniform in [1 - fraction, 1 + fraction]
+  seed: 0             # run i: plant.perturbation.seed = seed + i
+  noise: false        # run i: every noise channel's seed + i * (number of channels)
+  upright_deg: 2.0    # success: no event, and |angle(t_end)| <= upright_deg ...
+  upright_rate: 0.2   # ... and |angle rate(t_end)| <= upright_rate (rad/s)
+  dt: 0.005           # batch RK4 step, s
+  n_jobs: 1           # 200 runs are one chunk; the multirun runs controllers in parallel
+  progress: true
+
+hydra:
+  job:
+    name: robustness
+  run:
+    dir: outputs/analysis/robustness/${hydra:runtime.choices.scenario}/${hydra:runtime.choices.plant}/${hydra:runtime.choices.actuator}/${hydra:runtime.choices.controller}
+  sweep:
+    dir: outputs/analysis/robustness
+    subdir: ${hydra:runtime.choices.scenario}/${hydra:runtime.choices.plant}/${hydra:runtime.choices.actuator}/${hydra:runtime.choices.controller}
+  sweeper:
+    params:
+      scenario: fig09_step_reference,fig11_release_10deg
+      controller: lqr,lqr_recomputed,io_linearization,io_lyapunov
+  launcher:
+    n_jobs: 2
+  callbacks:
+    robustness_summary:
+      _target_: pipeline.robustness.SummaryCallback
