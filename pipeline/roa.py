@@ -332,15 +332,22 @@ class SummaryCallback(Callback):
         write_summary(Path(config.hydra.sweep.dir))
 
 
-def _label() -> str:
-    from hydra.core.hydra_config import HydraConfig
+def hydra_label(cfg, *groups: str) -> str:
+    """``plant/actuator/controller`` (the config groups chosen), e.g. ``cart_pendulum/ideal/lqr_recomputed``.
 
-    ch = HydraConfig.get().runtime.choices
-    return f"{ch.get('plant')}/{ch.get('actuator')}/{ch.get('controller')}"
+    Outside a Hydra app (tests, the report) the names inside the config stand in.
+    """
+    try:
+        from hydra.core.hydra_config import HydraConfig
+
+        ch = HydraConfig.get().runtime.choices
+        return "/".join(str(ch.get(g)) for g in groups)
+    except ValueError:  # HydraConfig not set
+        return "/".join(str((cfg.get(g) or {}).get("name")) for g in groups)
 
 
 def task(cfg: DictConfig, out: Path, overrides: list[str]) -> dict:
-    grid, line, summary = region_of_attraction(cfg, _label())
+    grid, line, summary = region_of_attraction(cfg, hydra_label(cfg, "plant", "actuator", "controller"))
     write_config(out, cfg, overrides)
     write_atomic(out / "roa.csv", grid.to_csv(index=False, float_format="%.8g"))
     write_atomic(out / "roa_line.csv", line.to_csv(index=False, float_format="%.8g"))

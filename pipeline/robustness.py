@@ -48,7 +48,7 @@ from pipeline.io import write_atomic, write_json
 from pipeline.metrics import DEFAULTS as METRIC_DEFAULTS
 from pipeline.metrics import settling_time
 from pipeline.plants import perturbation_keys, perturbed_params
-from pipeline.roa import recovered, save_figure
+from pipeline.roa import hydra_label, recovered, save_figure
 from pipeline.scenario import build_setup
 from pipeline.validation import ConfigError, checked
 
@@ -257,10 +257,7 @@ class SummaryCallback(Callback):
 
 
 def task(cfg: DictConfig, out: Path, overrides: list[str]) -> dict:
-    from hydra.core.hydra_config import HydraConfig
-
-    ch = HydraConfig.get().runtime.choices
-    table, summary = study(cfg, f"{ch.get('scenario')}/{ch.get('actuator')}/{ch.get('controller')}")
+    table, summary = study(cfg, hydra_label(cfg, "scenario", "actuator", "controller"))
     write_config(out, cfg, overrides)
     write_atomic(out / "runs.csv", table.to_csv(index=False, float_format="%.8g"))
     write_json(out / "summary.json", summary)

@@ -1,0 +1,45 @@
+"""Monte Carlo robustness: per-run metrics equal the single-run path's; seeds are what they claim."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline import robustness
+from pipeline.config import compose
+from pipeline.scenario import run
+from pipeline.validation import ConfigError
+
+
+def test_metrics_of_run_i_equal_the_configured_single_run():
+    cfg = compose(["robustness.n=6", "sim.t_end=8", "robustness.progress=false"], config_name="robustness")
+    table, summ = robustness.study(cfg)
+    assert summ["n"] == 6 and summ["perturbed_params"] == ["M", "m", "l", "J", "Beq", "Bp"]
+    f = table[[c for c in table if c.endswith("_factor")]].to_numpy()
+    assert np.all((f >= 0.8) & (f <= 1.2)) and np.ptp(f) > 0.1
+    for i in (0, 5):
+        _, m, built = run(compose(["scenario=fig09_step_reference", "sim.t_end=8",
+                                   "plant.perturbation.fraction=0.2", f"plant.perturbation.seed={i}"]))
+        assert built.setup.plant.params.M == pytest.approx(table.M_factor[i] * 0.56755)
+        assert m["outcome"] == table.outcome[i]
+        assert table.peak_abs_angle_deg[i] == pytest.approx(m["peak_abs_theta_deg"], abs=1e-3)
+        # settling times read off the same 10 ms samples: equal to a sample
+        assert table.settling_time_angle[i] == pytest.approx(m["settling_time_theta"], abs=0.011)
+        assert table.settling_time_x[i] == pytest.approx(m["settling_time_x"], abs=0.011)
+    assert summ["success_rate"] == table.success.mean()
+
+
+def test_noise_study_seeds():
+    cfg = compose(["scenario=fig13_noise_x_theta_square", "robustness.parameters=false", "robustness.noise=true",
+                   "robustness.n=3", "sim.t_end=2", "robustness.progress=false"], config_name="robustness")
+    table, summ = robustness.study(cfg)
+    assert list(table.noise_seed_x) == [23341, 23343, 23345]      # run 0 is the scenario as configured
+    assert list(table.noise_seed_theta) == [23342, 23344, 23346]  # no seed shared by two channels
+    assert summ["study"] == "noise" and summ["fraction"] is None
+    assert table.theta_final.nunique() == 3
+
+
+def test_noise_study_needs_noise():
+    cfg = compose(["robustness.parameters=false", "robustness.noise=true", "robustness.n=2"],
+                  config_name="robustness")
+    with pytest.raises(ConfigError, match="no signals.noise"):
+        robustness.study(cfg)

@@ -1,0 +1,67 @@
+"""Hydra sweeps: the launchers a user switches to, the thesis's sweep configs, a real local multirun."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from pipeline.config import CONF_DIR
+from pipeline.sweep import collect
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _compose(overrides, name="config"):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose(name, overrides=overrides, return_hydra_config=True)
+
+
+@pytest.mark.parametrize("launcher", ["submitit_slurm", "slurm"])
+def test_slurm_launcher_composes(launcher):
+    cfg = _compose([f"hydra/launcher={launcher}", "scenario=fig09_step_reference"])
+    lc = cfg.hydra.launcher
+    assert lc._target_ == "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"
+    for key in ("timeout_min", "cpus_per_task", "partition", "array_parallelism", "submitit_folder"):
+        assert key in lc
+    if launcher == "slurm":  # the project's preset on top of the plugin's defaults
+        assert (lc.timeout_min, lc.cpus_per_task, lc.mem_gb) == (30, 2, 4)
+        assert lc.setup == ["source .venv/bin/activate"]
+
+
+def test_analyses_default_to_joblib_and_sweep_existing_choices():
+    for name, group_keys in (("roa", ["controller"]), ("robustness", ["scenario", "controller"])):
+        cfg = _compose([], name)
+        assert cfg.hydra.launcher._target_.endswith("JoblibLauncher")
+        params = cfg.hydra.sweeper.params
+        assert list(params) == group_keys
+        for group, choices in params.items():
+            for choice in str(choices).split(","):
+                assert (CONF_DIR / group / f"{choice}.yaml").is_file(), (group, choice)
+
+
+@pytest.mark.parametrize("sweep", sorted(p.stem for p in (CONF_DIR / "sweep").glob("*.yaml")))
+def test_thesis_sweeps_name_real_keys(sweep):
+    cfg = _compose([f"+sweep={sweep}"])
+    params = cfg.hydra.sweeper.params
+    assert params
+    for key, values in params.items():
+        assert OmegaConf.select(cfg, key) is not None, key
+        assert len(str(values).split(",")) >= 3
+    assert cfg.controller.name == "io_lyapunov"
+
+
+def test_joblib_multirun_and_collect(tmp_path):
+    out = tmp_path / "mr"
+    cmd = [sys.executable, "-m", "pipeline.run", "-m", "hydra/launcher=joblib", "scenario=fig11_release_10deg",
+           "controller.c1=5,10", "sim.t_end=2", f"hydra.sweep.dir={out}"]
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    table = collect(out)
+    assert list(table["controller.c1"]) == [5, 10]
+    assert set(table.outcome) == {"ok"} and list(table.job) == ["0", "1"]
+    # the gain reaches the controller: the two runs differ
+    assert table["final_state.x"].iloc[0] != table["final_state.x"].iloc[1]
