@@ -221,24 +221,41 @@ def _rk4(loop: ClosedLoop, z, t, h, t_sig, u_held):
     return z + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
 
 
-def _refine(loop: ClosedLoop, z, m0, t, dt, t_sig, u_held, n: int):
-    """Re-take one step of the runs that had an event in ``n`` sub-steps: which event came first.
+def _refine(make_loop, idx, z, m0, t, dt, t_sig, u_held, n: int, depth: int):
+    """Re-take one step of the runs ``idx`` that had an event, in ``n`` sub-steps, ``depth`` times nested.
 
-    Needed because a margin that is not monotonic (``|cos theta| - guard`` past
-    90 deg) can be stepped over; returns code, fraction of ``dt`` and state at the event.
+    Which event came first matters and is decided by these sub-steps: a margin that
+    is not monotonic (``|cos theta| - guard`` past 90 deg) can be stepped over, and
+    near the singularity a run can swing at tens of rad/s. The sub-step holding the
+    first event is itself re-taken in ``n`` sub-steps, ``depth`` levels deep
+    (resolution ``dt / n**depth``). Returns code, fraction of ``dt`` and state at the event.
     """
+    loop = make_loop(idx)
     h = dt / n
-    code = np.zeros(z.shape[1], dtype=int)
-    frac = np.ones(z.shape[1])
-    z_at = z.copy()
+    k = z.shape[1]
+    code, frac, j_at = np.zeros(k, dtype=int), np.ones(k), np.zeros(k, dtype=int)
+    z_at, z_from = z.copy(), z.copy()
+    m_from = (m0[0].copy(), None if m0[1] is None else m0[1].copy())
     for j in range(n):
         z1 = _rk4(loop, z, t + j * h, h, t_sig, u_held)
         c, f, m1 = _events(loop, t_sig, m0, z1)
         new = (code == 0) & (c > 0)
-        code[new], frac[new], z_at[:, new] = c[new], (j + f[new]) / n, z1[:, new]
+        code[new], frac[new], j_at[new], z_at[:, new], z_from[:, new] = c[new], (j + f[new]) / n, j, \
+            z1[:, new], z[:, new]
+        m_from[0][new] = m0[0][new]
+        if m0[1] is not None:
+            m_from[1][new] = m0[1][new]
         if (code > 0).all():
             break
         z, m0 = z1, m1
+    found = np.flatnonzero(code > 0)
+    if depth > 1 and found.size:
+        c2, f2, z2 = _refine(make_loop, idx[found], z_from[:, found],
+                             (m_from[0][found], None if m_from[1] is None else m_from[1][found]),
+                             t, h, t_sig, None if u_held is None else u_held[:, found], n, depth - 1)
+        ok = c2 > 0
+        g = found[ok]
+        code[g], frac[g], z_at[:, g] = c2[ok], (j_at[g] + f2[ok]) / n, z2[:, ok]
     return code, frac, z_at
 
 
@@ -250,12 +267,15 @@ def _progress_printer(label: str, stream=sys.stderr):
 
 
 def simulate_batch(setup: Setup, runs: Runs, dt: float = DT, *, record: bool = False,
-                   progress: bool | str | Callable = False, n_jobs: int = 1, substeps: int = 20) -> BatchResult:
+                   progress: bool | str | Callable = False, n_jobs: int = 1,
+                   substeps: tuple[int, int] = (8, 3)) -> BatchResult:
     """Integrate all ``runs`` of ``setup`` together with RK4 at step ``dt``.
 
     ``n_jobs > 1`` (-1: every core) splits the runs into that many chunks of at
     least ``MIN_CHUNK`` runs, integrated in parallel processes (joblib). A step in which a run meets an event is re-taken for that
-    run in ``substeps`` sub-steps to find which event came first. ``record=True``
+    run in ``substeps = (n, depth)``: ``n`` sub-steps, the one holding the event
+    again in ``n``, ``depth`` levels (default resolution ``dt / 512``), to find
+    which event came first and when. ``record=True``
     also keeps every run's closed-loop state every ``setup.dt_out`` (a multiple of
     ``dt``) in ``rec``, for metrics of the whole trajectory. ``progress`` prints
     the state of the batch to stderr every 10 % of the horizon (a string is the label).
@@ -277,7 +297,7 @@ def simulate_batch(setup: Setup, runs: Runs, dt: float = DT, *, record: bool = F
     return _simulate_batch(setup, runs, dt, record, progress, substeps)
 
 
-def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress, substeps: int) -> BatchResult:
+def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress, substeps) -> BatchResult:
     t_wall = time.perf_counter()
     n_runs = len(runs)
     x0 = runs.x0
@@ -369,9 +389,8 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
             hit = code > 0
             if hit.any():
                 idx = np.flatnonzero(hit)
-                sub_loop = ClosedLoop(setup_for(alive[idx]))
-                c2, f2, z_at = _refine(sub_loop, z[:, idx], sub(m, idx), t, dt, t_mid,
-                                       None if u_held is None else u_held[:, idx], substeps)
+                c2, f2, z_at = _refine(lambda j: ClosedLoop(setup_for(alive[j])), idx, z[:, idx], sub(m, idx),
+                                       t, dt, t_mid, None if u_held is None else u_held[:, idx], *substeps)
                 found = c2 > 0  # else keep the coarse step's verdict
                 code[idx[found]], frac[idx[found]] = c2[found], f2[found]
                 z_ev = z1[:, idx]
