@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test report run-all clean
+.PHONY: install test report run-all clean bench roa robustness
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -23,5 +23,16 @@ report: $(STAMP)
 
 run-all: report
 
+# Beyond the thesis (README "Beyond the thesis"): timings into outputs/bench/bench.json,
+# region of attraction and robustness of every controller as Hydra multiruns.
+bench: $(STAMP)
+	$(PY) -m pipeline.bench $(BENCH_ARGS)
+
+roa: $(STAMP)
+	$(PY) -m pipeline.roa -m
+
+robustness: $(STAMP)
+	$(PY) -m pipeline.robustness -m
+
 clean:
-	rm -rf $(VENV) outputs/runs outputs/multirun
+	rm -rf $(VENV) outputs/runs outputs/multirun outputs/analysis outputs/bench

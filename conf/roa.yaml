@@ -15,7 +15,7 @@ roa:
   upright_deg: 2.0                  # |angle(t_end)| <= this
   upright_rate: 0.2                 # |angle rate(t_end)| <= this (rad/s)
   engine: auto                      # auto (batch if the loop broadcasts, else scipy per run) | batch | scipy
-  dt: 0.005                         # batch RK4 step, s
+  dt: 0.005                         # batch RK4 step, s (null: the largest <= 5 ms that fits the signals)
   n_jobs: 2                         # processes for the batch chunks / scipy runs
   verify: 0                         # grid starts re-run through pipeline.simulate to check agreement (or 'all')
   progress: true

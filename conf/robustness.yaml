@@ -1,7 +1,7 @@
 # python -m pipeline.robustness [overrides]: Monte Carlo of one scenario and controller.
 # python -m pipeline.robustness -m        : every controller below, in parallel (joblib launcher).
 # Noise seeds instead of parameters:
-#   python -m pipeline.robustness -m robustness.parameters=false robustness.noise=true \
+#   python -m pipeline.robustness -m robustness.study=noise \
 #     scenario=fig12_noise_x_square,fig13_noise_x_theta_square controller=io_lyapunov
 defaults:
   - config
@@ -11,13 +11,14 @@ defaults:
 
 robustness:
   n: 200              # Monte Carlo runs
-  parameters: true    # perturb the true plant (plant.perturbation.params), controller nominal
+  study: parameters   # parameters | noise | parameters+noise
+  # parameters: the true plant perturbed (plant.perturbation.params), the controller nominal
   fraction: 0.2       # each parameter uniform in [1 - fraction, 1 + fraction]
   seed: 0             # run i: plant.perturbation.seed = seed + i
-  noise: false        # run i: every noise channel's seed + i * (number of channels)
+  # noise: run i draws every noise channel with seed (configured seed + i * number of channels)
   upright_deg: 2.0    # success: no event, and |angle(t_end)| <= upright_deg ...
   upright_rate: 0.2   # ... and |angle rate(t_end)| <= upright_rate (rad/s)
-  dt: 0.005           # batch RK4 step, s
+  dt: 0.005           # batch RK4 step, s (null: the largest <= 5 ms that fits the signals)
   n_jobs: 1           # 200 runs are one chunk; the multirun runs controllers in parallel
   progress: true
 
@@ -25,10 +26,10 @@ hydra:
   job:
     name: robustness
   run:
-    dir: outputs/analysis/robustness/${hydra:runtime.choices.scenario}/${hydra:runtime.choices.plant}/${hydra:runtime.choices.actuator}/${hydra:runtime.choices.controller}
+    dir: outputs/analysis/robustness/${robustness.study}/${hydra:runtime.choices.scenario}/${hydra:runtime.choices.plant}/${hydra:runtime.choices.actuator}/${hydra:runtime.choices.controller}
   sweep:
     dir: outputs/analysis/robustness
-    subdir: ${hydra:runtime.choices.scenario}/${hydra:runtime.choices.plant}/${hydra:runtime.choices.actuator}/${hydra:runtime.choices.controller}
+    subdir: ${robustness.study}/${hydra:runtime.choices.scenario}/${hydra:runtime.choices.plant}/${hydra:runtime.choices.actuator}/${hydra:runtime.choices.controller}
   sweeper:
     params:
       scenario: fig09_step_reference,fig11_release_10deg

@@ -188,6 +188,22 @@ def breakpoints_on_grid(loop: ClosedLoop, dt: float) -> None:
 EVENTS = ("ok", "fallen", "singular", "solver_failed")
 
 
+def auto_dt(setup: Setup, dt_max: float = DT, record: bool = False) -> float:
+    """The largest step ``<= dt_max`` dividing ``t_end``, every signal breakpoint, the sample time
+    and, with ``record``, ``dt_out``.
+
+    Tried: ``dt_max / k`` and ``sample_time / k`` (k = 1 ... 100), largest first.
+    """
+    loop = ClosedLoop(setup)
+    pts = np.append(loop.breakpoints(), [setup.t_end] + ([setup.dt_out] if record else []))
+    bases = [dt_max] + ([setup.controller.sample_time] if setup.controller.sample_time else [])
+    for dt in sorted({b / k for b in bases for k in range(1, 101) if b / k <= dt_max * (1 + 1e-12)}, reverse=True):
+        q = pts / dt
+        if np.all(np.abs(q - np.round(q)) <= 1e-6):
+            return float(dt)
+    raise ValueError(f"no batch step <= {dt_max:g} s divides the signal breakpoints; give dt explicitly")
+
+
 def _margins(loop: ClosedLoop, t_sig: float, z: np.ndarray):
     """``(fall margin, singularity margin or None)`` of every run, as :func:`simulate` tests them."""
     s = loop.s
@@ -266,10 +282,10 @@ def _progress_printer(label: str, stream=sys.stderr):
     return show
 
 
-def simulate_batch(setup: Setup, runs: Runs, dt: float = DT, *, record: bool = False,
+def simulate_batch(setup: Setup, runs: Runs, dt: float | None = DT, *, record: bool = False,
                    progress: bool | str | Callable = False, n_jobs: int = 1,
                    substeps: tuple[int, int] = (8, 3)) -> BatchResult:
-    """Integrate all ``runs`` of ``setup`` together with RK4 at step ``dt``.
+    """Integrate all ``runs`` of ``setup`` together with RK4 at step ``dt`` (None: :func:`auto_dt`).
 
     ``n_jobs > 1`` (-1: every core) splits the runs into that many chunks of at
     least ``MIN_CHUNK`` runs, integrated in parallel processes (joblib). A step in which a run meets an event is re-taken for that
@@ -281,6 +297,8 @@ def simulate_batch(setup: Setup, runs: Runs, dt: float = DT, *, record: bool = F
     the state of the batch to stderr every 10 % of the horizon (a string is the label).
     """
     n_runs = len(runs)
+    if dt is None:
+        dt = auto_dt(setup, record=record)
     from joblib import Parallel, cpu_count, delayed
 
     # a chunk below a few thousand runs is not worth a process: numpy's per-call cost dominates

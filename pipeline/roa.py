@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from pipeline.batch import DT, Runs, broadcasts, simulate_batch, simulate_each
+from pipeline.batch import DT, Runs, auto_dt, broadcasts, simulate_batch, simulate_each
 from pipeline.cli import guarded, write_config
 from pipeline.config import CONF_DIR
 from pipeline.io import write_atomic, write_json
@@ -128,7 +128,10 @@ def run_starts(setup, runs: Runs, engine: str, dt: float, n_jobs: int, progress)
             print(f"roa: the closed loop does not broadcast over runs ({reason}); "
                   f"simulating {len(runs)} starts one by one with scipy", flush=True)
     if engine == "batch":
-        return simulate_batch(setup, runs, dt, n_jobs=n_jobs, progress=progress).frame(), engine
+        try:
+            return simulate_batch(setup, runs, dt, n_jobs=n_jobs, progress=progress).frame(), engine
+        except ValueError as exc:  # a step that does not fit the signals' breakpoints
+            raise ConfigError(f"roa.dt: {exc}") from None
     return simulate_each(setup, runs, n_jobs=n_jobs, progress=bool(progress)), engine
 
 
@@ -139,7 +142,7 @@ def settings(cfg: Mapping[str, Any]) -> dict:
         verify = int(checked("roa.verify", verify, "nonnegative"))
     return {
         "engine": choice("roa.engine", r.get("engine", "auto"), ENGINES),
-        "dt": checked("roa.dt", r.get("dt", DT), "positive"),
+        "dt": None if r.get("dt", DT) is None else checked("roa.dt", r.get("dt", DT), "positive"),
         "n_jobs": int(checked("roa.n_jobs", r.get("n_jobs", 1), None)),
         "upright_deg": checked("roa.upright_deg", r.get("upright_deg", 2.0), "positive"),
         "upright_rate": checked("roa.upright_rate", r.get("upright_rate", 0.2), "positive"),
@@ -184,7 +187,7 @@ def region_of_attraction(cfg, label: str | None = None) -> tuple[pd.DataFrame, p
         "line": {"n": int(len(line)), "step_deg": float(np.degrees(np.diff(np.sort(line[f"{angle}0"]))[0]))},
         "rule": {"upright_deg": opt["upright_deg"], "upright_rate": opt["upright_rate"],
                  "fall_angle_deg": float(np.degrees(s.fall_angle))},
-        "engine": engine, "dt": opt["dt"] if engine == "batch" else None,
+        "engine": engine, "dt": (opt["dt"] or auto_dt(s)) if engine == "batch" else None,
         "seconds": seconds, "n_simulated": int(len(both)),
     }
     if rate and len(axes) == 2 and set(axes) == {angle, rate}:

@@ -4,15 +4,16 @@
 default Fig. 9, the 0.5 m cart step; the multirun adds Fig. 11, released from
 10 deg) ``robustness.n`` times with the batch engine (:mod:`pipeline.batch`):
 
-- ``robustness.parameters=true``: run ``i`` simulates the plant with
+- ``robustness.study=parameters``: run ``i`` simulates the plant with
   ``plant.perturbation = {fraction: robustness.fraction, seed: robustness.seed + i}``
   -- each of ``plant.perturbation.params`` (M, m, l, J, Beq, Bp) scaled by its own
   factor uniform in ``[1 - f, 1 + f]``, +/-20 % by default -- while the controller
   keeps the nominal model. Run ``i`` alone is
   ``python -m pipeline.run ... plant.perturbation.fraction=0.2 plant.perturbation.seed=<seed + i>``.
-- ``robustness.noise=true``: run ``i`` draws every noisy channel of the scenario
+- ``robustness.study=noise``: run ``i`` draws every noisy channel of the scenario
   (Figs. 12/13) with seed ``configured seed + i * (number of channels)``, so run 0
   is the scenario as configured and no two channels or runs share a realization.
+- ``robustness.study=parameters+noise``: both at once.
 
 A run **succeeds** when it is recovered by the rule of :mod:`pipeline.roa` (no
 event over the horizon and ends within ``upright_deg``/``upright_rate`` of
@@ -50,9 +51,10 @@ from pipeline.metrics import settling_time
 from pipeline.plants import perturbation_keys, perturbed_params
 from pipeline.roa import hydra_label, recovered, save_figure
 from pipeline.scenario import build_setup
-from pipeline.validation import ConfigError, checked
+from pipeline.validation import ConfigError, checked, choice
 
 QUANTILES = (0.05, 0.5, 0.95)
+STUDIES = ("parameters", "noise", "parameters+noise")
 
 
 def settings(cfg: Mapping[str, Any]) -> dict:
@@ -61,10 +63,10 @@ def settings(cfg: Mapping[str, Any]) -> dict:
     if n != int(n):
         raise ConfigError(f"robustness.n must be an integer, got {r.get('n')!r}")
     opt = {
-        "n": int(n), "parameters": bool(r.get("parameters", True)), "noise": bool(r.get("noise", False)),
+        "n": int(n), "study": choice("robustness.study", r.get("study", "parameters"), STUDIES),
         "fraction": checked("robustness.fraction", r.get("fraction", 0.2), "nonnegative"),
         "seed": int(checked("robustness.seed", r.get("seed", 0), "nonnegative")),
-        "dt": checked("robustness.dt", r.get("dt", DT), "positive"),
+        "dt": None if r.get("dt", DT) is None else checked("robustness.dt", r.get("dt", DT), "positive"),
         "n_jobs": int(checked("robustness.n_jobs", r.get("n_jobs", 1), None)),
         "upright_deg": checked("robustness.upright_deg", r.get("upright_deg", 2.0), "positive"),
         "upright_rate": checked("robustness.upright_rate", r.get("upright_rate", 0.2), "positive"),
@@ -72,8 +74,7 @@ def settings(cfg: Mapping[str, Any]) -> dict:
     }
     if opt["fraction"] >= 1:
         raise ConfigError(f"robustness.fraction must be < 1, got {opt['fraction']:g}")
-    if not (opt["parameters"] or opt["noise"]):
-        raise ConfigError("robustness: set robustness.parameters and/or robustness.noise to true")
+    opt["parameters"], opt["noise"] = (k in opt["study"].split("+") for k in ("parameters", "noise"))
     return opt
 
 
@@ -85,7 +86,7 @@ def monte_carlo_runs(built, opt: dict) -> tuple[Runs, pd.DataFrame]:
     params = make_plant = None
     if opt["parameters"]:
         if (c["plant"].get("model", "nonlinear")) != "nonlinear":
-            raise ConfigError("robustness.parameters needs plant.model=nonlinear")
+            raise ConfigError("robustness.study=parameters needs plant.model=nonlinear")
         keys = perturbation_keys(c["plant"])
         seeds = opt["seed"] + np.arange(n)
         params = [perturbed_params(model.params, opt["fraction"], int(k), keys) for k in seeds]
@@ -96,7 +97,7 @@ def monte_carlo_runs(built, opt: dict) -> tuple[Runs, pd.DataFrame]:
     noise_seeds = {}
     if opt["noise"]:
         if not s.noise:
-            raise ConfigError("robustness.noise=true: the scenario has no signals.noise channel")
+            raise ConfigError("robustness.study=noise: the scenario has no signals.noise channel")
         for k, n_obj in s.noise.items():
             noise_seeds[k] = n_obj.seed + np.arange(n) * len(s.noise)
             drawn[f"noise_seed_{k}"] = noise_seeds[k]
@@ -145,8 +146,11 @@ def study(cfg, label: str | None = None) -> tuple[pd.DataFrame, dict]:
     if reason is not None:
         raise ConfigError(f"robustness needs a closed loop that broadcasts over runs: {reason}")
     t0 = time.perf_counter()
-    res = simulate_batch(s, runs, opt["dt"], record=True, n_jobs=opt["n_jobs"],
-                         progress=f"robustness {label}" if opt["progress"] else False)
+    try:
+        res = simulate_batch(s, runs, opt["dt"], record=True, n_jobs=opt["n_jobs"],
+                             progress=f"robustness {label}" if opt["progress"] else False)
+    except ValueError as exc:  # a step that does not fit the signals' breakpoints or dt_out
+        raise ConfigError(f"robustness.dt: {exc}") from None
     seconds = time.perf_counter() - t0
     # the peak from the samples every sim.dt_out (as metrics.json), not the engine's step grid
     frame = res.frame().drop(columns=[f"{k}0" for k in s.plant.state_names] + ["peak_abs_angle_deg"])
@@ -157,13 +161,13 @@ def study(cfg, label: str | None = None) -> tuple[pd.DataFrame, dict]:
     summary: dict[str, Any] = {
         "label": label or c["controller"]["name"], "scenario": c["scenario"]["name"],
         "controller": s.controller.describe(), "actuator": s.actuator.describe(), "plant": s.plant.name,
-        "study": study_name(opt), "n": opt["n"], "fraction": opt["fraction"] if opt["parameters"] else None,
+        "study": opt["study"], "n": opt["n"], "fraction": opt["fraction"] if opt["parameters"] else None,
         "perturbed_params": [k[:-7] for k in drawn.columns if k.endswith("_factor")],
         "seed": opt["seed"] if opt["parameters"] else None,
         "success_rate": float(table["success"].mean()),
         "outcomes": {k: int(v) for k, v in table["outcome"].value_counts().items()},
         "rule": {"upright_deg": opt["upright_deg"], "upright_rate": opt["upright_rate"]},
-        "dt": opt["dt"], "seconds": seconds, "t_end": s.t_end,
+        "dt": res.dt, "seconds": seconds, "t_end": s.t_end,
     }
     for col in ["peak_abs_angle_deg", "settling_time_angle"] + ([f"settling_time_{ref}"] if ref else []):
         v = ok[col].dropna()
@@ -171,10 +175,6 @@ def study(cfg, label: str | None = None) -> tuple[pd.DataFrame, dict]:
                         **{f"q{int(100 * q):02d}": (float(v.quantile(q)) if v.size else None) for q in QUANTILES},
                         "max": float(v.max()) if v.size else None}
     return table, summary
-
-
-def study_name(opt: Mapping[str, Any]) -> str:
-    return "+".join(k for k in ("parameters", "noise") if opt[k])
 
 
 # -- figures and tables (functions of saved data) -------------------------------------------
@@ -225,8 +225,10 @@ def figure(tables: Mapping[str, pd.DataFrame], summary: pd.DataFrame | None = No
         keep = [i for i, d in enumerate(data) if d.size]
         if keep:
             ax.boxplot([data[i] for i in keep], positions=y[keep], orientation="horizontal", widths=0.6, whis=(5, 95),
+                       manage_ticks=False,
                        showfliers=True, flierprops={"markersize": 2})
         ax.set_xlabel(names[col])
+    axs[0].set_yticks(y, labels, fontsize=8)  # after the boxes: the axes share y
     n = {len(t) for t in tables.values()}
     fig.suptitle("Monte Carlo robustness (" + ", ".join(f"N = {k}" for k in sorted(n))
                  + "; boxes: successful runs, whiskers 5-95 %)", fontsize=9)

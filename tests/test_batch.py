@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pipeline.batch import BatchResult, Runs, broadcasts, simulate_batch, simulate_each
+from pipeline.batch import BatchResult, Runs, auto_dt, broadcasts, simulate_batch, simulate_each
 from pipeline.config import compose
 from pipeline.controllers.feedback_linearization import IOLinearization
 from pipeline.plants import perturbation, perturbed_params
@@ -147,3 +147,21 @@ def test_broadcasts_flags_scalar_only_code():
     ctrl = s.controller
     bad = replace(s, controller=ScalarOnly(ctrl.model, ctrl.k3, ctrl.k4, ctrl.cos_guard))
     assert broadcasts(bad) is not None
+
+
+def test_auto_dt_fits_the_breakpoints_and_a_sampled_controller():
+    s = _setup("scenario=fig13_noise_x_theta_square", t_end=1.0).setup
+    assert auto_dt(s) == pytest.approx(0.005)
+    sampled = replace(s, controller=replace_sample_time(s.controller, 0.004))
+    assert auto_dt(sampled) == pytest.approx(0.004)  # e.g. the two-wheel servo LQR's 4 ms
+    assert auto_dt(sampled, record=True) == pytest.approx(0.002)  # ... and the 10 ms samples
+    sampled = replace(s, controller=replace_sample_time(s.controller, 0.003))
+    assert auto_dt(sampled) == pytest.approx(0.001)  # divides 3 ms and the 0.1 s noise hold
+
+
+def replace_sample_time(controller, ts):
+    import copy
+
+    c = copy.copy(controller)
+    c.sample_time = ts
+    return c

@@ -29,7 +29,7 @@ def test_metrics_of_run_i_equal_the_configured_single_run():
 
 
 def test_noise_study_seeds():
-    cfg = compose(["scenario=fig13_noise_x_theta_square", "robustness.parameters=false", "robustness.noise=true",
+    cfg = compose(["scenario=fig13_noise_x_theta_square", "robustness.study=noise",
                    "robustness.n=3", "sim.t_end=2", "robustness.progress=false"], config_name="robustness")
     table, summ = robustness.study(cfg)
     assert list(table.noise_seed_x) == [23341, 23343, 23345]      # run 0 is the scenario as configured
@@ -39,7 +39,7 @@ def test_noise_study_seeds():
 
 
 def test_noise_study_needs_noise():
-    cfg = compose(["robustness.parameters=false", "robustness.noise=true", "robustness.n=2"],
+    cfg = compose(["robustness.study=noise", "robustness.n=2"],
                   config_name="robustness")
     with pytest.raises(ConfigError, match="no signals.noise"):
         robustness.study(cfg)
