@@ -146,6 +146,8 @@ class BatchResult:
     steps: int
     #: run-steps actually integrated (frozen runs cost nothing)
     run_steps: int
+    #: CPU time of the integration, summed over the processes that did it
+    cpu_seconds: float = math.nan
     t_rec: np.ndarray | None = None
     #: (n_samples, nz, N) states every ``dt_out`` (NaN after a run's event); with ``record=True``
     rec: np.ndarray | None = None
@@ -162,7 +164,8 @@ class BatchResult:
         return cls(outcome=cat("outcome"), t_event=cat("t_event"), z_final=cat("z_final"),
                    peak_abs_angle=cat("peak_abs_angle"), state_names=first.state_names, x0=cat("x0"),
                    dt=first.dt, t_end=first.t_end, wall_seconds=wall_seconds, steps=first.steps,
-                   run_steps=sum(p.run_steps for p in parts), t_rec=first.t_rec,
+                   run_steps=sum(p.run_steps for p in parts), cpu_seconds=sum(p.cpu_seconds for p in parts),
+                   t_rec=first.t_rec,
                    rec=None if first.rec is None else cat("rec", 2))
 
     def frame(self) -> pd.DataFrame:
@@ -316,7 +319,7 @@ def simulate_batch(setup: Setup, runs: Runs, dt: float | None = DT, *, record: b
 
 
 def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress, substeps) -> BatchResult:
-    t_wall = time.perf_counter()
+    t_wall, t_cpu = time.perf_counter(), time.process_time()
     n_runs = len(runs)
     x0 = runs.x0
     n_steps = int(round(setup.t_end / dt))
@@ -436,7 +439,7 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
     return BatchResult(outcome=outcome, t_event=t_event, z_final=z_final, peak_abs_angle=peak,
                        state_names=tuple(setup.plant.state_names), x0=x0, dt=dt, t_end=setup.t_end,
                        wall_seconds=time.perf_counter() - t_wall, steps=n_steps, run_steps=run_steps,
-                       t_rec=t_rec, rec=rec)
+                       cpu_seconds=time.process_time() - t_cpu, t_rec=t_rec, rec=rec)
 
 
 def _one(setup: Setup) -> tuple[str, float, np.ndarray, float]:

@@ -123,14 +123,13 @@ def batch_grid(controller: str = "io_lyapunov", n_jobs: int = 2, dt: float = DT,
     s = build_setup(cfg).setup
     axes = grid_axes(cfg.roa.grid, s.plant)
     runs = Runs(grid_starts(axes, s.plant, s.x0))
-    cpu0 = time.process_time()
     res = simulate_batch(s, runs, dt, n_jobs=n_jobs)
-    cpu = time.process_time() - cpu0
     n = res.n_runs
     out = {
         "controller": controller, "roa_grid_runs": n, "roa_grid_seconds": res.wall_seconds,
         "roa_grid_horizon_s": s.t_end, "dt": dt, "n_jobs": n_jobs,
-        "roa_grid_cpu_seconds_main_process": cpu,
+        "roa_grid_cpu_seconds": res.cpu_seconds,  # summed over the worker processes
+        "roa_grid_cpu_seconds_per_core": res.cpu_seconds / max(1, min(n_jobs, os.cpu_count() or 1)),
         "batch_simulated_seconds_per_wall_second": n * s.t_end / res.wall_seconds,
         "batch_integrated_seconds_per_wall_second": res.run_steps * dt / res.wall_seconds,
         "outcomes": {k: int(v) for k, v in zip(*np.unique(res.outcome, return_counts=True))},
