@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test report run-all baselines bench-report clean
+.PHONY: install test report run-all baselines bench-report bench roa robustness clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -34,5 +34,16 @@ baselines: $(STAMP)
 bench-report: $(STAMP)
 	$(PY) scripts/bench_report.py
 
+# Beyond the thesis (README "Beyond the thesis"): timings into outputs/bench/bench.json,
+# region of attraction and robustness of every controller as Hydra multiruns.
+bench: $(STAMP)
+	$(PY) -m pipeline.bench $(BENCH_ARGS)
+
+roa: $(STAMP)
+	$(PY) -m pipeline.roa -m
+
+robustness: $(STAMP)
+	$(PY) -m pipeline.robustness -m
+
 clean:
-	rm -rf $(VENV) outputs/runs outputs/multirun outputs/cache outputs/report outputs/test-figures
+	rm -rf $(VENV) outputs/runs outputs/multirun outputs/cache outputs/report outputs/test-figures outputs/analysis outputs/bench

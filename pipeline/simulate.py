@@ -70,23 +70,38 @@ class ClosedLoop:
     def split(self, z):
         return z[:self.np_], z[self.np_:self.np_ + self.na], z[self.np_ + self.na:]
 
-    def piece(self, t: float) -> tuple[np.ndarray, float, float]:
-        """The piecewise-constant signals at ``t``: measurement offsets, reference, input."""
+    def piece(self, t: float) -> tuple[np.ndarray | None, float, float]:
+        """The piecewise-constant signals at ``t``: measurement offsets (None: no noise),
+        reference, input. A batch's noise gives one offset per run (a trailing run axis)."""
         s = self.s
-        offset = np.zeros(self.np_)
-        for i, n in self.noise_idx:
-            offset[i] = n(t)
+        offset = None
+        if self.noise_idx:
+            values = [(i, n(t)) for i, n in self.noise_idx]
+            offset = np.zeros((self.np_,) + np.shape(values[0][1]))
+            for i, v in values:
+                offset[i] = v
         return offset, s.reference(t), s.input(t)
 
+    @staticmethod
+    def measure(xp, piece) -> np.ndarray:
+        """What the controller sees: the true plant state plus the piece's noise."""
+        offset = piece[0]
+        if offset is None:
+            return xp
+        if offset.ndim < np.ndim(xp):  # one realization shared by a batch of runs
+            offset = offset[:, None]
+        return xp + offset
+
     def measured(self, t: float, xp) -> np.ndarray:
-        return np.asarray(xp, dtype=float) + self.piece(t)[0]
+        return self.measure(np.asarray(xp, dtype=float), self.piece(t))
 
     def signals(self, t: float, z, u_held=None, piece=None):
         """Everything at time ``t``: measured state, reference, commanded and applied input."""
         s = self.s
-        offset, r, u_in = self.piece(t) if piece is None else piece
+        piece = self.piece(t) if piece is None else piece
+        _, r, u_in = piece
         xp, xa, xc = self.split(z)
-        y = xp + offset
+        y = self.measure(xp, piece)
         u_fb = s.controller.output(t, xc, y, r) if u_held is None else u_held
         u_cmd = u_fb + u_in
         u_app, dxa, extra = s.actuator.apply(t, xa, u_cmd, xp)
@@ -100,8 +115,9 @@ class ClosedLoop:
         dxp = s.plant.dynamics(t, xp, u_app)
         if not (self.na or self.nc):
             return dxp
-        dxc = s.controller.update(t, xc, y, r) if self.nc else ()
-        return np.concatenate((dxp, dxa, dxc))
+        parts = [dxp] + ([dxa] if self.na else []) + ([s.controller.update(t, xc, y, r)] if self.nc else [])
+        # axis 0 is the state; a batch of runs (pipeline.batch) adds a trailing run axis
+        return np.concatenate(parts, axis=0)
 
     def breakpoints(self) -> np.ndarray:
         s = self.s
@@ -143,12 +159,11 @@ def simulate(s: Setup) -> SimResult:
         if b - a < 1e-12:
             continue
         piece = loop.piece(0.5 * (a + b))  # midpoint: clear of both jumps
-        offset = piece[0]
         u_held = None
         if s.controller.sample_time:
             xp, _, xc = loop.split(z)
-            u_held = s.controller.output(a, xc, xp + offset, piece[1])
-        y_now = z[:loop.np_] + offset
+            u_held = s.controller.output(a, xc, loop.measure(xp, piece), piece[1])
+        y_now = loop.measure(z[:loop.np_], piece)
         margin = s.controller.singularity_margin(y_now)
         piece_events = list(events)
         if margin is not None:
@@ -156,7 +171,7 @@ def simulate(s: Setup) -> SimResult:
                 outcome, t_event, message = "singular", float(a), "controller singular at start of piece"
                 break
             piece_events.append(_event(
-                lambda t, zz, *args: s.controller.singularity_margin(zz[:loop.np_] + offset), True))
+                lambda t, zz, *args: s.controller.singularity_margin(loop.measure(zz[:loop.np_], piece)), True))
         last = b >= s.t_end
         t_eval = t_out[(t_out >= a) & ((t_out < b) | (last & (t_out <= b)))]
         record = np.ones(t_eval.size, dtype=bool)
