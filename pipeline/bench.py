@@ -150,14 +150,10 @@ def batch_grid(controller: str = "io_lyapunov", n_jobs: int = 2, dt: float = DT,
 
 
 def report_timings() -> dict:
-    """Cold and warm ``make report`` -- provided by the report generator when merged."""
-    try:
-        from pipeline.report import bench_timings  # type: ignore[attr-defined]
-    except ImportError:
-        return {"report_cold_seconds": None, "report_warm_seconds": None,
-                "report_note": "pipeline.report.bench_timings not available on this branch; "
-                               "wired in when the report generator is merged"}
-    return bench_timings()
+    """Cold and warm ``make report`` (:func:`pipeline.report.bench.bench_report`)."""
+    from pipeline.report.bench import bench_report
+
+    return bench_report()
 
 
 def main(argv: list[str] | None = None) -> int:

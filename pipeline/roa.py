@@ -277,7 +277,7 @@ def heatmap(frames: Mapping[str, pd.DataFrame], summaries: Mapping[str, dict] | 
         fig.colorbar(mesh, ax=axs, label="fraction of the third axis recovered", shrink=0.8)
     else:
         fig.legend(handles=[Patch(color=c, label=k) for c, k in zip(COLOURS, CLASSES)],
-                   loc="lower center", ncol=len(CLASSES), fontsize=8, bbox_to_anchor=(0.5, -0.06))
+                   loc="outside lower center", ncol=len(CLASSES), fontsize=8)
     return fig
 
 

@@ -78,7 +78,7 @@ class ServoLQR(Controller):
         self._linear = linear
 
     def output(self, t, xc, y, r):
-        z = np.append(np.asarray(y, dtype=float), xc[0])
+        z = np.concatenate((np.asarray(y, dtype=float), xc[:1]), axis=0)  # (5,) or (5, runs)
         z[self.ref_index] -= r
         return -self.K @ z
 

@@ -25,6 +25,7 @@ ITEM_MODULES: list[str] = [
     "pipeline.report.tables",
     "pipeline.report.claims",
     "pipeline.report.ambiguities",
+    "pipeline.report.beyond",
 ]
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "failed")

@@ -1,0 +1,130 @@
+"""Report items beyond the thesis: region of attraction, robustness, benchmarks.
+
+The analyses are those of :mod:`pipeline.roa` and :mod:`pipeline.robustness`,
+composed from the same Hydra configs as ``make roa`` / ``make robustness`` but on a
+coarser grid and fewer Monte Carlo runs, so that a cold report stays within its
+time budget; the overrides are listed with each item and the full-resolution
+commands are given. Their results are memoized in the report cache like runs.
+The benchmark table quotes ``outputs/bench/bench.json`` (written by ``make bench``)
+when it exists -- it is never produced by the report itself.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from pipeline.config import compose
+from pipeline.report import registry as reg
+
+#: report-time resolution (make roa: 101 x 101 starts, 20 s, 0.1 deg line)
+ROA_OVERRIDES = ("roa.grid.theta.n=31", "roa.grid.theta_dot.n=31", "roa.line.step=${deg:1}", "sim.t_end=10",
+                 "roa.progress=false", "roa.n_jobs=1")
+ROA_CONTROLLERS = ("lqr", "lqr_recomputed", "io_linearization", "io_lyapunov")
+#: report-time Monte Carlo (make robustness: N = 200 on Figs 9 and 11)
+ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=50", "robustness.progress=false")
+BENCH_FILE = Path("outputs/bench/bench.json")
+
+
+def _roa(ctx, controller: str) -> dict:
+    def compute():
+        from pipeline.roa import region_of_attraction
+
+        grid, _, summary = region_of_attraction(
+            compose([f"controller={controller}", *ROA_OVERRIDES], config_name="roa"), label=controller)
+        cols = [c for c in grid.columns if c.endswith("0")] + ["outcome", "recovered"]
+        return {"summary": summary, "grid": grid[cols].to_dict(orient="list")}
+    return ctx.memo("roa", {"controller": controller, "overrides": ROA_OVERRIDES}, compute)
+
+
+def _robustness(ctx, controller: str) -> dict:
+    def compute():
+        from pipeline.robustness import study
+
+        table, summary = study(compose([f"controller={controller}", *ROBUST_OVERRIDES], config_name="robustness"),
+                               label=controller)
+        keep = [c for c in ("success", "outcome", "peak_abs_angle_deg", "settling_time_angle", "settling_time_x")
+                if c in table]
+        return {"summary": summary, "table": table[keep].to_dict(orient="list")}
+    return ctx.memo("robustness", {"controller": controller, "overrides": ROBUST_OVERRIDES}, compute)
+
+
+def _roa_data(ctx) -> dict:
+    return {c: _roa(ctx, c) for c in ROA_CONTROLLERS}
+
+
+def _plot_roa(trajectories, item, extra):
+    from pipeline.roa import heatmap
+
+    return heatmap({c: pd.DataFrame(d["grid"]) for c, d in extra.items()},
+                   {c: d["summary"] for c, d in extra.items()})
+
+
+def _roa_table(ctx) -> pd.DataFrame:
+    rows = []
+    for c, d in _roa_data(ctx).items():
+        s = d["summary"]
+        rows.append({"controller": c, "starts": s["n_starts"], "recovered (%)": 100 * s["fraction_recovered"],
+                     "largest recovered θ0 at rest (± deg)": s["largest_recoverable_abs_angle_deg"],
+                     **{f"outcome {k}": v for k, v in sorted(s["outcomes"].items())}})
+    return pd.DataFrame(rows).fillna(0)
+
+
+def _robust_data(ctx) -> dict:
+    return {c: _robustness(ctx, c) for c in ROA_CONTROLLERS}
+
+
+def _plot_robust(trajectories, item, extra):
+    from pipeline.robustness import figure
+
+    return figure({c: pd.DataFrame(d["table"]) for c, d in extra.items()})
+
+
+def _robust_table(ctx) -> pd.DataFrame:
+    rows = []
+    for c, d in _robust_data(ctx).items():
+        s = d["summary"]
+        row = {"controller": c, "runs": s["n"], "success (%)": 100 * s["success_rate"]}
+        for col, name in (("peak_abs_angle_deg", "peak θ magnitude (deg)"), ("settling_time_x", "cart settling (s)")):
+            q = s.get(col) or {}
+            row[f"{name} median"] = q.get("q50")
+            row[f"{name} 95 %"] = q.get("q95")
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _bench_table(ctx) -> pd.DataFrame:
+    if not BENCH_FILE.is_file():
+        return pd.DataFrame([{"measurement": "(not measured yet)", "value": "run `make bench`"}])
+    bench = json.loads(BENCH_FILE.read_text())
+    keys = ("single_run_seconds", "single_run_python_control_seconds", "speed_ratio_python_control_over_ours",
+            "single_run_max_abs_diff", "roa_grid_runs", "roa_grid_seconds", "verify_runs", "verify_outcomes_agree",
+            "batch_simulated_seconds_per_wall_second", "report_cold_seconds", "report_warm_seconds")
+    return pd.DataFrame([{"measurement": k, "value": bench[k]} for k in keys if k in bench])
+
+
+_after = reg.index_of("ambiguities", "cart")
+reg.SECTIONS.insert(_after, reg.Section(
+    "beyond", "Beyond the thesis: region of attraction and robustness", "figures",
+    "Where each controller works and how much model error it survives (nonlinear cart, ideal actuator). "
+    "Report-time resolution: region of attraction on a 31 × 31 grid of (θ0, θ̇0) over ±90° × ±5 rad/s with a "
+    "10 s horizon and a 1° line search at rest; robustness from 50 Monte Carlo runs of Fig. 9 with every "
+    "plant parameter perturbed ±20 % (the controller keeps the nominal model). `make roa` (101 × 101, 20 s, "
+    "0.1°) and `make robustness` (N = 200, Figs 9 and 11) give the full-resolution numbers."))
+reg.SECTIONS.insert(_after + 1, reg.Section("beyond", "Beyond the thesis: tables and benchmarks", "tables"))
+
+reg.figure(reg.FigureItem(
+    "roa_cart", "beyond", "Region of attraction of each cart controller", {}, _plot_roa, data=_roa_data,
+    caption="Outcome of each start: recovered (no event, |θ| ≤ 2° and |θ̇| ≤ 0.2 rad/s at the end), "
+            "up but not settled, fallen, or singular (the IO laws' cos θ guard). "
+            "`python -m pipeline.roa -m` for the full grid."))
+reg.figure(reg.FigureItem(
+    "robustness_cart", "beyond", "Monte Carlo robustness (Fig. 9, ±20 % on every plant parameter)", {},
+    _plot_robust, data=_robust_data,
+    caption="`python -m pipeline.robustness -m` for N = 200 on Figs 9 and 11."))
+reg.table(reg.TableItem("roa_summary", "beyond", "Region of attraction: share of starts recovered", _roa_table,
+                        note="Batch RK4 engine (pipeline.batch), outcomes by the rules of pipeline.simulate."))
+reg.table(reg.TableItem("robustness_summary", "beyond", "Robustness: success rate and spread", _robust_table))
+reg.table(reg.TableItem("bench", "beyond", "Benchmarks (outputs/bench/bench.json, from `make bench`)",
+                        _bench_table, float_format="{:.4g}"))
