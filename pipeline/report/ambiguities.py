@@ -10,6 +10,8 @@ import numpy as np
 
 from pipeline import metrics as mt
 from pipeline.report import analysis as an
+from pipeline.report import motor as mo
+from pipeline.report import two_wheel as tw
 from pipeline.report.cache import Run
 from pipeline.report.claims import PARAM_SETS, RHO_MIN, SWEEPS, R, boundary, sweep_runs
 from pipeline.report.figures import thesis_layout
@@ -295,15 +297,19 @@ def _peaks15(ctx) -> str:
             f"the noise moves them by at most {shift:.2f}°, so they come from the reference changes.")
 
 
+def _a14(ctx) -> str:
+    return _peaks15(ctx) + " With the DC motor in the loop: " + mo.motor_in_loop(ctx)
+
+
 ambiguity(AmbiguityItem(
-    "A14", "cart", "'Picos [...] de aproximadamente ±15°' (Figs 12–13)",
-    "Sec. 5.3 reports peaks of about ±15° at the reference changes; the thesis's own Fig. 10 statement and "
-    "parameters give no reason for peaks larger than without noise.",
-    "The scenario as configured (claims C12, C13 report the measured peaks).",
-    "The other noise readings of A08/A09 here; the Table 1 parameters in A05 (smaller peaks without noise).",
-    _peaks15, runs=(R(10), R(12), NOISE_TS) + SEEDS,
-    not_run="Another possibility — the motor model in the loop (ch. 5 says the motors are modelled in Appendix H) — "
-            "is added with the DC-motor actuator (issue 3)."))
+    "A14", "cart", "Is the motor in the loop of Figs 9–13? ('Picos [...] de aproximadamente ±15°', Figs 12–13)",
+    "Sec. 5.3 reports peaks of about ±15° at the reference changes; ch. 5 says the motors, modelled in Appendix H "
+    "(a lost Simulink diagram), are in the simulated loop; the equations of ch. 4 ((4.19)) act on the force.",
+    "The ideal actuator: the force (4.19) reaches the cart (actuator=ideal); claims C09–C13.",
+    "The DC motor under Appendix C's motor LQR between (4.19) and the cart (actuator=dc_motor_lqr, code weights, "
+    "unlimited voltage; claims C09m–C13m); also the noise readings of A08/A09 and the Table 1 parameters (A05).",
+    _a14, runs=(R(10), R(12), NOISE_TS) + SEEDS + mo.A14_RUNS,
+    figures=("motor_fig10", "motor_fig12", "motor_fig13")))
 
 
 def _bands(ctx) -> str:
@@ -342,16 +348,30 @@ ambiguity(AmbiguityItem(
     "Wider bands: 5 % for x, ±1° for θ (recomputed from the saved sweep trajectories).",
     _bands, runs=tuple(r for k in ("c2", "k3") for r in sweep_runs(k))))
 
-# Entries whose alternative belongs to parts built on other branches: listed so the
-# register is complete; their sections add the runs when they are merged.
 ambiguity(AmbiguityItem(
     "A16", "cart", "Motor LQR weight Q (4.20)",
     "(4.20) prints Q = diag(1e-8, 1e-5, 100); Appendix C's code has diag(1e8, 1e-5, 100).",
-    "Both are variants of the DC-motor actuator.", "—", None,
-    not_run="The DC-motor actuator is issue 3 (branch motor); its report section provides both runs."))
+    "The code's, diag(1e8, 1e-5, 100) (actuator=dc_motor_lqr): the one that runs.",
+    "The text's, diag(1e-8, 1e-5, 100) (actuator=dc_motor_lqr_text), kept as published.",
+    mo.text_weights, runs=mo.A16_RUNS, figures=("amb_motor_alternatives",)))
 ambiguity(AmbiguityItem(
     "A17", "cart", "Two-wheel wheel inertia Jw",
-    "Rocha (2019) leaves the wheels' inertia 2 Jw out of c1; the NXTway-GS model it follows includes it.",
-    "Exposed as a parameter, the document's form as Jw = 0.", "Jw = m R²/2.", None,
-    not_run="The two-wheel plant is issue 4 (branch twowheel); its report section provides both runs."))
-
+    "Rocha (2019) leaves the wheels' inertia 2 Jw out of c1 (10); the NXTway-GS model it follows includes it.",
+    "The document's form, Jw = 0 (plant=two_wheel), for the tw_* scenarios.",
+    "Jw = m R²/2 = 2.4e-5 kg m² (plant=two_wheel_nxtway).",
+    tw.jw_changes, runs=tw.A17_RUNS, figures=("amb_tw_jw",)))
+ambiguity(AmbiguityItem(
+    "A18", "cart", "How the motor drives the cart: reflected rotor inertia",
+    "The thesis gives the motor (3.31)–(3.36) and its LQR but not the coupling (Appendix H is lost). With the rigid "
+    "drive ω = (Keng/r) ẋ the rotor's Jm and Bm appear on the cart as Jm n² and Bm n² (n = Keng/r) — unless the "
+    "thesis's M and Beq, a weighed mass and an equivalent damping, already contain them.",
+    "Not added (actuator.reflect_inertia=false): M and Beq as published; the controller keeps its nominal model.",
+    "Added (actuator.reflect_inertia=true): M + Jm n², Beq + Bm n² on the plant, (4.19) unchanged.",
+    mo.reflect_inertia, runs=mo.A18_RUNS, figures=("amb_motor_alternatives",)))
+ambiguity(AmbiguityItem(
+    "A19", "cart", "Motor supply voltage",
+    "The thesis's simulations show no voltage limit; its prototype proposes a 12 V supply.",
+    "Unlimited |Va| (actuator.v_max=null), as the simulations show none.",
+    f"±{mo.SUPPLY_V:g} V (actuator.v_max={mo.SUPPLY_V!r}); the least voltage each scenario needs is the table "
+    "'min_supply_voltage'.",
+    mo.supply_12v, runs=mo.A19_RUNS, figures=("amb_motor_alternatives", "motor_voltage")))

@@ -176,8 +176,8 @@ for _n, (_pt, _en) in _LQR_TEXT.items():
 
 # ---------------------------------------------------------------------------- (4.19), no noise (sec. 5.2)
 
-def _fig9(ctx):
-    df, m = _data(ctx, R(9))
+def _fig9(ctx, extra=()):
+    df, m = _data(ctx, R(9, *extra))
     x = df["x"].to_numpy()
     checks = [
         Check("cart reaches 0.5 m (settling time of x, s)", m["settling_time_x"], m["settling_time_x"] is not None,
@@ -201,8 +201,8 @@ claim(ClaimItem(
     _fig9, runs=(R(9),), figure=9))
 
 
-def _fig10(ctx):
-    df, m = _data(ctx, R(10))
+def _fig10(ctx, extra=()):
+    df, m = _data(ctx, R(10, *extra))
     seg = m["segments"]
     peaks = [s["peak_abs_theta_deg"] for s in seg]
     settled = [s["settling_time_x"] is not None for s in seg]
@@ -228,8 +228,8 @@ claim(ClaimItem(
     _fig10, runs=(R(10),), figure=10))
 
 
-def _fig11(ctx):
-    df, m = _data(ctx, R(11))
+def _fig11(ctx, extra=()):
+    df, m = _data(ctx, R(11, *extra))
     th, x = _deg(df), df["x"].to_numpy()
     n = an.crossings(th, 0.0, 0.01 * np.abs(th).max())
     checks = [
@@ -254,8 +254,8 @@ claim(ClaimItem(
 
 # ---------------------------------------------------------------------------- with noise (sec. 5.3)
 
-def _noise_case(ctx, n: int) -> Verdict:
-    df, m = _data(ctx, R(n))
+def _noise_case(ctx, n: int, extra=()) -> Verdict:
+    df, m = _data(ctx, R(n, *extra))
     seg = m["segments"]
     changes = seg[1:]  # the +-1 m changes; Fig. 13's first segment is dominated by its 10 deg start
     peaks = [s["peak_abs_theta_deg"] for s in changes]
@@ -274,7 +274,7 @@ def _noise_case(ctx, n: int) -> Verdict:
     ]
     summary = f"peaks at the ±1 m changes {min(peaks):.2f}–{max(peaks):.2f}° (thesis: ≈ 15°)"
     if n == 13:
-        df12, m12 = _data(ctx, R(12))
+        df12, m12 = _data(ctx, R(12, *extra))
         rms12 = an.segment_residual_rms(df12, "x", "x_ref", m12["segments"])
         checks.insert(1, Check("cart oscillation more visible than Fig. 12 (RMS ratio 13/12)",
                                round(rms_x / rms12, 3), rms_x > rms12, "> 1"))

@@ -24,7 +24,9 @@ ITEM_MODULES: list[str] = [
     "pipeline.report.figures",
     "pipeline.report.tables",
     "pipeline.report.claims",
-    "pipeline.report.ambiguities",
+    "pipeline.report.ambiguities",   # imports motor and two_wheel (whose entries it lists)
+    "pipeline.report.motor",
+    "pipeline.report.two_wheel",
 ]
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "failed")

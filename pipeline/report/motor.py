@@ -1,0 +1,310 @@
+"""The DC-motor actuator in the report (thesis §3.2, §4.3, Appendix C; README "DC motor actuator").
+
+Companion figures (Figs 9–13 with the ideal force and with the motor in the loop),
+the motor's armature voltage, the motor LQR gains for both published weightings,
+the minimum supply voltage per closed-loop scenario, and companion claims (C09m–C13m:
+the ch. 5 statements judged on the motor-in-the-loop runs, next to the ideal-actuator
+verdicts). The ambiguity entries on the motor (A14, A16, A18, A19) are in
+:mod:`pipeline.report.ambiguities` and evaluate with the functions here.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from pipeline import supply_voltage as sv
+from pipeline.actuators import motor_lqr_design
+from pipeline.plants.dc_motor import DCMotorParams
+from pipeline.report import analysis as an
+from pipeline.report import claims as cl
+from pipeline.report.cache import Run
+from pipeline.report.claims import FIG, R
+from pipeline.report.figures import COLORS, plt, thesis_layout
+from pipeline.report.registry import (CLAIMS, SECTIONS, ClaimItem, FigureItem, Section, TableItem, Verdict, claim, figure,
+                                      index_of, table)
+from pipeline.validation import params_from_config, weight_matrix
+
+CODE = ("actuator=dc_motor_lqr",)          # Appendix C's code weights Q = diag(1e8, 1e-5, 100)
+TEXT = ("actuator=dc_motor_lqr_text",)     # the text's (4.20) Q = diag(1e-8, 1e-5, 100)
+REFLECT = ("actuator.reflect_inertia=true",)
+#: the supply the thesis's prototype has (ch. 6: a 12 V source)
+SUPPLY_V = 12.0
+CLOSED = (9, 10, 11, 12, 13)
+
+
+def v_max(v: float) -> tuple[str, ...]:
+    """The override of a clipped run, spelled as :func:`pipeline.supply_voltage.overrides_for` spells it
+    (so the bisection's 12 V probe and ambiguity A19's run are one cache entry)."""
+    return (f"actuator.v_max={float(v)!r}",)
+
+
+def M(n: int, *extra: str) -> Run:
+    """Thesis scenario ``n`` with the motor (code weights, unlimited voltage) in the loop."""
+    return R(n, *CODE, *extra)
+
+
+V12 = v_max(SUPPLY_V)
+ALTERNATIVES = {"code weights, unlimited": M(9), "text weights (4.20)": R(9, *TEXT),
+                f"code weights, ±{SUPPLY_V:g} V": M(9, *V12), "reflect_inertia=true": M(9, *REFLECT)}
+
+
+def _ok(ctx, run: Run):
+    res = ctx.result(run)
+    if not res.ok:
+        raise RuntimeError(f"run failed: {res.error}")
+    return res
+
+
+def outcome_words(res) -> str:
+    m = res.metrics
+    if m["outcome"] == "ok":
+        return f"holds (peak |θ| {m['peak_abs_theta_deg']:.2f}°, peak |Va| {m.get('peak_abs_Va', float('nan')):.1f} V)"
+    return (f"{m['outcome']} at t = {m['t_event']:.2f} s (peak |Va| {m.get('peak_abs_Va', float('nan')):.3g} V, "
+            f"peak |F delivered| {m.get('peak_abs_F_delivered', float('nan')):.3g} N)")
+
+
+# ---------------------------------------------------------------------------- sections
+
+SECTIONS.insert(index_of("figures", "tuning") + 1, Section(
+    "motor", "The DC motor in the loop", "figures",
+    "Thesis ch. 5 says the motors (Appendix H, a lost Simulink diagram) are in its simulated loop. Each closed-loop "
+    "figure is shown with the ideal force (the default reading) and with the DC motor under Appendix C's motor LQR "
+    "(code weights, unlimited voltage, coupling of README 'DC motor actuator'); both readings are reported."))
+SECTIONS.insert(index_of("figures", "motor") + 1, Section("motor", "Tables — DC motor", "tables"))
+SECTIONS.insert(index_of("tables", "motor") + 1, Section(
+    "motor", "Claims with the DC motor in the loop", "claims",
+    "The ch. 5 statements of C09–C13 judged by the same rules on the motor-in-the-loop runs; each summary also gives "
+    "the verdict with the ideal actuator, so a verdict the motor changes is visible."))
+
+
+# ---------------------------------------------------------------------------- figures
+
+for _n in CLOSED:
+    figure(FigureItem(
+        f"motor_fig{_n:02d}", "motor", f"Fig. {_n} ({FIG[_n]}): ideal force vs DC motor (code weights)",
+        runs={"ideal force": R(_n), "DC motor": M(_n)}, plot=thesis_layout,
+        caption=f"{FIG[_n]} with the ideal actuator (the default) and with actuator=dc_motor_lqr (Appendix C's code "
+                "weights, unlimited voltage, reflect_inertia=false)."))
+
+
+def voltage_plot(trajs, item, extra):
+    """Armature voltage Va of each motor run, with the ±12 V supply dashed."""
+    fig, axes = plt.subplots(len(trajs), 1, figsize=(7.0, 1.6 * len(trajs) + 0.8), sharex=True)
+    fig.subplots_adjust(left=0.11, right=0.97, top=0.95, bottom=0.07, hspace=0.15)
+    for i, (ax, (role, df)) in enumerate(zip(np.atleast_1d(axes), trajs.items())):
+        ax.plot(df["t"], df["Va"], color=COLORS[i % len(COLORS)], linewidth=1.0, label=role)
+        for s in (SUPPLY_V, -SUPPLY_V):
+            ax.axhline(s, color="k", linestyle="--", linewidth=0.8)
+        ax.set_ylabel("Va [V]")
+        ax.legend(loc="upper right")
+    np.atleast_1d(axes)[0].set_title(item.title, fontsize=10)
+    np.atleast_1d(axes)[-1].set_xlabel("time t [s]")
+    return fig
+
+
+figure(FigureItem(
+    "motor_voltage", "motor", f"Armature voltage Va with the motor in the loop (dashed: ±{SUPPLY_V:g} V)",
+    runs={f"Fig. {n}": M(n) for n in CLOSED}, plot=voltage_plot,
+    caption="Unlimited voltage, code weights. Every scenario asks for more than a 12 V supply gives; the minimum "
+            "supply voltage table gives what each needs."))
+
+figure(FigureItem(
+    "amb_motor_alternatives", "ambiguity", "Fig. 9 with the motor: code weights vs the alternatives that fall",
+    runs=ALTERNATIVES, plot=thesis_layout,
+    caption="Ambiguities A16 (text weights), A18 (reflected rotor inertia) and A19 (±12 V supply): each alternative "
+            "reading of the motor drops the pendulum; the code weights with unlimited voltage hold it."))
+
+
+# ---------------------------------------------------------------------------- tables
+
+def motor_params(ctx, actuator: tuple[str, ...] = CODE) -> tuple[dict, DCMotorParams]:
+    cfg = ctx.config(Run(actuator))["actuator"]
+    return cfg, params_from_config(DCMotorParams, dict(cfg["motor"]), "actuator.motor")
+
+
+def loop_max_real(ctx, overrides: tuple[str, ...]) -> float:
+    """Largest Re(pole) of cart + motor + (4.19) linearized at the origin (Fig. 9's loop), memoized."""
+    base = [f"scenario={FIG[9]}", *overrides]
+    return ctx.memo("motor_loop_pole", {"base": base, "config": ctx.config_hash(Run(tuple(base)))},
+                    lambda: an.max_real_pole(base))
+
+
+WEIGHTINGS = {"Appendix C code": CODE, "text (4.20)": TEXT}
+
+
+def motor_lqr_table(ctx) -> pd.DataFrame:
+    rows = []
+    for name, ov in WEIGHTINGS.items():
+        cfg, params = motor_params(ctx, ov)
+        d = motor_lqr_design(params, weight_matrix("actuator.Q", cfg["Q"], 3),
+                             weight_matrix("actuator.R", cfg["R"], 1, positive_definite=True))
+        poles = np.sort_complex(d["poles"])
+        rows.append({"weighting": name, "config": ov[0], "Q": "diag(" + ", ".join(f"{q:g}" for q in cfg["Q"]) + ")",
+                     "R": float(cfg["R"]), "K1m (torque integral)": d["K1m"], "K2m (ω)": float(d["K2m"][0]),
+                     "K2m (ia)": float(d["K2m"][1]),
+                     "motor-loop poles [1/s]": ", ".join(f"{p.real:.4g}" + (f"{p.imag:+.3g}j" if abs(p.imag) > 0 else "")
+                                                         for p in poles),
+                     "largest Re(pole), Fig. 9 loop with the motor [1/s]": loop_max_real(ctx, ov)})
+    return pd.DataFrame(rows)
+
+
+table(TableItem(
+    "motor_lqr", "motor", "Motor LQR gains (Appendix C) for both published weightings", motor_lqr_table,
+    "Designed with python-control on the torque-integrator system A1 = [[0, C], [0, A]], B1 = [0; B] (state [z, ω, "
+    "ia], C = [0, Kt]), Va = −K [z, ω, ia]. The motor-loop poles are the free motor's (A1 − B1K); the last column "
+    "linearizes the whole loop (cart + motor + (4.19), 6 states) at the origin. With the text's weights the torque "
+    "integrator is practically dead and the loop is unstable.", float_format="{:.4g}"))
+
+#: The rows bisected at report time, and the tolerance there (the CLI's default is 0.05 V). Figs 12
+#: and 13 are not: with measurement noise each run costs 5-6 s (the noise is held every 0.1 s, so the
+#: stiff LSODA solve restarts 400 times) and a row needs about 7 rounds, which would add some 40 s to
+#: a cold report on 2 cores. Their rows give the bracket of the runs the report makes anyway
+#: (12 V falls, the unlimited peak holds); SUPPLY_REST_COMMAND narrows them.
+REPORT_SUPPLY = (9, 10, 11)
+REPORT_TOL = 0.25
+SUPPLY_REST = tuple(n for n in CLOSED if n not in REPORT_SUPPLY)
+SUPPLY_REST_COMMAND = ("python -m pipeline.supply_voltage --scenarios " + " ".join(FIG[n] for n in SUPPLY_REST)
+                       + f" --actuators dc_motor_lqr --lower {SUPPLY_V:g} --tol {REPORT_TOL:g} --jobs 2")
+
+
+def supply_runs(ctx=None) -> tuple[Run, ...]:
+    """What the bisection starts from (run in the report's first, parallel phase): each scenario with
+    unlimited voltage and at 12 V (code weights), and with the text weights (unlimited)."""
+    return tuple(r for n in CLOSED for r in (M(n), M(n, *V12), R(n, *TEXT)))
+
+
+def supply_table(ctx) -> pd.DataFrame:
+    """:mod:`pipeline.supply_voltage`'s bisection, every run through the report's cache: the rows are
+    bisected together, one voltage per row and round, a round's runs in parallel."""
+    runner = ctx.runner
+
+    def results(runs):
+        got = runner.run_all(runs)
+        bad = [r for r in runs if not got[r].ok]
+        if bad:
+            raise RuntimeError(f"run failed: {bad[0].command}: {got[bad[0]].error}")
+        return [{**got[r].metrics, "figure": got[r].config["scenario"].get("figure")} for r in runs]
+
+    def run_of(scenario, actuator, v=None):
+        return Run(tuple(sv.overrides_for(scenario, actuator, (), v)), scenario)
+
+    tasks = [(FIG[n], a) for a in ("dc_motor_lqr", "dc_motor_lqr_text") for n in CLOSED]
+    frees = results([run_of(*t) for t in tasks])
+    rows = [sv.start_row(s, a, f, REPORT_TOL) for (s, a), f in zip(tasks, frees)]
+    brackets = {i: sv.Bracket(float(f["peak_abs_Va"]), f, SUPPLY_V) for i, f in enumerate(frees)
+                if f["outcome"] == "ok"}
+    bisected = {i: b for i, b in brackets.items() if tasks[i][0] in {FIG[n] for n in REPORT_SUPPLY}}
+    sv.bisect(bisected, lambda todo: results([run_of(*tasks[i], v) for i, v in todo]), REPORT_TOL)
+    for i, b in brackets.items():
+        if i not in bisected:  # only the 12 V probe (a run ambiguity A19 makes anyway)
+            b.update(SUPPLY_V, results([run_of(*tasks[i], SUPPLY_V)])[0])
+        sv.finish_row(rows[i], b)
+        if i not in bisected:
+            rows[i]["note"] += f" — not narrowed at report time (noise runs are slow): {SUPPLY_REST_COMMAND}"
+    df = pd.DataFrame(rows)
+    df["figure"] = df["figure"].map(lambda n: f"Fig. {n}")
+    keep = {"figure": "figure", "actuator": "actuator", "outcome_unlimited": "unlimited voltage",
+            "peak_Va_unlimited": "peak |Va| unlimited [V]", "v_min": "holds at [V]", "v_fail": "falls at [V]",
+            "peak_ia_at_v_min": "peak ia there [A]", "x_settles_at_v_min": "cart settles every segment there",
+            "runs": "runs", "note": "note"}
+    return df[list(keep)].rename(columns=keep)
+
+
+table(TableItem(
+    "min_supply_voltage", "motor", "Minimum supply voltage per closed-loop scenario (motor LQR, bisection on "
+                                   "actuator.v_max)",
+    supply_table,
+    f"Criterion: outcome ok over the scenario's horizon. Bracket: the unlimited run's peak |Va| (holds: with v_max "
+    f"there the clip never acts) and a first probe at {SUPPLY_V:g} V (the thesis's supply), which falls in every "
+    f"scenario, so every bracket end is a run that was made. Bisected at report time to {REPORT_TOL:g} V: "
+    f"{', '.join(f'Fig. {n}' for n in REPORT_SUPPLY)} (each run cached, so a warm report re-runs none). Figs "
+    f"{', '.join(str(n) for n in SUPPLY_REST)} (measurement noise: 5–6 s a run, ≈ 7 rounds) keep the bracket of "
+    f"the runs made anyway; `{SUPPLY_REST_COMMAND}` narrows them, and `python -m pipeline.supply_voltage --jobs 2` "
+    "gives the whole table to 0.05 V (README 'DC motor actuator'). Bisection assumes that a run holding at some "
+    "voltage holds at every higher one.", runs=supply_runs, float_format="{:.4g}"))
+
+
+# ---------------------------------------------------------------------------- claims
+
+_EVALUATORS = {9: cl._fig9, 10: cl._fig10, 11: cl._fig11, 12: lambda ctx, extra=(): cl._noise_case(ctx, 12, extra),
+               13: lambda ctx, extra=(): cl._noise_case(ctx, 13, extra)}
+
+
+def companion(n: int):
+    def evaluate(ctx) -> Verdict:
+        v = _EVALUATORS[n](ctx, CODE)
+        ideal = _EVALUATORS[n](ctx, ())
+        before = {c.name: c.passed for c in ideal.checks}
+        flips = [f"'{c.name}' {'fails → passes' if c.passed else 'passes → fails'}" for c in v.checks
+                 if c.name in before and before[c.name] != c.passed]
+        change = ("the motor changes no check" if not flips else "with the motor " + ", ".join(flips))
+        verdict = ("the same verdict" if ideal.verdict == v.verdict
+                   else f"the motor changes the verdict from '{ideal.verdict}' to '{v.verdict}'")
+        v.summary += f". Ideal actuator (C{n:02d}): {ideal.verdict} — {ideal.summary}; {verdict}; {change}"
+        v.figures = (f"motor_fig{n:02d}",)
+        return v
+    return evaluate
+
+
+for _n in CLOSED:
+    _c = next(c for c in CLAIMS if c.id == f"C{_n:02d}")
+    claim(ClaimItem(
+        f"C{_n:02d}m", "motor", _c.source + ", with the DC motor", _c.quote_pt, _c.text_en,
+        _c.method.replace(FIG[_n], f"{FIG[_n]} actuator=dc_motor_lqr") + " The motor run has Appendix C's code "
+        "weights and unlimited voltage.", companion(_n),
+        runs=tuple(r for n in ({_n, 12} if _n == 13 else {_n}) for r in (R(n), M(n))), figure=_n))
+
+
+# ---------------------------------------------------------------------------- ambiguity evaluations
+
+def motor_in_loop(ctx) -> str:
+    """A14: the peaks at the ±1 m changes with the ideal force and with the motor."""
+    from pipeline.report.claims import PEAK_15_BAND
+
+    parts = []
+    for n in (10, 12, 13):
+        ideal, motor = _ok(ctx, R(n)), _ok(ctx, M(n))
+        pk = {k: [s["peak_abs_theta_deg"] for s in r.metrics["segments"][1:]] for k, r in (("i", ideal), ("m", motor))}
+        parts.append(f"Fig. {n}: peak |θ| at the ±1 m changes {', '.join(f'{p:.2f}°' for p in pk['i'])} (ideal) → "
+                     f"{', '.join(f'{p:.2f}°' for p in pk['m'])} (motor; peak |θ| overall "
+                     f"{ideal.metrics['peak_abs_theta_deg']:.2f}° → {motor.metrics['peak_abs_theta_deg']:.2f}°)")
+    lo, hi = PEAK_15_BAND
+    return ("; ".join(parts) + f". The motor's lag roughly doubles the deflection: the thesis's 'about ±15°' "
+            f"(band [{lo:g}, {hi:g}]°) is met with the motor in the loop — see claims C12m, C13m — not with the "
+            "ideal force (C12, C13). Both readings are reported; the default stays the ideal actuator, which the "
+            "thesis's equations (4.19) describe.")
+
+
+def _all(ctx, fn) -> str:
+    return "; ".join(f"Fig. {n}: {outcome_words(_ok(ctx, fn(n)))}" for n in CLOSED)
+
+
+def text_weights(ctx) -> str:
+    """A16: both weightings run on Figs 9–13."""
+    tab = motor_lqr_table(ctx).set_index("weighting")
+    return (f"Code weights: {_all(ctx, M)}. Text weights (4.20): {_all(ctx, lambda n: R(n, *TEXT))}. Gains: code "
+            f"K1m = {tab.loc['Appendix C code', 'K1m (torque integral)']:.4g}, text K1m = "
+            f"{tab.loc['text (4.20)', 'K1m (torque integral)']:.4g} (= sqrt(1e-8/1e-2)); linearized Fig. 9 loop: "
+            f"largest Re(pole) {tab.loc['Appendix C code', 'largest Re(pole), Fig. 9 loop with the motor [1/s]']:.3g} "
+            f"(code) vs {tab.loc['text (4.20)', 'largest Re(pole), Fig. 9 loop with the motor [1/s]']:.3g} (text) 1/s.")
+
+
+def reflect_inertia(ctx) -> str:
+    """A18: the rotor's inertia and friction on the cart (the controller keeps its nominal model)."""
+    info = _ok(ctx, M(9, *REFLECT)).metrics["actuator"]
+    return (f"reflect_inertia=false (chosen): {_all(ctx, M)}. reflect_inertia=true (M + {info['reflected_mass']:.3f} kg, "
+            f"Beq + {info['reflected_damping']:.3f} N s/m on the cart): {_all(ctx, lambda n: M(n, *REFLECT))}. "
+            f"Linearized Fig. 9 loop: largest Re(pole) {loop_max_real(ctx, CODE):.3g} → "
+            f"{loop_max_real(ctx, CODE + REFLECT):.3g} 1/s.")
+
+
+def supply_12v(ctx) -> str:
+    """A19: the thesis's 12 V supply."""
+    return (f"Unlimited (chosen): {_all(ctx, M)}. ±{SUPPLY_V:g} V: {_all(ctx, lambda n: M(n, *V12))}. What each "
+            "scenario needs: table 'min_supply_voltage'.")
+
+
+A14_RUNS = tuple(r for n in (10, 12, 13) for r in (R(n), M(n)))
+A16_RUNS = tuple(r for n in CLOSED for r in (M(n), R(n, *TEXT)))
+A18_RUNS = tuple(r for n in CLOSED for r in (M(n), M(n, *REFLECT)))
+A19_RUNS = tuple(r for n in CLOSED for r in (M(n), M(n, *V12)))
