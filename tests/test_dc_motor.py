@@ -197,3 +197,24 @@ def test_min_supply_voltage_bisection():
     assert ok.outcome == "ok" and bad.outcome != "ok"
     text = min_supply_voltage("fig09_step_reference", "dc_motor_lqr_text", short, tol=3.0)
     assert text["v_min"] is None and "unlimited" in text["note"] and text["runs"] == 1
+
+
+def test_bisection_rounds_bracket_a_threshold():
+    """The round-based bisection (shared by the CLI and the report) on a known monotone criterion:
+    every row's bracket ends straddle its threshold, narrower than tol; the probe is tried first."""
+    from pipeline.supply_voltage import Bracket, bisect
+
+    thresholds = {"a": 15.31, "b": 33.8, "c": 7.0}
+    tried = []
+
+    def evaluate(todo):
+        tried.append(sorted(todo))
+        return [{"outcome": "ok" if v >= thresholds[k] else "fallen", "v": v} for k, v in todo]
+
+    brackets = {k: Bracket(40.0, {"outcome": "ok"}, lower=12.0) for k in thresholds}
+    bisect(brackets, evaluate, 0.05)
+    assert tried[0] == [("a", 12.0), ("b", 12.0), ("c", 12.0)]
+    for k, b in brackets.items():
+        assert b.lo < thresholds[k] <= b.hi and b.hi - b.lo <= 0.05
+        assert b.at_hi["v"] == b.hi
+    assert brackets["c"].lo < 12.0  # the probe held, so the bracket became [0, 12]

@@ -12,12 +12,13 @@ from pipeline.actuators import build_actuator
 from pipeline.config import compose
 from pipeline.metrics import parting_time
 from pipeline.plants.two_wheel import TwoWheelParams, pwm_voltage
+from pipeline.report.two_wheel import NXTWAY_DEPLOYED_K
 from pipeline.scenario import build_setup, run
 from pipeline.validation import ConfigError
 
-#: NXTway-GS's deployed balance gain [k_f, k_i] (Yamamoto 2008), as it appears in public
-#: generated code of NXTway-GS balancers: over [theta, psi, theta_dot, psi_dot, int]
-PUBLISHED_K = np.array([-0.835082, -34.1896, -1.09951, -2.81409, -0.447214])
+#: NXTway-GS's deployed balance gain [k_f, k_i] (Yamamoto 2008; the published data, with its
+#: source, live once in pipeline.report.two_wheel): over [theta, psi, theta_dot, psi_dot, int]
+PUBLISHED_K = np.array(NXTWAY_DEPLOYED_K)
 V_MAX = 0.001089 * 8000 - 0.625  # mu Vb - Vo of SPEC sec. 4: 8.087 V
 
 
