@@ -190,3 +190,23 @@ def test_every_claim_quotes_the_thesis():
     for c in reg.CLAIMS:
         for piece in re.split(r"\[[^\]]*\]", c.quote_pt):  # [...] and [editorial words] are not quoted
             assert _letters(piece) in thesis, (c.id, piece[:60])
+
+
+def _fill(cache_dir, overrides):
+    """A prefetch task: simulates one run into the cache, as motor.bisect_row does for its bisection."""
+    from pipeline.report.cache import Run, Runner
+
+    res = Runner(cache_dir, n_jobs=1, progress=None).run_all([Run(tuple(overrides))])
+    return next(iter(res.values())).outcome
+
+
+def test_prefetch_task_fills_the_cache_for_the_runs(tmp_path):
+    from pipeline.report.cache import Run, Runner, Task
+
+    run = Run(("scenario=fig04_impulse", "sim.t_end=0.5"))
+    lines = []
+    out = Runner(tmp_path, n_jobs=1, progress=lines.append).run_all(
+        [run], tasks=[Task("fill", 1e9, _fill, (run.overrides,))])  # the task goes first (largest cost)
+    assert lines[0].startswith("[task] fill: ok")
+    assert out[run].ok and out[run].seconds == 0.0  # found in the cache: the task had simulated it
+    assert len([p for p in tmp_path.iterdir() if p.is_dir() and p.name not in ("compose", "memo")]) == 1

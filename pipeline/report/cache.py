@@ -205,6 +205,19 @@ def config_hash(plain: dict) -> str:
 
 # ---------------------------------------------------------------------------- results
 
+@dataclass(frozen=True)
+class Task:
+    """A computation that fills the cache with runs of its own (e.g. a bisection, whose next run
+    depends on the last): executed in the same parallel pool as the runs, ``fn(cache_dir, *args)``
+    (a picklable module-level function returning one line for the progress). ``cost`` is in the
+    units of :func:`_expected_cost` (simulated seconds, x10 with noise, x3 with a stiff actuator)."""
+
+    label: str
+    cost: float
+    fn: Callable[..., str]
+    args: tuple = ()
+
+
 @dataclass
 class RunResult:
     run: Run
@@ -265,6 +278,8 @@ def load_entry(res: RunResult, cache_dir: Path) -> RunResult:
 
 
 def _simulate_job(plain, key, cache_dir):
+    if (Path(cache_dir) / key).is_dir():  # a task in another worker simulated it meanwhile
+        return 0.0, None
     return simulate_entry(plain, key, Path(cache_dir))
 
 
@@ -305,8 +320,10 @@ class Runner:
         label = res.run.label or res.run.overrides[0]
         self.progress(f"[{self._count:3d}/{total}] {state} {label:34s} {' '.join(res.run.overrides[1:])}{tail}")
 
-    def run_all(self, runs: Iterable[Run]) -> dict[Run, RunResult]:
-        """Execute every run not yet done: cache hits are loaded, misses simulated in parallel."""
+    def run_all(self, runs: Iterable[Run], tasks: Iterable[Task] = ()) -> dict[Run, RunResult]:
+        """Execute every run not yet done: cache hits are loaded, misses simulated in parallel,
+        together with ``tasks`` (each in one worker, alongside the runs)."""
+        runs = list(runs)
         todo = [r for r in dict.fromkeys(runs) if r not in self.results]
         prepared = [self._prepare(r) for r in todo]
         _PLAIN.flush()
@@ -327,8 +344,14 @@ class Runner:
         for res in misses:
             by_key.setdefault(res.key, []).append(res)
         # longest first, so the last job to finish is a short one (cost ~ horizon, x10 with noise pieces)
-        jobs = sorted(((group[0].config, key) for key, group in by_key.items()), key=_expected_cost, reverse=True)
-        for key, (seconds, error) in self._execute(jobs):
+        jobs = [(_expected_cost((group[0].config,)), ("run", group[0].config, key)) for key, group in by_key.items()]
+        jobs += [(t.cost, ("task", t)) for t in dict.fromkeys(tasks)]
+        jobs = [job for _, job in sorted(jobs, key=lambda j: j[0], reverse=True)]
+        for kind, key, value in self._execute(jobs):
+            if kind == "task":
+                self.progress(f"[task] {key}: {value}")
+                continue
+            seconds, error = value
             for res in by_key[key]:
                 res.seconds, res.error = seconds, error
                 if not error:
@@ -337,17 +360,18 @@ class Runner:
         return {r: self.results[r] for r in runs}
 
     def _execute(self, jobs):
+        """``(kind, key or label, value)`` per job, as they finish."""
+        names = [job[2] if job[0] == "run" else job[1].label for job in jobs]
         if len(jobs) <= 1 or self.n_jobs == 1:
-            for plain, key in jobs:
-                yield key, simulate_entry(plain, key, self.cache_dir)
+            for i, job in enumerate(jobs):
+                yield job[0], names[i], _job(i, job, str(self.cache_dir))[1]
             return
         from joblib import Parallel, delayed
 
-        keys = [key for _, key in jobs]
         out = Parallel(n_jobs=min(self.n_jobs, len(jobs)), return_as="generator_unordered")(
-            delayed(_indexed)(i, plain, key, str(self.cache_dir)) for i, (plain, key) in enumerate(jobs))
+            delayed(_job)(i, job, str(self.cache_dir)) for i, job in enumerate(jobs))
         for i, value in out:
-            yield keys[i], value
+            yield jobs[i][0], names[i], value
 
     def get(self, run: Run) -> RunResult:
         if run not in self.results:
@@ -358,11 +382,17 @@ class Runner:
 def _expected_cost(job) -> float:
     plain = job[0]
     noise = bool(((plain.get("signals") or {}).get("noise") or {}))
-    return float((plain.get("sim") or {}).get("t_end", 1.0)) * (10.0 if noise else 1.0)
+    stiff = (plain.get("actuator") or {}).get("name") == "dc_motor_lqr"  # LSODA on the motor's fast pole
+    return float((plain.get("sim") or {}).get("t_end", 1.0)) * (10.0 if noise else 1.0) * (3.0 if stiff else 1.0)
 
 
-def _indexed(i, plain, key, cache_dir):
-    return i, _simulate_job(plain, key, cache_dir)
+def _job(i, job, cache_dir):
+    if job[0] == "run":
+        return i, _simulate_job(job[1], job[2], cache_dir)
+    task = job[1]
+    t0 = time.perf_counter()
+    line = task.fn(cache_dir, *task.args)
+    return i, f"{line} ({time.perf_counter() - t0:.2f} s)"
 
 
 # ---------------------------------------------------------------------------- other computations
@@ -382,5 +412,5 @@ def yaml_of(plain: dict) -> str:
     return OmegaConf.to_yaml(OmegaConf.create(plain))
 
 
-__all__ = ["Run", "RunResult", "Runner", "scenario_run", "compose_run", "code_version", "config_hash",
+__all__ = ["Run", "RunResult", "Runner", "Task", "scenario_run", "compose_run", "code_version", "config_hash",
            "memo_json", "yaml_of", "CACHE_DIR"]

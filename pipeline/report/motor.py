@@ -17,7 +17,7 @@ from pipeline.actuators import motor_lqr_design
 from pipeline.plants.dc_motor import DCMotorParams
 from pipeline.report import analysis as an
 from pipeline.report import claims as cl
-from pipeline.report.cache import Run
+from pipeline.report.cache import Run, Task
 from pipeline.report.claims import FIG, R
 from pipeline.report.figures import COLORS, plt, thesis_layout
 from pipeline.report.registry import (CLAIMS, SECTIONS, ClaimItem, FigureItem, Section, TableItem, Verdict, claim, figure,
@@ -173,10 +173,11 @@ def supply_runs(ctx=None) -> tuple[Run, ...]:
     return tuple(r for n in CLOSED for r in (M(n), M(n, *V12), R(n, *TEXT)))
 
 
-def supply_table(ctx) -> pd.DataFrame:
-    """:mod:`pipeline.supply_voltage`'s bisection, every run through the report's cache: the rows are
-    bisected together, one voltage per row and round, a round's runs in parallel."""
-    runner = ctx.runner
+def supply_rows(runner, tasks, bisected) -> list[dict]:
+    """The table's rows for ``tasks`` (``(scenario, actuator)``): :mod:`pipeline.supply_voltage`'s
+    bisection with every run through ``runner`` (the report's cache). The rows are bisected
+    together, one voltage per row and round, a round's runs in parallel; a row's voltages depend
+    only on its own runs, so bisecting it alone (:func:`bisect_row`) visits the same ones."""
 
     def results(runs):
         got = runner.run_all(runs)
@@ -188,20 +189,38 @@ def supply_table(ctx) -> pd.DataFrame:
     def run_of(scenario, actuator, v=None):
         return Run(tuple(sv.overrides_for(scenario, actuator, (), v)), scenario)
 
-    tasks = [(FIG[n], a) for a in ("dc_motor_lqr", "dc_motor_lqr_text") for n in CLOSED]
     frees = results([run_of(*t) for t in tasks])
     rows = [sv.start_row(s, a, f, REPORT_TOL) for (s, a), f in zip(tasks, frees)]
     brackets = {i: sv.Bracket(float(f["peak_abs_Va"]), f, SUPPLY_V) for i, f in enumerate(frees)
                 if f["outcome"] == "ok"}
-    bisected = {i: b for i, b in brackets.items() if tasks[i][0] in {FIG[n] for n in REPORT_SUPPLY}}
-    sv.bisect(bisected, lambda todo: results([run_of(*tasks[i], v) for i, v in todo]), REPORT_TOL)
+    chosen = {i: b for i, b in brackets.items() if tasks[i][0] in bisected}
+    sv.bisect(chosen, lambda todo: results([run_of(*tasks[i], v) for i, v in todo]), REPORT_TOL)
     for i, b in brackets.items():
-        if i not in bisected:  # only the 12 V probe (a run ambiguity A19 makes anyway)
+        if i not in chosen:  # only the 12 V probe (a run ambiguity A19 makes anyway)
             b.update(SUPPLY_V, results([run_of(*tasks[i], SUPPLY_V)])[0])
         sv.finish_row(rows[i], b)
-        if i not in bisected:
+        if i not in chosen:
             rows[i]["note"] += f" — not narrowed at report time (noise runs are slow): {SUPPLY_REST_COMMAND}"
-    df = pd.DataFrame(rows)
+    return rows
+
+
+def bisect_row(cache_dir: str, scenario: str, actuator: str = "dc_motor_lqr") -> str:
+    """One row's bisection in one worker of the report's first phase (a prefetch task): its
+    runs go to the cache, so :func:`supply_table` later finds every one of them there."""
+    from pipeline.report.cache import Runner
+
+    row = supply_rows(Runner(cache_dir, n_jobs=1, progress=None), [(scenario, actuator)], {scenario})[0]
+    return f"{scenario}: {row['note']}, {row['runs']} runs"
+
+
+def supply_tasks(ctx) -> list[Task]:
+    return [Task(f"min supply voltage {FIG[n]}", 8 * 3 * float(ctx.config(M(n))["sim"]["t_end"]), bisect_row,
+                 (FIG[n],)) for n in REPORT_SUPPLY]
+
+
+def supply_table(ctx) -> pd.DataFrame:
+    tasks = [(FIG[n], a) for a in ("dc_motor_lqr", "dc_motor_lqr_text") for n in CLOSED]
+    df = pd.DataFrame(supply_rows(ctx.runner, tasks, {FIG[n] for n in REPORT_SUPPLY}))
     df["figure"] = df["figure"].map(lambda n: f"Fig. {n}")
     keep = {"figure": "figure", "actuator": "actuator", "outcome_unlimited": "unlimited voltage",
             "peak_Va_unlimited": "peak |Va| unlimited [V]", "v_min": "holds at [V]", "v_fail": "falls at [V]",
@@ -221,7 +240,7 @@ table(TableItem(
     f"{', '.join(str(n) for n in SUPPLY_REST)} (measurement noise: 5–6 s a run, ≈ 7 rounds) keep the bracket of "
     f"the runs made anyway; `{SUPPLY_REST_COMMAND}` narrows them, and `python -m pipeline.supply_voltage --jobs 2` "
     "gives the whole table to 0.05 V (README 'DC motor actuator'). Bisection assumes that a run holding at some "
-    "voltage holds at every higher one.", runs=supply_runs, float_format="{:.4g}"))
+    "voltage holds at every higher one.", runs=supply_runs, prefetch=supply_tasks, float_format="{:.4g}"))
 
 
 # ---------------------------------------------------------------------------- claims

@@ -17,7 +17,7 @@ from typing import Any
 
 import pandas as pd
 
-from pipeline.report.cache import Run
+from pipeline.report.cache import Run, Task  # noqa: F401  (Task: the type prefetch returns)
 
 #: modules whose import registers report items, in order
 ITEM_MODULES: list[str] = [
@@ -68,6 +68,9 @@ class TableItem:
     note: str = ""
     runs: tuple[Run, ...] = ()
     float_format: str = "{:.4g}"
+    #: ``ctx -> [Task]``: computations run alongside the runs (first phase) that fill the cache
+    #: for ``build``, e.g. a bisection whose runs depend on each other
+    prefetch: Callable[[Any], tuple] | None = None
 
 
 @dataclass

@@ -74,6 +74,18 @@ def _runs_of(item, ctx) -> tuple[Run, ...]:
     return tuple(runs.values()) if isinstance(runs, dict) else tuple(runs)
 
 
+def collect_tasks(ctx: Context, built: Built) -> list:
+    """The tables' prefetch tasks (:class:`~pipeline.report.cache.Task`), run with the runs."""
+    tasks = []
+    for item in reg.TABLES:
+        if item.prefetch is not None:
+            try:
+                tasks += list(item.prefetch(ctx))
+            except Exception as exc:  # reported again when the table is built
+                built.failures.append(f"table {item.id}: collecting tasks: {_error(exc)}")
+    return tasks
+
+
 def collect_runs(ctx: Context, built: Built) -> list[Run]:
     runs: list[Run] = []
     for kind, items in (("figure", reg.FIGURES), ("claim", reg.CLAIMS), ("ambiguity", reg.AMBIGUITIES),
@@ -217,8 +229,9 @@ def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: 
     ctx = Context(runner)
     built = Built()
     runs = collect_runs(ctx, built)
-    progress(f"report: {len(runs)} runs ({runner.cache_dir}/)")
-    runner.run_all(runs)
+    tasks = collect_tasks(ctx, built)
+    progress(f"report: {len(runs)} runs, {len(tasks)} tasks ({runner.cache_dir}/)")
+    runner.run_all(runs, tasks)
     t_runs = time.perf_counter()
     progress(f"report: building {len(reg.FIGURES)} figures, {len(reg.TABLES)} tables, {len(reg.CLAIMS)} claims, "
              f"{len(reg.AMBIGUITIES)} ambiguities")
