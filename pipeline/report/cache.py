@@ -397,10 +397,14 @@ def _job(i, job, cache_dir):
 
 # ---------------------------------------------------------------------------- other computations
 
+def memo_path(cache_dir: Path, kind: str, payload: Any) -> Path:
+    key = _sha(kind + json.dumps(payload, sort_keys=True, default=str) + code_version())
+    return Path(cache_dir) / "memo" / f"{kind}-{key[:24]}.json"
+
+
 def memo_json(cache_dir: Path, kind: str, payload: Any, compute: Callable[[], Any]) -> Any:
     """A JSON-able computation (e.g. a stability boundary) cached like a run."""
-    key = _sha(kind + json.dumps(payload, sort_keys=True, default=str) + code_version())
-    path = Path(cache_dir) / "memo" / f"{kind}-{key[:24]}.json"
+    path = memo_path(cache_dir, kind, payload)
     if path.exists():
         return json.loads(path.read_text())
     value = compute()

@@ -17,7 +17,7 @@ from pipeline.actuators import motor_lqr_design
 from pipeline.plants.dc_motor import DCMotorParams
 from pipeline.report import analysis as an
 from pipeline.report import claims as cl
-from pipeline.report.cache import Run, Task
+from pipeline.report.cache import Run, Task, memo_json, memo_path
 from pipeline.report.claims import FIG, R
 from pipeline.report.figures import COLORS, plt, thesis_layout
 from pipeline.report.registry import (CLAIMS, SECTIONS, ClaimItem, FigureItem, Section, TableItem, Verdict, claim, figure,
@@ -204,18 +204,30 @@ def supply_rows(runner, tasks, bisected) -> list[dict]:
     return rows
 
 
-def bisect_row(cache_dir: str, scenario: str, actuator: str = "dc_motor_lqr") -> str:
+def _row_payload(config_hash: str, scenario: str, actuator: str) -> dict:
+    return {"scenario": scenario, "actuator": actuator, "config": config_hash, "tol": REPORT_TOL, "lower": SUPPLY_V}
+
+
+def bisect_row(cache_dir: str, config_hash: str, scenario: str, actuator: str = "dc_motor_lqr") -> str:
     """One row's bisection in one worker of the report's first phase (a prefetch task): its
-    runs go to the cache, so :func:`supply_table` later finds every one of them there."""
+    runs go to the cache, so :func:`supply_table` later finds every one of them there. A memo
+    marks the row done, so a warm report schedules no task."""
     from pipeline.report.cache import Runner
 
-    row = supply_rows(Runner(cache_dir, n_jobs=1, progress=None), [(scenario, actuator)], {scenario})[0]
-    return f"{scenario}: {row['note']}, {row['runs']} runs"
+    def compute():
+        row = supply_rows(Runner(cache_dir, n_jobs=1, progress=None), [(scenario, actuator)], {scenario})[0]
+        return f"{scenario}: {row['note']}, {row['runs']} runs"
+    return memo_json(cache_dir, "supply_row", _row_payload(config_hash, scenario, actuator), compute)
 
 
 def supply_tasks(ctx) -> list[Task]:
-    return [Task(f"min supply voltage {FIG[n]}", 8 * 3 * float(ctx.config(M(n))["sim"]["t_end"]), bisect_row,
-                 (FIG[n],)) for n in REPORT_SUPPLY]
+    out = []
+    for n in REPORT_SUPPLY:
+        h = ctx.config_hash(M(n))
+        if not memo_path(ctx.runner.cache_dir, "supply_row", _row_payload(h, FIG[n], "dc_motor_lqr")).exists():
+            out.append(Task(f"min supply voltage {FIG[n]}", 8 * 3 * float(ctx.config(M(n))["sim"]["t_end"]),
+                            bisect_row, (h, FIG[n])))
+    return out
 
 
 def supply_table(ctx) -> pd.DataFrame:
