@@ -17,14 +17,16 @@ from typing import Any
 
 import pandas as pd
 
-from pipeline.report.cache import Run
+from pipeline.report.cache import Run, Task  # noqa: F401  (Task: the type prefetch returns)
 
 #: modules whose import registers report items, in order
 ITEM_MODULES: list[str] = [
     "pipeline.report.figures",
     "pipeline.report.tables",
     "pipeline.report.claims",
-    "pipeline.report.ambiguities",
+    "pipeline.report.ambiguities",   # imports motor and two_wheel (whose entries it lists)
+    "pipeline.report.motor",
+    "pipeline.report.two_wheel",
     "pipeline.report.beyond",
 ]
 
@@ -67,6 +69,9 @@ class TableItem:
     note: str = ""
     runs: tuple[Run, ...] = ()
     float_format: str = "{:.4g}"
+    #: ``ctx -> [Task]``: computations run alongside the runs (first phase) that fill the cache
+    #: for ``build``, e.g. a bisection whose runs depend on each other
+    prefetch: Callable[[Any], tuple] | None = None
 
 
 @dataclass
