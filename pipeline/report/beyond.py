@@ -17,37 +17,66 @@ import pandas as pd
 
 from pipeline.config import compose
 from pipeline.report import registry as reg
+from pipeline.report.cache import Task, memo_json, memo_path
 
 #: report-time resolution (make roa: 101 x 101 starts, 20 s, 0.1 deg line)
-ROA_OVERRIDES = ("roa.grid.theta.n=31", "roa.grid.theta_dot.n=31", "roa.line.step=${deg:1}", "sim.t_end=10",
+ROA_OVERRIDES = ("roa.grid.theta.n=25", "roa.grid.theta_dot.n=25", "roa.line.step=${deg:1}", "sim.t_end=10",
                  "roa.progress=false", "roa.n_jobs=1")
 ROA_CONTROLLERS = ("lqr", "lqr_recomputed", "io_linearization", "io_lyapunov")
 #: report-time Monte Carlo (make robustness: N = 200 on Figs 9 and 11)
-ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=50", "robustness.progress=false")
+ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=30", "robustness.progress=false")
 BENCH_FILE = Path("outputs/bench/bench.json")
 
 
-def _roa(ctx, controller: str) -> dict:
-    def compute():
-        from pipeline.roa import region_of_attraction
+def _roa_compute(controller: str) -> dict:
+    from pipeline.roa import region_of_attraction
 
-        grid, _, summary = region_of_attraction(
-            compose([f"controller={controller}", *ROA_OVERRIDES], config_name="roa"), label=controller)
-        cols = [c for c in grid.columns if c.endswith("0")] + ["outcome", "recovered"]
-        return {"summary": summary, "grid": grid[cols].to_dict(orient="list")}
-    return ctx.memo("roa", {"controller": controller, "overrides": ROA_OVERRIDES}, compute)
+    grid, _, summary = region_of_attraction(
+        compose([f"controller={controller}", *ROA_OVERRIDES], config_name="roa"), label=controller)
+    cols = [c for c in grid.columns if c.endswith("0")] + ["outcome", "recovered"]
+    return {"summary": summary, "grid": grid[cols].to_dict(orient="list")}
+
+
+def _robustness_compute(controller: str) -> dict:
+    from pipeline.robustness import study
+
+    table, summary = study(compose([f"controller={controller}", *ROBUST_OVERRIDES], config_name="robustness"),
+                           label=controller)
+    keep = [c for c in ("success", "outcome", "peak_abs_angle_deg", "settling_time_angle", "settling_time_x")
+            if c in table]
+    return {"summary": summary, "table": table[keep].to_dict(orient="list")}
+
+
+ANALYSES = {"roa": (_roa_compute, ROA_OVERRIDES), "robustness": (_robustness_compute, ROBUST_OVERRIDES)}
+
+
+def _analysis(cache_dir, kind: str, controller: str) -> dict:
+    compute, overrides = ANALYSES[kind]
+    return memo_json(cache_dir, kind, {"controller": controller, "overrides": overrides},
+                     lambda: compute(controller))
+
+
+def analysis_task(cache_dir: str, kind: str, controller: str) -> str:
+    """A prefetch task: one analysis computed in a worker of the report's first phase."""
+    summary = _analysis(cache_dir, kind, controller)["summary"]
+    rate = summary.get("fraction_recovered", summary.get("success_rate"))
+    return f"{kind} {controller}: {100 * rate:.1f} % recovered"
+
+
+def _tasks(kind: str, cost: float):
+    def prefetch(ctx) -> list[Task]:
+        overrides = ANALYSES[kind][1]
+        return [Task(f"{kind} {c}", cost, analysis_task, (kind, c)) for c in ROA_CONTROLLERS
+                if not memo_path(ctx.runner.cache_dir, kind, {"controller": c, "overrides": overrides}).exists()]
+    return prefetch
+
+
+def _roa(ctx, controller: str) -> dict:
+    return _analysis(ctx.runner.cache_dir, "roa", controller)
 
 
 def _robustness(ctx, controller: str) -> dict:
-    def compute():
-        from pipeline.robustness import study
-
-        table, summary = study(compose([f"controller={controller}", *ROBUST_OVERRIDES], config_name="robustness"),
-                               label=controller)
-        keep = [c for c in ("success", "outcome", "peak_abs_angle_deg", "settling_time_angle", "settling_time_x")
-                if c in table]
-        return {"summary": summary, "table": table[keep].to_dict(orient="list")}
-    return ctx.memo("robustness", {"controller": controller, "overrides": ROBUST_OVERRIDES}, compute)
+    return _analysis(ctx.runner.cache_dir, "robustness", controller)
 
 
 def _roa_data(ctx) -> dict:
@@ -108,8 +137,8 @@ _after = reg.index_of("ambiguities", "cart")
 reg.SECTIONS.insert(_after, reg.Section(
     "beyond", "Beyond the thesis: region of attraction and robustness", "figures",
     "Where each controller works and how much model error it survives (nonlinear cart, ideal actuator). "
-    "Report-time resolution: region of attraction on a 31 × 31 grid of (θ0, θ̇0) over ±90° × ±5 rad/s with a "
-    "10 s horizon and a 1° line search at rest; robustness from 50 Monte Carlo runs of Fig. 9 with every "
+    "Report-time resolution: region of attraction on a 25 × 25 grid of (θ0, θ̇0) over ±90° × ±5 rad/s with a "
+    "10 s horizon and a 1° line search at rest; robustness from 30 Monte Carlo runs of Fig. 9 with every "
     "plant parameter perturbed ±20 % (the controller keeps the nominal model). `make roa` (101 × 101, 20 s, "
     "0.1°) and `make robustness` (N = 200, Figs 9 and 11) give the full-resolution numbers."))
 reg.SECTIONS.insert(_after + 1, reg.Section("beyond", "Beyond the thesis: tables and benchmarks", "tables"))
@@ -123,8 +152,11 @@ reg.figure(reg.FigureItem(
     "robustness_cart", "beyond", "Monte Carlo robustness (Fig. 9, ±20 % on every plant parameter)", {},
     _plot_robust, data=_robust_data,
     caption="`python -m pipeline.robustness -m` for N = 200 on Figs 9 and 11."))
+# cost in the scheduler's units (about 5 ms of CPU each): the analyses start first, in parallel with the runs
 reg.table(reg.TableItem("roa_summary", "beyond", "Region of attraction: share of starts recovered", _roa_table,
-                        note="Batch RK4 engine (pipeline.batch), outcomes by the rules of pipeline.simulate."))
-reg.table(reg.TableItem("robustness_summary", "beyond", "Robustness: success rate and spread", _robust_table))
+                        note="Batch RK4 engine (pipeline.batch), outcomes by the rules of pipeline.simulate.",
+                        prefetch=_tasks("roa", 900)))
+reg.table(reg.TableItem("robustness_summary", "beyond", "Robustness: success rate and spread", _robust_table,
+                        prefetch=_tasks("robustness", 450)))
 reg.table(reg.TableItem("bench", "beyond", "Benchmarks (outputs/bench/bench.json, from `make bench`)",
                         _bench_table, float_format="{:.4g}"))

@@ -391,7 +391,10 @@ def _job(i, job, cache_dir):
         return i, _simulate_job(job[1], job[2], cache_dir)
     task = job[1]
     t0 = time.perf_counter()
-    line = task.fn(cache_dir, *task.args)
+    try:
+        line = task.fn(cache_dir, *task.args)
+    except Exception as exc:  # noqa: BLE001 - the item that needs it reports the failure when built
+        line = f"FAILED {task.label}: {type(exc).__name__}: {exc}".splitlines()[0]
     return i, f"{line} ({time.perf_counter() - t0:.2f} s)"
 
 
