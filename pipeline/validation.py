@@ -41,6 +41,12 @@ def checked(key: str, value: Any, rule: str | None) -> float:
     return out
 
 
+def param_meta(doc: str, unit: str, rule: str | None) -> dict:
+    """Field metadata of a physical parameter: what it is, its unit and the rule
+    (``positive``/``nonnegative``) :func:`params_from_config` enforces."""
+    return {"doc": doc, "unit": unit, "rule": rule}
+
+
 def params_from_config(cls: type, values: Mapping[str, Any], prefix: str):
     """Build the parameter dataclass ``cls`` from a config mapping.
 

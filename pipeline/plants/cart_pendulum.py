@@ -12,23 +12,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipeline.plants.base import Plant
+from pipeline.validation import param_meta
 
-
-def _p(doc: str, unit: str, rule: str) -> dict:
-    return {"doc": doc, "unit": unit, "rule": rule}
 
 
 @dataclass(frozen=True)
 class CartPendulumParams:
     """Physical parameters, with the thesis's symbols (Table 1 / Appendix A)."""
 
-    M: float = field(metadata=_p("cart mass", "kg", "positive"))
-    m: float = field(metadata=_p("pendulum mass", "kg", "positive"))
-    l: float = field(metadata=_p("pivot to pendulum centre of mass", "m", "positive"))
-    J: float = field(metadata=_p("pendulum inertia about its centre of mass", "kg m^2", "nonnegative"))
-    Beq: float = field(metadata=_p("cart viscous damping", "N s/m", "nonnegative"))
-    Bp: float = field(metadata=_p("pivot viscous damping", "N m s/rad", "nonnegative"))
-    g: float = field(metadata=_p("gravity", "m/s^2", "nonnegative"))
+    M: float = field(metadata=param_meta("cart mass", "kg", "positive"))
+    m: float = field(metadata=param_meta("pendulum mass", "kg", "positive"))
+    l: float = field(metadata=param_meta("pivot to pendulum centre of mass", "m", "positive"))
+    J: float = field(metadata=param_meta("pendulum inertia about its centre of mass", "kg m^2", "nonnegative"))
+    Beq: float = field(metadata=param_meta("cart viscous damping", "N s/m", "nonnegative"))
+    Bp: float = field(metadata=param_meta("pivot viscous damping", "N m s/rad", "nonnegative"))
+    g: float = field(metadata=param_meta("gravity", "m/s^2", "nonnegative"))
 
 
 #: The linear model exactly as printed in (4.1); it matches neither parameter set.

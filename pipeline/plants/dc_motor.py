@@ -22,24 +22,22 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipeline.plants.base import Plant
+from pipeline.validation import param_meta
 
-
-def _p(doc: str, unit: str, rule: str) -> dict:
-    return {"doc": doc, "unit": unit, "rule": rule}
 
 
 @dataclass(frozen=True)
 class DCMotorParams:
     """Motor and drive parameters; the defaults are the Appendix A (``Setup``) values."""
 
-    Ra: float = field(default=34.2387, metadata=_p("armature resistance", "ohm", "positive"))
-    La: float = field(default=0.0363, metadata=_p("armature inductance", "H", "positive"))
-    Kg: float = field(default=0.0122, metadata=_p("back-EMF constant", "V s/rad", "nonnegative"))
-    Kt: float = field(default=0.0122, metadata=_p("torque constant (Appendix A: Kt = Kg)", "N m/A", "positive"))
-    Bm: float = field(default=9.6319e-7, metadata=_p("motor viscous friction", "N m s/rad", "nonnegative"))
-    Jm: float = field(default=3.5428e-7, metadata=_p("rotor inertia", "kg m^2", "positive"))
-    Keng: float = field(default=48.0, metadata=_p("gear ratio (motor turns per wheel turn)", "-", "positive"))
-    wheel_diameter: float = field(default=6.8e-2, metadata=_p("wheel diameter", "m", "positive"))
+    Ra: float = field(default=34.2387, metadata=param_meta("armature resistance", "ohm", "positive"))
+    La: float = field(default=0.0363, metadata=param_meta("armature inductance", "H", "positive"))
+    Kg: float = field(default=0.0122, metadata=param_meta("back-EMF constant", "V s/rad", "nonnegative"))
+    Kt: float = field(default=0.0122, metadata=param_meta("torque constant (Appendix A: Kt = Kg)", "N m/A", "positive"))
+    Bm: float = field(default=9.6319e-7, metadata=param_meta("motor viscous friction", "N m s/rad", "nonnegative"))
+    Jm: float = field(default=3.5428e-7, metadata=param_meta("rotor inertia", "kg m^2", "positive"))
+    Keng: float = field(default=48.0, metadata=param_meta("gear ratio (motor turns per wheel turn)", "-", "positive"))
+    wheel_diameter: float = field(default=6.8e-2, metadata=param_meta("wheel diameter", "m", "positive"))
 
     @property
     def wheel_radius(self) -> float:

@@ -18,31 +18,29 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipeline.plants.base import Plant
+from pipeline.validation import param_meta
 
-
-def _p(doc: str, unit: str, rule: str) -> dict:
-    return {"doc": doc, "unit": unit, "rule": rule}
 
 
 @dataclass(frozen=True)
 class TwoWheelParams:
     """Physical parameters, with the document's symbols (NXTway-GS values in conf/plant)."""
 
-    m: float = field(metadata=_p("mass of one wheel", "kg", "positive"))
-    R: float = field(metadata=_p("wheel radius", "m", "positive"))
-    M: float = field(metadata=_p("body mass", "kg", "positive"))
-    L: float = field(metadata=_p("wheel axle to body centre of mass", "m", "positive"))
-    Jpsi: float = field(metadata=_p("body pitch inertia about its centre of mass", "kg m^2", "nonnegative"))
-    Jm: float = field(metadata=_p("DC motor rotor inertia", "kg m^2", "nonnegative"))
-    Jw: float = field(metadata=_p("wheel inertia (0 in the document; m R^2/2 in NXTway-GS)", "kg m^2",
+    m: float = field(metadata=param_meta("mass of one wheel", "kg", "positive"))
+    R: float = field(metadata=param_meta("wheel radius", "m", "positive"))
+    M: float = field(metadata=param_meta("body mass", "kg", "positive"))
+    L: float = field(metadata=param_meta("wheel axle to body centre of mass", "m", "positive"))
+    Jpsi: float = field(metadata=param_meta("body pitch inertia about its centre of mass", "kg m^2", "nonnegative"))
+    Jm: float = field(metadata=param_meta("DC motor rotor inertia", "kg m^2", "nonnegative"))
+    Jw: float = field(metadata=param_meta("wheel inertia (0 in the document; m R^2/2 in NXTway-GS)", "kg m^2",
                                   "nonnegative"))
-    Rm: float = field(metadata=_p("DC motor armature resistance", "ohm", "positive"))
-    Kb: float = field(metadata=_p("DC motor back-EMF constant", "V s/rad", "nonnegative"))
-    Kt: float = field(metadata=_p("DC motor torque constant", "N m/A", "nonnegative"))
-    n: float = field(metadata=_p("gear ratio", "-", "positive"))
-    fm: float = field(metadata=_p("friction between body and motor", "N m s/rad", "nonnegative"))
-    fw: float = field(metadata=_p("friction between wheel and floor", "N m s/rad", "nonnegative"))
-    g: float = field(metadata=_p("gravity", "m/s^2", "nonnegative"))
+    Rm: float = field(metadata=param_meta("DC motor armature resistance", "ohm", "positive"))
+    Kb: float = field(metadata=param_meta("DC motor back-EMF constant", "V s/rad", "nonnegative"))
+    Kt: float = field(metadata=param_meta("DC motor torque constant", "N m/A", "nonnegative"))
+    n: float = field(metadata=param_meta("gear ratio", "-", "positive"))
+    fm: float = field(metadata=param_meta("friction between body and motor", "N m s/rad", "nonnegative"))
+    fw: float = field(metadata=param_meta("friction between wheel and floor", "N m s/rad", "nonnegative"))
+    g: float = field(metadata=param_meta("gravity", "m/s^2", "nonnegative"))
 
 
 def coefficients(p: TwoWheelParams) -> dict[str, float]:
