@@ -113,3 +113,23 @@ def test_noise_enters_the_measurement_not_the_state():
         assert np.std(diff) == pytest.approx(math.sqrt(noise.power / noise.sample_time), rel=0.15)
     clean, _, _ = run_scenario("fig10_square_reference")
     assert not np.allclose(traj["x"], clean.trajectory["x"])  # it does act through the controller
+
+
+def test_a_diverging_run_is_a_recorded_outcome():
+    """The unstable linear model, open loop, with the fall check disabled: the state grows as
+    exp(lambda t) until the blow-up guard ends the run -- kept, with its outcome and instant."""
+    import pipeline.simulate as sim
+
+    result, m, built = run_scenario("fig05_release_5deg", "plant.model=linear", "sim.fall_angle_deg=1e12",
+                                    "sim.t_end=100")
+    assert m["outcome"] == "solver_failed" and m["message"] == "state diverged"
+    traj = result.trajectory
+    assert traj["t"].iloc[-1] == pytest.approx(m["t_event"]) and m["t_event"] < 100
+    assert np.max(np.abs(traj[["x", "x_dot", "theta", "theta_dot"]].to_numpy()[-1])) == pytest.approx(sim.BLOWUP,
+                                                                                                     rel=1e-3)
+    # it grows at the unstable open-loop pole of the (recomputed) linear model
+    lam = np.linalg.eigvals(built.setup.plant.A).real.max()
+    th = np.abs(traj["theta"].to_numpy())
+    i0, i1 = len(th) // 2, len(th) - 2
+    rate = np.log(th[i1] / th[i0]) / (traj["t"].iloc[i1] - traj["t"].iloc[i0])
+    assert rate == pytest.approx(lam, rel=1e-3)
