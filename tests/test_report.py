@@ -194,14 +194,12 @@ def test_every_claim_quotes_the_thesis():
 
 def _fill(cache_dir, overrides):
     """A prefetch task: simulates one run into the cache, as motor.bisect_row does for its bisection."""
-    from pipeline.report.cache import Run, Runner
-
     res = Runner(cache_dir, n_jobs=1, progress=None).run_all([Run(tuple(overrides))])
     return next(iter(res.values())).outcome
 
 
 def test_prefetch_task_fills_the_cache_for_the_runs(tmp_path):
-    from pipeline.report.cache import Run, Runner, Task
+    from pipeline.report.cache import Task
 
     run = Run(("scenario=fig04_impulse", "sim.t_end=0.5"))
     lines = []

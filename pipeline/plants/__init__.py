@@ -31,11 +31,6 @@ PLANTS: dict[str, tuple[type, type, tuple[np.ndarray, np.ndarray] | None]] = {
 LINEAR_MODELS = ("printed", "recomputed")
 
 
-def register(name: str, params_cls: type, model_cls: type, printed=None) -> None:
-    """Add a plant family (used by plant modules beyond the cart)."""
-    PLANTS[name] = (params_cls, model_cls, printed)
-
-
 def _entry(plant_cfg: Mapping[str, Any]):
     name = plant_cfg.get("name")
     if name not in PLANTS:
