@@ -258,12 +258,15 @@ def heatmap(frames: Mapping[str, pd.DataFrame], summaries: Mapping[str, dict] | 
         if len(names) > 2:
             fraction_mode = True
             z = f.groupby([f"{a}0", f"{b}0"])["recovered"].mean().unstack().to_numpy().T
-            mesh = ax.pcolormesh(deg(a, xa), deg(b, xb), z, cmap="Greens", vmin=0, vmax=1, shading="nearest")
+            # rasterized: the SVG embeds one image instead of a path per cell (10x smaller, 3x faster)
+            mesh = ax.pcolormesh(deg(a, xa), deg(b, xb), z, cmap="Greens", vmin=0, vmax=1, shading="nearest",
+                                 rasterized=True)
         else:
             z = pd.Series(classes(f), index=pd.MultiIndex.from_arrays([f[f"{a}0"], f[f"{b}0"]])
                           ).unstack().to_numpy().T
             ax.pcolormesh(deg(a, xa), deg(b, xb), z, cmap=ListedColormap(COLOURS),
-                          norm=BoundaryNorm(np.arange(len(CLASSES) + 1) - 0.5, len(CLASSES)), shading="nearest")
+                          norm=BoundaryNorm(np.arange(len(CLASSES) + 1) - 0.5, len(CLASSES)), shading="nearest",
+                          rasterized=True)
         title = label
         if summ:
             title += (f"\n{100 * summ['fraction_recovered']:.0f} % recovered, "

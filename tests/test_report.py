@@ -204,7 +204,7 @@ def test_prefetch_task_fills_the_cache_for_the_runs(tmp_path):
     run = Run(("scenario=fig04_impulse", "sim.t_end=0.5"))
     lines = []
     out = Runner(tmp_path, n_jobs=1, progress=lines.append).run_all(
-        [run], tasks=[Task("fill", 1e9, _fill, (run.overrides,))])  # the task goes first (largest cost)
-    assert lines[0].startswith("[task] fill: ok")
-    assert out[run].ok and out[run].seconds == 0.0  # found in the cache: the task had simulated it
+        [run], tasks=[Task("fill", 1e9, _fill, (run.overrides,))])  # tasks start before the runs
+    assert [line for line in lines if line.startswith("[task] fill: ok")]
+    assert out[run].ok and out[run].cached  # found in the cache: the task had simulated it
     assert len([p for p in tmp_path.iterdir() if p.is_dir() and p.name not in ("compose", "memo")]) == 1

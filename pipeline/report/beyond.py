@@ -152,11 +152,11 @@ reg.figure(reg.FigureItem(
     "robustness_cart", "beyond", "Monte Carlo robustness (Fig. 9, ±20 % on every plant parameter)", {},
     _plot_robust, data=_robust_data,
     caption="`python -m pipeline.robustness -m` for N = 200 on Figs 9 and 11."))
-# cost in the scheduler's units (about 5 ms of CPU each): the analyses start first, in parallel with the runs
+# cost: rough CPU seconds (measured 1.5-2.8 s each), so the scheduler starts them among the long jobs
 reg.table(reg.TableItem("roa_summary", "beyond", "Region of attraction: share of starts recovered", _roa_table,
                         note="Batch RK4 engine (pipeline.batch), outcomes by the rules of pipeline.simulate.",
-                        prefetch=_tasks("roa", 900)))
+                        prefetch=_tasks("roa", 2.0)))
 reg.table(reg.TableItem("robustness_summary", "beyond", "Robustness: success rate and spread", _robust_table,
-                        prefetch=_tasks("robustness", 450)))
+                        prefetch=_tasks("robustness", 2.0)))
 reg.table(reg.TableItem("bench", "beyond", "Benchmarks (outputs/bench/bench.json, from `make bench`)",
                         _bench_table, float_format="{:.4g}"))

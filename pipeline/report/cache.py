@@ -3,7 +3,7 @@
 A :class:`Run` is a list of Hydra overrides. Its cache key is the sha256 of the
 resolved config plus :func:`code_version` (the simulation code and the pinned
 dependencies), so a run is simulated again only when something it depends on
-changed. Entries live in ``outputs/cache/<key>/`` (``trajectory.csv``,
+changed. Entries live in ``outputs/cache/<key>/`` (``trajectory.pkl``,
 ``metrics.json``, ``config.json``) and are written to a temporary directory that
 is renamed into place: an interrupted report never leaves a half-written entry.
 
@@ -23,8 +23,11 @@ import os
 import shlex
 import shutil
 import tempfile
+import sys
 import time
 from collections.abc import Callable, Iterable
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -208,9 +211,9 @@ def config_hash(plain: dict) -> str:
 @dataclass(frozen=True)
 class Task:
     """A computation that fills the cache with runs of its own (e.g. a bisection, whose next run
-    depends on the last): executed in the same parallel pool as the runs, ``fn(cache_dir, *args)``
-    (a picklable module-level function returning one line for the progress). ``cost`` is in the
-    units of :func:`_expected_cost` (simulated seconds, x10 with noise, x3 with a stiff actuator)."""
+    depends on the last): executed in the same process pool as the runs, ``fn(cache_dir, *args)``
+    (a picklable module-level function returning one line for the progress). ``cost`` is its
+    rough CPU seconds (see :func:`expected_seconds`), used only to start long jobs first."""
 
     label: str
     cost: float
@@ -239,6 +242,12 @@ class RunResult:
         return "error" if self.error else self.metrics.get("outcome", "?")
 
 
+#: the cached trajectory: pickled DataFrame (exact floats; 2 ms, where ``to_csv`` takes 80-200 ms a
+#: run). The pinned pandas is part of :func:`code_version`, so an entry is read by the pandas that
+#: wrote it; ``python -m pipeline.run`` still writes the CSV a person reads.
+TRAJECTORY = "trajectory.pkl"
+
+
 def simulate_entry(plain: dict, key: str, cache_dir: Path) -> tuple[float, str | None]:
     """Simulate ``plain`` and store it under ``cache_dir/key``; returns (seconds, error)."""
     from pipeline.scenario import run
@@ -255,8 +264,7 @@ def simulate_entry(plain: dict, key: str, cache_dir: Path) -> tuple[float, str |
     cache_dir.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=cache_dir, prefix=f".tmp-{key[:12]}-"))
     try:
-        # default float formatting is repr: the CSV round-trips every value exactly
-        result.trajectory.to_csv(tmp / "trajectory.csv", index=False)
+        result.trajectory.to_pickle(tmp / TRAJECTORY)
         write_json(tmp / "metrics.json", metrics)
         write_json(tmp / "config.json", plain)
         write_json(tmp / "run.json", {"seconds": seconds, "code_version": code_version()})
@@ -272,7 +280,7 @@ def simulate_entry(plain: dict, key: str, cache_dir: Path) -> tuple[float, str |
 
 def load_entry(res: RunResult, cache_dir: Path) -> RunResult:
     d = cache_dir / res.key
-    res.trajectory = pd.read_csv(d / "trajectory.csv")  # pandas >= 3 parses floats round-trip
+    res.trajectory = pd.read_pickle(d / TRAJECTORY)
     res.metrics = json.loads((d / "metrics.json").read_text())
     return res
 
@@ -283,6 +291,29 @@ def _simulate_job(plain, key, cache_dir):
     return simulate_entry(plain, key, Path(cache_dir))
 
 
+def _task_job(task: Task, cache_dir: str) -> str:
+    t0 = time.perf_counter()
+    try:
+        line = task.fn(cache_dir, *task.args)
+    except Exception as exc:  # noqa: BLE001 - the item that needs it reports the failure when built
+        line = f"FAILED {task.label}: {type(exc).__name__}: {exc}".splitlines()[0]
+    return f"{line} ({time.perf_counter() - t0:.2f} s)"
+
+
+def expected_seconds(plain: dict) -> float:
+    """Rough CPU seconds of one run on this project's 2-core reference machine, only to start
+    the long runs first (so the last job to finish is a short one): ~7 ms per simulated second
+    (RK45), ~33 ms with a stiff actuator (LSODA), plus every restart at a held sample (noise,
+    a sampled controller): ~2 ms each, ~11 ms with the stiff actuator."""
+    sim = plain.get("sim") or {}
+    t_end = float(sim.get("t_end") or 1.0)
+    stiff = (plain.get("actuator") or {}).get("name") == "dc_motor_lqr"
+    holds = [float(n.get("sample_time") or 0) for n in ((plain.get("signals") or {}).get("noise") or {}).values()]
+    holds.append(float((plain.get("controller") or {}).get("sample_time") or 0))
+    pieces = max((t_end / h for h in holds if h > 0), default=0.0)
+    return t_end * (0.033 if stiff else 0.007) + pieces * (0.011 if stiff else 0.002)
+
+
 Progress = Callable[[str], None]
 
 
@@ -290,8 +321,34 @@ def _print(line: str) -> None:
     print(line, flush=True)
 
 
+class _Inline:
+    """An executor that runs each job at once in this process (``n_jobs=1``; tests)."""
+
+    def submit(self, fn, *args) -> Future:
+        fut: Future = Future()
+        try:
+            fut.set_result(fn(*args))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller, as a pool would
+            fut.set_exception(exc)
+        return fut
+
+    def shutdown(self, wait=True, cancel_futures=False) -> None:
+        pass
+
+
+def _pool_context():
+    """``fork`` where it is safe (Linux): a worker starts with every module this process has
+    imported, where a spawned one re-imports scipy, python-control, pandas and matplotlib
+    (~2.5 CPU s each)."""
+    import multiprocessing
+
+    return multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
+
+
 class Runner:
-    """Executes runs through the cache; one line of progress per run."""
+    """Executes runs through the cache, and tasks and other jobs (figures) in one process pool
+    kept for the whole report; one line of progress per run. Use as a context manager (or call
+    :meth:`close`) so the pool's workers are stopped."""
 
     def __init__(self, cache_dir: Path | str = CACHE_DIR, n_jobs: int | None = None,
                  progress: Progress | None = _print):
@@ -301,6 +358,47 @@ class Runner:
         self.progress = progress or (lambda line: None)
         self.results: dict[Run, RunResult] = {}
         self._count = 0
+        self._pool = None
+        self._tasks: dict[Future, Task] = {}  # started, not yet reported
+
+    # -- the pool
+
+    def executor(self):
+        """The process pool (created on first use), or an inline executor when ``n_jobs=1``."""
+        if self.n_jobs == 1:
+            return _Inline()
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(self.n_jobs, mp_context=_pool_context())
+        return self._pool
+
+    def submit(self, fn, *args) -> Future:
+        """Run ``fn(*args)`` (picklable, module-level) in the pool; a crashed pool is replaced."""
+        try:
+            return self.executor().submit(fn, *args)
+        except BrokenProcessPool:
+            self.close()
+            return self.executor().submit(fn, *args)
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def __enter__(self) -> Runner:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def start(self, tasks: Iterable[Task]) -> None:
+        """Start ``tasks`` now, longest first (their lines are printed by the next :meth:`run_all`,
+        which also waits for them): the report starts them before composing its runs."""
+        started = set(self._tasks.values())
+        for t in sorted(dict.fromkeys(tasks), key=lambda t: t.cost, reverse=True):
+            if t not in started:
+                self._tasks[self.submit(_task_job, t, str(self.cache_dir))] = t
+
+    # -- runs
 
     def _prepare(self, run: Run) -> RunResult:
         res = RunResult(run)
@@ -321,8 +419,10 @@ class Runner:
         self.progress(f"[{self._count:3d}/{total}] {state} {label:34s} {' '.join(res.run.overrides[1:])}{tail}")
 
     def run_all(self, runs: Iterable[Run], tasks: Iterable[Task] = ()) -> dict[Run, RunResult]:
-        """Execute every run not yet done: cache hits are loaded, misses simulated in parallel,
-        together with ``tasks`` (each in one worker, alongside the runs)."""
+        """Execute every run not yet done: cache hits are loaded, misses simulated in the pool
+        (longest first), and wait for them and for every started task (``tasks`` are started
+        here if they were not yet)."""
+        self.start(tasks)
         runs = list(runs)
         todo = [r for r in dict.fromkeys(runs) if r not in self.results]
         prepared = [self._prepare(r) for r in todo]
@@ -343,59 +443,32 @@ class Runner:
         by_key: dict[str, list[RunResult]] = {}
         for res in misses:
             by_key.setdefault(res.key, []).append(res)
-        # longest first, so the last job to finish is a short one (cost ~ horizon, x10 with noise pieces)
-        jobs = [(_expected_cost((group[0].config,)), ("run", group[0].config, key)) for key, group in by_key.items()]
-        jobs += [(t.cost, ("task", t)) for t in dict.fromkeys(tasks)]
-        jobs = [job for _, job in sorted(jobs, key=lambda j: j[0], reverse=True)]
-        for kind, key, value in self._execute(jobs):
-            if kind == "task":
-                self.progress(f"[task] {key}: {value}")
+        order = sorted(by_key, key=lambda k: expected_seconds(by_key[k][0].config), reverse=True)
+        futures = {self.submit(_simulate_job, by_key[k][0].config, k, str(self.cache_dir)): k for k in order}
+        for fut in as_completed(list(futures) + list(self._tasks)):
+            if fut in self._tasks:
+                task = self._tasks.pop(fut)
+                try:
+                    line = fut.result()
+                except Exception as exc:  # the pool itself failed (a worker died)
+                    line = f"FAILED {task.label}: {type(exc).__name__}: {exc}".splitlines()[0]
+                self.progress(f"[task] {task.label}: {line}")
                 continue
-            seconds, error = value
-            for res in by_key[key]:
+            try:
+                seconds, error = fut.result()
+            except Exception as exc:  # the pool itself failed (a worker died)
+                seconds, error = 0.0, f"{type(exc).__name__}: {exc}".splitlines()[0]
+            for res in by_key[futures[fut]]:
                 res.seconds, res.error = seconds, error
                 if not error:
                     load_entry(res, self.cache_dir)
                 self._report(res, total)
         return {r: self.results[r] for r in runs}
 
-    def _execute(self, jobs):
-        """``(kind, key or label, value)`` per job, as they finish."""
-        names = [job[2] if job[0] == "run" else job[1].label for job in jobs]
-        if len(jobs) <= 1 or self.n_jobs == 1:
-            for i, job in enumerate(jobs):
-                yield job[0], names[i], _job(i, job, str(self.cache_dir))[1]
-            return
-        from joblib import Parallel, delayed
-
-        out = Parallel(n_jobs=min(self.n_jobs, len(jobs)), return_as="generator_unordered")(
-            delayed(_job)(i, job, str(self.cache_dir)) for i, job in enumerate(jobs))
-        for i, value in out:
-            yield jobs[i][0], names[i], value
-
     def get(self, run: Run) -> RunResult:
         if run not in self.results:
             self.run_all([run])
         return self.results[run]
-
-
-def _expected_cost(job) -> float:
-    plain = job[0]
-    noise = bool(((plain.get("signals") or {}).get("noise") or {}))
-    stiff = (plain.get("actuator") or {}).get("name") == "dc_motor_lqr"  # LSODA on the motor's fast pole
-    return float((plain.get("sim") or {}).get("t_end", 1.0)) * (10.0 if noise else 1.0) * (3.0 if stiff else 1.0)
-
-
-def _job(i, job, cache_dir):
-    if job[0] == "run":
-        return i, _simulate_job(job[1], job[2], cache_dir)
-    task = job[1]
-    t0 = time.perf_counter()
-    try:
-        line = task.fn(cache_dir, *task.args)
-    except Exception as exc:  # noqa: BLE001 - the item that needs it reports the failure when built
-        line = f"FAILED {task.label}: {type(exc).__name__}: {exc}".splitlines()[0]
-    return i, f"{line} ({time.perf_counter() - t0:.2f} s)"
 
 
 # ---------------------------------------------------------------------------- other computations

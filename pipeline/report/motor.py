@@ -17,7 +17,7 @@ from pipeline.actuators import motor_lqr_design
 from pipeline.plants.dc_motor import DCMotorParams
 from pipeline.report import analysis as an
 from pipeline.report import claims as cl
-from pipeline.report.cache import Run, Task, memo_json, memo_path
+from pipeline.report.cache import Run, Task, expected_seconds, memo_json, memo_path
 from pipeline.report.claims import FIG, R
 from pipeline.report.figures import COLORS, plt, thesis_layout
 from pipeline.report.registry import (CLAIMS, SECTIONS, ClaimItem, FigureItem, Section, TableItem, Verdict, claim, figure,
@@ -225,7 +225,8 @@ def supply_tasks(ctx) -> list[Task]:
     for n in REPORT_SUPPLY:
         h = ctx.config_hash(M(n))
         if not memo_path(ctx.runner.cache_dir, "supply_row", _row_payload(h, FIG[n], "dc_motor_lqr")).exists():
-            out.append(Task(f"min supply voltage {FIG[n]}", 8 * 3 * float(ctx.config(M(n))["sim"]["t_end"]),
+            # about 8 runs: the bisection rounds from the 12 V probe to REPORT_TOL
+            out.append(Task(f"min supply voltage {FIG[n]}", 8 * expected_seconds(ctx.config(M(n))),
                             bisect_row, (h, FIG[n])))
     return out
 

@@ -147,21 +147,24 @@ def draw_figure(job: tuple) -> str | None:
         return _error(exc)
 
 
-def build_figures(ctx: Context, items, out: Path, n_jobs: int) -> dict[str, dict]:
-    """Every figure; the ones to redraw are drawn in parallel when there are several."""
-    entries, jobs = {}, []
+def start_figures(ctx: Context, items, out: Path) -> tuple[dict[str, dict], dict]:
+    """Every figure's entry; the ones to redraw are started in the runner's pool (drawn while the
+    report builds its claims and tables). Finish with :func:`finish_figures`."""
+    entries, pending = {}, {}
     for item in items:
         entry, job = prepare_figure(ctx, item, out)
         entries[item.id] = entry
         if job is not None:
-            jobs.append((item.id, job))
-    if len(jobs) > 2 and n_jobs > 1:
-        from joblib import Parallel, delayed
+            pending[item.id] = ctx.runner.submit(draw_figure, job)
+    return entries, pending
 
-        errors = Parallel(n_jobs=n_jobs)(delayed(draw_figure)(job) for _, job in jobs)
-    else:
-        errors = [draw_figure(job) for _, job in jobs]
-    for (fid, _), err in zip(jobs, errors):
+
+def finish_figures(entries: dict[str, dict], pending: dict) -> dict[str, dict]:
+    for fid, fut in pending.items():
+        try:
+            err = fut.result()
+        except Exception as exc:  # the pool itself failed (a worker died)
+            err = _error(exc)
         if err:
             entries[fid]["error"] = err
     return entries
@@ -225,23 +228,26 @@ def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: 
     t0 = time.perf_counter()
     out = Path(out)
     load_items()
-    runner = Runner(cache_dir, n_jobs=n_jobs, progress=progress)
-    ctx = Context(runner)
-    built = Built()
-    runs = collect_runs(ctx, built)
-    tasks = collect_tasks(ctx, built)
-    progress(f"report: {len(runs)} runs, {len(tasks)} tasks ({runner.cache_dir}/)")
-    runner.run_all(runs, tasks)
-    t_runs = time.perf_counter()
-    progress(f"report: building {len(reg.FIGURES)} figures, {len(reg.TABLES)} tables, {len(reg.CLAIMS)} claims, "
-             f"{len(reg.AMBIGUITIES)} ambiguities")
-    for item in reg.CLAIMS:
-        built.claims.append(build_claim(ctx, item))
-    for item in reg.AMBIGUITIES:
-        built.ambiguities.append(build_ambiguity(ctx, item))
-    for item in reg.TABLES:
-        built.tables[item.id] = build_table(ctx, item, out)
-    built.figures = build_figures(ctx, reg.FIGURES, out, runner.n_jobs)
+    with Runner(cache_dir, n_jobs=n_jobs, progress=progress) as runner:
+        ctx = Context(runner)
+        built = Built()
+        # the long tasks start first and keep the workers busy while the runs are composed here
+        tasks = collect_tasks(ctx, built)
+        runner.start(tasks)
+        runs = collect_runs(ctx, built)
+        progress(f"report: {len(runs)} runs, {len(tasks)} tasks ({runner.cache_dir}/)")
+        runner.run_all(runs)
+        t_runs = time.perf_counter()
+        progress(f"report: building {len(reg.FIGURES)} figures, {len(reg.TABLES)} tables, {len(reg.CLAIMS)} claims, "
+                 f"{len(reg.AMBIGUITIES)} ambiguities")
+        figures, drawing = start_figures(ctx, reg.FIGURES, out)
+        for item in reg.CLAIMS:
+            built.claims.append(build_claim(ctx, item))
+        for item in reg.AMBIGUITIES:
+            built.ambiguities.append(build_ambiguity(ctx, item))
+        for item in reg.TABLES:
+            built.tables[item.id] = build_table(ctx, item, out)
+        built.figures = finish_figures(figures, drawing)
     # configs of every run, by hash, for the provenance section
     results = list(runner.results.values())
     for res in results:
@@ -286,8 +292,8 @@ def build_one_figure(figure_id: str, out: Path | str = OUT_DIR, cache_dir: Path 
     if figure_id not in items:
         progress(f"error: unknown figure {figure_id!r}; figures are {', '.join(items)}")
         return 2
-    ctx = Context(Runner(cache_dir, n_jobs=n_jobs, progress=progress))
-    entry = build_figure(ctx, items[figure_id], Path(out))
+    with Runner(cache_dir, n_jobs=n_jobs, progress=progress) as runner:
+        entry = build_figure(Context(runner), items[figure_id], Path(out))
     if entry["error"]:
         progress(f"error: figure {figure_id}: {entry['error']}")
         return 1
