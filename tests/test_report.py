@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 
 import numpy as np
@@ -74,6 +75,21 @@ def test_failed_runs_are_reported_not_cached_and_do_not_stop_others(tmp_path):
     assert good.ok and good.outcome == "ok"
     entries = [p for p in tmp_path.iterdir() if not p.name.startswith(".") and p.name not in ("compose", "memo")]
     assert [p.name for p in entries] == [good.key]
+
+
+def _kill_worker(cache_dir):
+    os._exit(3)  # a worker that dies (segfault, OOM kill) rather than raising
+
+
+def test_a_dead_worker_is_reported_and_the_pool_replaced(tmp_path):
+    from pipeline.report.cache import Task
+
+    lines = []
+    with Runner(tmp_path, n_jobs=2, progress=lines.append) as runner:
+        runner.run_all([], tasks=[Task("die", 1.0, _kill_worker)])
+        assert [line for line in lines if line.startswith("[task] die: FAILED die: BrokenProcessPool")]
+        after = runner.get(scenario_run("fig09_step_reference", *SHORT))  # on a fresh pool
+    assert after.ok and not after.cached
 
 
 def test_leftover_temporary_directory_is_not_an_entry(tmp_path):

@@ -17,7 +17,7 @@ from pipeline.actuators import motor_lqr_design
 from pipeline.plants.dc_motor import DCMotorParams
 from pipeline.report import analysis as an
 from pipeline.report import claims as cl
-from pipeline.report.cache import Run, Task, expected_seconds, memo_json, memo_path
+from pipeline.report.cache import Run, Task, conf_version, memo_json, memo_path
 from pipeline.report.claims import FIG, R
 from pipeline.report.figures import COLORS, plt, thesis_layout
 from pipeline.report.registry import (CLAIMS, SECTIONS, ClaimItem, FigureItem, Section, TableItem, Verdict, claim, figure,
@@ -204,11 +204,14 @@ def supply_rows(runner, tasks, bisected) -> list[dict]:
     return rows
 
 
-def _row_payload(config_hash: str, scenario: str, actuator: str) -> dict:
-    return {"scenario": scenario, "actuator": actuator, "config": config_hash, "tol": REPORT_TOL, "lower": SUPPLY_V}
+def _row_payload(scenario: str, actuator: str) -> dict:
+    # conf_version (every file of conf/) rather than the row's composed config: the check costs no
+    # composition, so the report starts these tasks at once (the memo key also holds code_version)
+    return {"scenario": scenario, "actuator": actuator, "conf": conf_version(), "tol": REPORT_TOL,
+            "lower": SUPPLY_V}
 
 
-def bisect_row(cache_dir: str, config_hash: str, scenario: str, actuator: str = "dc_motor_lqr") -> str:
+def bisect_row(cache_dir: str, scenario: str, actuator: str = "dc_motor_lqr") -> str:
     """One row's bisection in one worker of the report's first phase (a prefetch task): its
     runs go to the cache, so :func:`supply_table` later finds every one of them there. A memo
     marks the row done, so a warm report schedules no task."""
@@ -217,18 +220,16 @@ def bisect_row(cache_dir: str, config_hash: str, scenario: str, actuator: str = 
     def compute():
         row = supply_rows(Runner(cache_dir, n_jobs=1, progress=None), [(scenario, actuator)], {scenario})[0]
         return f"{scenario}: {row['note']}, {row['runs']} runs"
-    return memo_json(cache_dir, "supply_row", _row_payload(config_hash, scenario, actuator), compute)
+    return memo_json(cache_dir, "supply_row", _row_payload(scenario, actuator), compute)
+
+
+#: rough CPU seconds of one row's bisection (about 8 motor runs), for the scheduler only
+SUPPLY_TASK_SECONDS = 8.0
 
 
 def supply_tasks(ctx) -> list[Task]:
-    out = []
-    for n in REPORT_SUPPLY:
-        h = ctx.config_hash(M(n))
-        if not memo_path(ctx.runner.cache_dir, "supply_row", _row_payload(h, FIG[n], "dc_motor_lqr")).exists():
-            # about 8 runs: the bisection rounds from the 12 V probe to REPORT_TOL
-            out.append(Task(f"min supply voltage {FIG[n]}", 8 * expected_seconds(ctx.config(M(n))),
-                            bisect_row, (h, FIG[n])))
-    return out
+    return [Task(f"min supply voltage {FIG[n]}", SUPPLY_TASK_SECONDS, bisect_row, (FIG[n],)) for n in REPORT_SUPPLY
+            if not memo_path(ctx.runner.cache_dir, "supply_row", _row_payload(FIG[n], "dc_motor_lqr")).exists()]
 
 
 def supply_table(ctx) -> pd.DataFrame:
