@@ -170,6 +170,7 @@ class DCMotorLQR(Actuator):
         self.motor = DCMotor(params)
         self.params, self.design, self.variant, self.source = params, design, variant, source
         self.K = np.asarray(design["K"], dtype=float).reshape(-1)
+        self._k = tuple(self.K.tolist())  # Python floats: numpy scalars cost more in the right-hand side
         self.n = params.drive_ratio
         self.speed_index = speed_index
         self.reflect_inertia, self.v_max = reflect_inertia, v_max
@@ -186,7 +187,8 @@ class DCMotorLQR(Actuator):
 
     def voltage(self, z: float, omega: float, ia: float) -> float:
         """The motor LQR's armature voltage, clipped to the supply."""
-        va = -(self.K[0] * z + self.K[1] * omega + self.K[2] * ia)
+        k = self._k
+        va = -(k[0] * z + k[1] * omega + k[2] * ia)
         if self.v_max is not None:
             va = min(max(va, -self.v_max), self.v_max)
         return va

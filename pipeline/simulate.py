@@ -95,13 +95,29 @@ class ClosedLoop:
     def measured(self, t: float, xp) -> np.ndarray:
         return self.measure(np.asarray(xp, dtype=float), self.piece(t))
 
-    def signals(self, t: float, z, u_held=None, piece=None):
-        """Everything at time ``t``: measured state, reference, commanded and applied input."""
-        s = self.s
-        piece = self.piece(t) if piece is None else piece
-        _, r, u_in = piece
+    def parts(self, z, piece):
+        """``(xp, xa, xc, y)``: the split state and the measured plant state.
+
+        One state (a 1-D ``z``, as the solver passes it) comes as lists of Python
+        floats: numpy's cost per operation on a scalar is most of a one-run
+        right-hand side, and float arithmetic gives the same values. A batch
+        (``(n, N)``, :mod:`pipeline.batch`) stays arrays.
+        """
         xp, xa, xc = self.split(z)
         y = self.measure(xp, piece)
+        if np.ndim(z) != 1:
+            return xp, xa, xc, y
+        xp_l = xp.tolist()
+        return xp_l, xa.tolist(), xc.tolist(), xp_l if y is xp else y.tolist()
+
+    def signals(self, t: float, z, u_held=None, piece=None):
+        """Everything at time ``t``: measured state, reference, commanded and applied input."""
+        piece = self.piece(t) if piece is None else piece
+        return self._signals(t, *self.parts(z, piece), piece, u_held)
+
+    def _signals(self, t, xp, xa, xc, y, piece, u_held):
+        s = self.s
+        _, r, u_in = piece
         u_fb = s.controller.output(t, xc, y, r) if u_held is None else u_held
         u_cmd = u_fb + u_in
         u_app, dxa, extra = s.actuator.apply(t, xa, u_cmd, xp)
@@ -110,8 +126,8 @@ class ClosedLoop:
     def rhs(self, t, z, piece, u_held):
         # the signals are constant on a piece, computed once for it (see simulate)
         s = self.s
-        xp, xa, xc = self.split(z)
-        y, r, _, u_app, dxa, _ = self.signals(t, z, u_held, piece)
+        xp, xa, xc, y = self.parts(z, piece)
+        _, r, _, u_app, dxa, _ = self._signals(t, xp, xa, xc, y, piece, u_held)
         dxp = s.plant.dynamics(t, xp, u_app)
         if not (self.na or self.nc):
             return dxp
@@ -151,7 +167,7 @@ def simulate(s: Setup) -> SimResult:
         return s.plant.fall_margin(zz[:loop.np_], s.fall_angle)
 
     def blowup(t, zz, *args):
-        return BLOWUP - np.max(np.abs(zz))
+        return BLOWUP - max(map(abs, zz.tolist()))  # np.max(np.abs()) costs ~5x more on a short vector
 
     events = [_event(fall, s.stop_on_fall), _event(blowup, True)]
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.controllers.base import Controller
+from pipeline.plants.base import sin_cos
 
 
 class IOLinearization(Controller):
@@ -37,7 +38,7 @@ class IOLinearization(Controller):
         return np.array([(self.nu(y) - f4) / g4])
 
     def singularity_margin(self, y):
-        return np.abs(np.cos(y[2])) - self.cos_guard
+        return abs(sin_cos(y[2])[1]) - self.cos_guard
 
     def describe(self):
         return {"name": self.name, "k3": self.k3, "k4": self.k4}

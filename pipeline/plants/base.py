@@ -6,7 +6,17 @@ controller runs on any plant that provides what it needs.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+
+def sin_cos(angle):
+    """``(sin, cos)`` of one angle with :mod:`math` (a tenth of numpy's cost on a scalar,
+    the same values), or of an array of angles (a batch of runs) with numpy."""
+    if isinstance(angle, float):  # np.float64 too
+        return math.sin(angle), math.cos(angle)
+    return np.sin(angle), np.cos(angle)
 
 
 class Plant:

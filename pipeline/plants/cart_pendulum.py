@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.plants.base import Plant
+from pipeline.plants.base import Plant, sin_cos
 from pipeline.validation import param_meta
 
 
@@ -66,10 +66,10 @@ class CartPendulum(Plant):
         ``x`` is one state (shape ``(4,)``) or many (shape ``(4, N)``, one column per
         run, as :mod:`pipeline.batch` integrates them); the parameters may likewise be
         arrays of shape ``(N,)`` (one plant per run). numpy ufuncs make one code path
-        serve both.
+        serve both (:func:`~pipeline.plants.base.sin_cos` picks math's or numpy's).
         """
         p = self.params
-        s, c = np.sin(x[2]), np.cos(x[2])
+        s, c = sin_cos(x[2])
         d = self._d0 + (self._alpha * s) ** 2
         grav = p.m * p.g * p.l * s - p.Bp * x[3]          # m g l sin(th) - Bp th_dot
         fric = p.Beq * x[1] + self._alpha * s * x[3] ** 2  # Beq x_dot + m l sin(th) th_dot^2

@@ -96,12 +96,13 @@ class DCMotor(Plant):
     def __init__(self, params: DCMotorParams):
         self.params = params
         self._A, self._B = state_matrices(params)
+        self._b = self._B[:, 0].copy()
 
     def dynamics(self, t, x, u, load_torque: float = 0.0) -> np.ndarray:
         """(3.34)-(3.35): ``d[omega, ia]/dt`` under voltage ``u[0]`` and load torque ``TL``."""
-        x = np.asarray(x, dtype=float)
-        dx = self._A @ x + self._B[:, 0] * float(np.atleast_1d(u)[0])
-        dx[0] -= load_torque / self.params.Jm
+        dx = self._A.dot(np.asarray(x, dtype=float)) + self._b * u[0]  # .dot: matmul's values, less dispatch
+        if load_torque:
+            dx[0] -= load_torque / self.params.Jm
         return dx
 
     def jacobian(self, x0=None, u0=None) -> tuple[np.ndarray, np.ndarray]:
