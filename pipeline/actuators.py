@@ -196,11 +196,13 @@ class DCMotorLQR(Actuator):
     def apply(self, t, xa, u_cmd, x):
         z, ia = xa[0], xa[1]
         omega = self.n * x[self.speed_index]
-        tau_ref = float(u_cmd[0]) / self.n
+        tau_ref = u_cmd[0] / self.n
         va = self.voltage(z, omega, ia)
         dia = self.motor.dynamics(t, (omega, ia), (va,))[1]  # (3.35); omega is the cart's
-        force = self.n * self.motor.torque(ia)
-        return np.array([force]), np.array([self.motor.torque(ia) - tau_ref, dia]), (va, ia, force)
+        tau = self.motor.torque(ia)
+        force = self.n * tau
+        # sequences, not arrays: one run's right-hand side concatenates them anyway
+        return (force,), (tau - tau_ref, dia), (va, ia, force)
 
     def describe(self) -> dict:
         d = self.design
