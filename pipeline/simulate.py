@@ -229,22 +229,55 @@ def simulate(s: Setup) -> SimResult:
     return SimResult(_trajectory(loop, t_all, z_all, held), outcome, t_event, message)
 
 
+def _sample_signals(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> tuple[np.ndarray, ...]:
+    """:meth:`ClosedLoop.signals` at every sample: ``(y, r, u_cmd, extra)`` as 2-D arrays, one
+    column per sample (``r`` one row, ``extra`` a row per actuator output).
+
+    All samples in one call when the closed loop broadcasts over a trailing axis (as
+    :mod:`pipeline.batch` evaluates many runs), checked against the first and last
+    sample; otherwise (``math`` functions, ``min``/``max`` clipping) sample by sample.
+    """
+    s, n = loop.s, t.size
+    sizes = (loop.np_, 1, s.plant.n_inputs, len(s.actuator.output_names))
+
+    def one_by_one(idx) -> tuple[np.ndarray, ...]:
+        rows = [loop.signals(t[k], z[k], held[k]) for k in idx]
+        return tuple(np.array([row[j] for row in rows], dtype=float).reshape(len(rows), size).T
+                     for j, size in zip((0, 1, 2, 5), sizes))
+
+    if n:
+        try:
+            pieces = [loop.piece(tk) for tk in t]  # at the sample itself, as one_by_one
+            offset = None if pieces[0][0] is None else np.column_stack([p[0] for p in pieces])
+            piece = (offset, np.array([p[1] for p in pieces]), np.array([p[2] for p in pieces]))
+            u_held = None if held[0] is None else np.column_stack(held)
+            with np.errstate(all="ignore"):
+                y, r, u_cmd, _, _, extra = loop.signals(t, z.T, u_held, piece)
+            out = tuple(np.broadcast_to(np.asarray(v, dtype=float), (size, n)) if size else np.zeros((0, n))
+                        for v, size in zip((y, r, u_cmd, extra), sizes))
+            if all(np.allclose(v[:, [0, -1]], w, rtol=1e-9, atol=1e-12, equal_nan=True)
+                   for v, w in zip(out, one_by_one([0, n - 1]))):
+                return out
+        except (TypeError, ValueError, IndexError):  # scalar-only code
+            pass
+    return one_by_one(range(n))
+
+
 def _trajectory(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> pd.DataFrame:
     """The trajectory table: states, inputs, reference, measurements, actuator signals."""
     s = loop.s
     cols: dict[str, list] = {"t": t}
     for i, name in enumerate(s.plant.state_names):
         cols[name] = z[:, i]
-    rows = [loop.signals(ti, zi, hi) for ti, zi, hi in zip(t, z, held)]
+    y, r, u_cmd, extra = _sample_signals(loop, t, z, held)
     for j, name in enumerate(s.plant.input_names):
-        cols[name] = np.array([r[2][j] for r in rows]) if rows else np.zeros(0)
+        cols[name] = u_cmd[j]
     if s.plant.reference_state:
-        cols[f"{s.plant.reference_state}_ref"] = np.array([r[1] for r in rows]) if rows else np.zeros(0)
+        cols[f"{s.plant.reference_state}_ref"] = r[0]
     for k in s.noise:
-        i = s.plant.index(k)
-        cols[f"{k}_meas"] = np.array([r[0][i] for r in rows]) if rows else np.zeros(0)
+        cols[f"{k}_meas"] = y[s.plant.index(k)]
     for j, name in enumerate(s.actuator.output_names):
-        cols[name] = np.array([r[5][j] for r in rows]) if rows else np.zeros(0)
+        cols[name] = extra[j]
     for j, name in enumerate(getattr(s.controller, "state_names", ())):
         cols[name] = z[:, loop.np_ + loop.na + j]
     return pd.DataFrame(cols)
