@@ -103,12 +103,11 @@ class ClosedLoop:
         right-hand side, and float arithmetic gives the same values. A batch
         (``(n, N)``, :mod:`pipeline.batch`) stays arrays.
         """
-        xp, xa, xc = self.split(z)
-        y = self.measure(xp, piece)
         if np.ndim(z) != 1:
-            return xp, xa, xc, y
-        xp_l = xp.tolist()
-        return xp_l, xa.tolist(), xc.tolist(), xp_l if y is xp else y.tolist()
+            xp, xa, xc = self.split(z)
+            return xp, xa, xc, self.measure(xp, piece)
+        xp, xa, xc = self.split(z.tolist())
+        return xp, xa, xc, xp if piece[0] is None else self.measure(z[:self.np_], piece).tolist()
 
     def signals(self, t: float, z, u_held=None, piece=None):
         """Everything at time ``t``: measured state, reference, commanded and applied input."""
@@ -189,7 +188,8 @@ def simulate(s: Setup) -> SimResult:
             piece_events.append(_event(
                 lambda t, zz, *args: s.controller.singularity_margin(loop.measure(zz[:loop.np_], piece)), True))
         last = b >= s.t_end
-        t_eval = t_out[(t_out >= a) & ((t_out < b) | (last & (t_out <= b)))]
+        # the samples in [a, b) -- [a, b] on the last piece -- of the sorted output grid
+        t_eval = t_out[np.searchsorted(t_out, a):np.searchsorted(t_out, b, "right" if last else "left")]
         record = np.ones(t_eval.size, dtype=bool)
         if not t_eval.size or t_eval[-1] < b:  # always land on b to carry the state on
             t_eval, record = np.append(t_eval, b), np.append(record, False)
