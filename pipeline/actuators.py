@@ -11,7 +11,7 @@ leaves in a lost Simulink diagram).
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -42,8 +42,9 @@ class Actuator:
         return np.zeros(self.n_states)
 
     def apply(self, t: float, xa: np.ndarray, u_cmd: np.ndarray, x: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray, tuple[float, ...]]:
-        """``(u applied to the plant, d xa/dt, values of output_names)``."""
+              ) -> tuple[Sequence, Sequence, tuple[float, ...]]:
+        """``(u applied to the plant, d xa/dt, values of output_names)``; arrays or (for one
+        state, given as lists of floats by the simulator) plain sequences."""
         raise NotImplementedError  # pragma: no cover
 
     def describe(self) -> dict:

@@ -165,3 +165,15 @@ def replace_sample_time(controller, ts):
     c = copy.copy(controller)
     c.sample_time = ts
     return c
+
+
+@pytest.mark.parametrize("overrides", [["scenario=fig10_square_reference", "actuator=dc_motor_lqr"],
+                                       ["plant=dc_motor", "controller=none"]])
+def test_stiff_dc_motor_is_left_to_scipy(overrides):
+    """The motor's electrical pole (about -1e3 rad/s; -2.9e3 in the motor-LQR loop) puts
+    |lambda| dt far past RK4's stability limit (~2.8) at the batch's 5 ms, so the motor
+    refuses a run axis and the analyses integrate it run by run with LSODA."""
+    s = _setup(*overrides).setup
+    A = s.actuator.motor._A if hasattr(s.actuator, "motor") else s.plant._A
+    assert np.max(np.abs(np.linalg.eigvals(A))) * 0.005 > 2.8
+    assert broadcasts(s) is not None

@@ -96,14 +96,16 @@ class DCMotor(Plant):
     def __init__(self, params: DCMotorParams):
         self.params = params
         self._A, self._B = state_matrices(params)
+        self._b = self._B[:, 0].copy()
 
     def dynamics(self, t, x, u, load_torque: float = 0.0) -> np.ndarray:
-        """(3.34)-(3.35): ``d[omega, ia]/dt`` under voltage ``u = [Va]`` and load torque ``TL``.
+        """(3.34)-(3.35): ``d[omega, ia]/dt`` under voltage ``u[0]`` and load torque ``TL``.
 
-        ``x`` and ``u`` may carry a trailing axis (many states at once). ``.dot``: the
-        values of ``@``, at half its cost on one state.
+        One state only: ``float`` refuses a batch of runs, whose fixed-step RK4
+        (:mod:`pipeline.batch`) would be unstable on the ~-1e3 rad/s electrical pole.
+        ``.dot``: the values of ``@``, at half its cost.
         """
-        dx = self._A.dot(np.asarray(x, dtype=float)) + self._B.dot(np.asarray(u, dtype=float))
+        dx = self._A.dot(np.asarray(x, dtype=float)) + self._b * float(u[0])
         if load_torque:
             dx[0] -= load_torque / self.params.Jm
         return dx
