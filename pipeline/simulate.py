@@ -253,8 +253,8 @@ def _sample_signals(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> tup
             u_held = None if held[0] is None else np.column_stack(held)
             with np.errstate(all="ignore"):
                 y, r, u_cmd, _, _, extra = loop.signals(t, z.T, u_held, piece)
-            out = tuple(np.broadcast_to(np.asarray(v, dtype=float), (size, n)) if size else np.zeros((0, n))
-                        for v, size in zip((y, r, u_cmd, extra), sizes))
+            out = tuple(np.array(np.broadcast_to(np.asarray(v, dtype=float), (size, n))) if size
+                        else np.zeros((0, n)) for v, size in zip((y, r, u_cmd, extra), sizes))
             if all(np.allclose(v[:, [0, -1]], w, rtol=1e-9, atol=1e-12, equal_nan=True)
                    for v, w in zip(out, one_by_one([0, n - 1]))):
                 return out
