@@ -11,7 +11,7 @@ leaves in a lost Simulink diagram).
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -42,8 +42,9 @@ class Actuator:
         return np.zeros(self.n_states)
 
     def apply(self, t: float, xa: np.ndarray, u_cmd: np.ndarray, x: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray, tuple[float, ...]]:
-        """``(u applied to the plant, d xa/dt, values of output_names)``."""
+              ) -> tuple[Sequence, Sequence, tuple[float, ...]]:
+        """``(u applied to the plant, d xa/dt, values of output_names)``; arrays or (for one
+        state, given as lists of floats by the simulator) plain sequences."""
         raise NotImplementedError  # pragma: no cover
 
     def describe(self) -> dict:
@@ -170,6 +171,7 @@ class DCMotorLQR(Actuator):
         self.motor = DCMotor(params)
         self.params, self.design, self.variant, self.source = params, design, variant, source
         self.K = np.asarray(design["K"], dtype=float).reshape(-1)
+        self._k = tuple(self.K.tolist())  # Python floats: numpy scalars cost more in the right-hand side
         self.n = params.drive_ratio
         self.speed_index = speed_index
         self.reflect_inertia, self.v_max = reflect_inertia, v_max
@@ -186,7 +188,8 @@ class DCMotorLQR(Actuator):
 
     def voltage(self, z: float, omega: float, ia: float) -> float:
         """The motor LQR's armature voltage, clipped to the supply."""
-        va = -(self.K[0] * z + self.K[1] * omega + self.K[2] * ia)
+        k = self._k
+        va = -(k[0] * z + k[1] * omega + k[2] * ia)
         if self.v_max is not None:
             va = min(max(va, -self.v_max), self.v_max)
         return va
@@ -194,11 +197,13 @@ class DCMotorLQR(Actuator):
     def apply(self, t, xa, u_cmd, x):
         z, ia = xa[0], xa[1]
         omega = self.n * x[self.speed_index]
-        tau_ref = float(u_cmd[0]) / self.n
+        tau_ref = u_cmd[0] / self.n
         va = self.voltage(z, omega, ia)
         dia = self.motor.dynamics(t, (omega, ia), (va,))[1]  # (3.35); omega is the cart's
-        force = self.n * self.motor.torque(ia)
-        return np.array([force]), np.array([self.motor.torque(ia) - tau_ref, dia]), (va, ia, force)
+        tau = self.motor.torque(ia)
+        force = self.n * tau
+        # sequences, not arrays: one run's right-hand side concatenates them anyway
+        return (force,), (tau - tau_ref, dia), (va, ia, force)
 
     def describe(self) -> dict:
         d = self.design

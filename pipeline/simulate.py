@@ -95,13 +95,28 @@ class ClosedLoop:
     def measured(self, t: float, xp) -> np.ndarray:
         return self.measure(np.asarray(xp, dtype=float), self.piece(t))
 
+    def parts(self, z, piece):
+        """``(xp, xa, xc, y)``: the split state and the measured plant state.
+
+        One state (a 1-D ``z``, as the solver passes it) comes as lists of Python
+        floats: numpy's cost per operation on a scalar is most of a one-run
+        right-hand side, and float arithmetic gives the same values. A batch
+        (``(n, N)``, :mod:`pipeline.batch`) stays arrays.
+        """
+        if np.ndim(z) != 1:
+            xp, xa, xc = self.split(z)
+            return xp, xa, xc, self.measure(xp, piece)
+        xp, xa, xc = self.split(z.tolist())
+        return xp, xa, xc, xp if piece[0] is None else self.measure(z[:self.np_], piece).tolist()
+
     def signals(self, t: float, z, u_held=None, piece=None):
         """Everything at time ``t``: measured state, reference, commanded and applied input."""
-        s = self.s
         piece = self.piece(t) if piece is None else piece
+        return self._signals(t, *self.parts(z, piece), piece, u_held)
+
+    def _signals(self, t, xp, xa, xc, y, piece, u_held):
+        s = self.s
         _, r, u_in = piece
-        xp, xa, xc = self.split(z)
-        y = self.measure(xp, piece)
         u_fb = s.controller.output(t, xc, y, r) if u_held is None else u_held
         u_cmd = u_fb + u_in
         u_app, dxa, extra = s.actuator.apply(t, xa, u_cmd, xp)
@@ -110,8 +125,8 @@ class ClosedLoop:
     def rhs(self, t, z, piece, u_held):
         # the signals are constant on a piece, computed once for it (see simulate)
         s = self.s
-        xp, xa, xc = self.split(z)
-        y, r, _, u_app, dxa, _ = self.signals(t, z, u_held, piece)
+        xp, xa, xc, y = self.parts(z, piece)
+        _, r, _, u_app, dxa, _ = self._signals(t, xp, xa, xc, y, piece, u_held)
         dxp = s.plant.dynamics(t, xp, u_app)
         if not (self.na or self.nc):
             return dxp
@@ -151,7 +166,7 @@ def simulate(s: Setup) -> SimResult:
         return s.plant.fall_margin(zz[:loop.np_], s.fall_angle)
 
     def blowup(t, zz, *args):
-        return BLOWUP - np.max(np.abs(zz))
+        return BLOWUP - max(map(abs, zz.tolist()))  # np.max(np.abs()) costs ~5x more on a short vector
 
     events = [_event(fall, s.stop_on_fall), _event(blowup, True)]
 
@@ -173,7 +188,8 @@ def simulate(s: Setup) -> SimResult:
             piece_events.append(_event(
                 lambda t, zz, *args: s.controller.singularity_margin(loop.measure(zz[:loop.np_], piece)), True))
         last = b >= s.t_end
-        t_eval = t_out[(t_out >= a) & ((t_out < b) | (last & (t_out <= b)))]
+        # the samples in [a, b) -- [a, b] on the last piece -- of the sorted output grid
+        t_eval = t_out[np.searchsorted(t_out, a):np.searchsorted(t_out, b, "right" if last else "left")]
         record = np.ones(t_eval.size, dtype=bool)
         if not t_eval.size or t_eval[-1] < b:  # always land on b to carry the state on
             t_eval, record = np.append(t_eval, b), np.append(record, False)
@@ -213,22 +229,55 @@ def simulate(s: Setup) -> SimResult:
     return SimResult(_trajectory(loop, t_all, z_all, held), outcome, t_event, message)
 
 
+def _sample_signals(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> tuple[np.ndarray, ...]:
+    """:meth:`ClosedLoop.signals` at every sample: ``(y, r, u_cmd, extra)`` as 2-D arrays, one
+    column per sample (``r`` one row, ``extra`` a row per actuator output).
+
+    All samples in one call when the closed loop broadcasts over a trailing axis (as
+    :mod:`pipeline.batch` evaluates many runs), checked against the first and last
+    sample; otherwise (``math`` functions, ``min``/``max`` clipping) sample by sample.
+    """
+    s, n = loop.s, t.size
+    sizes = (loop.np_, 1, s.plant.n_inputs, len(s.actuator.output_names))
+
+    def one_by_one(idx) -> tuple[np.ndarray, ...]:
+        rows = [loop.signals(t[k], z[k], held[k]) for k in idx]
+        return tuple(np.array([row[j] for row in rows], dtype=float).reshape(len(rows), size).T
+                     for j, size in zip((0, 1, 2, 5), sizes))
+
+    if n:
+        try:
+            pieces = [loop.piece(tk) for tk in t]  # at the sample itself, as one_by_one
+            offset = None if pieces[0][0] is None else np.column_stack([p[0] for p in pieces])
+            piece = (offset, np.array([p[1] for p in pieces]), np.array([p[2] for p in pieces]))
+            u_held = None if held[0] is None else np.column_stack(held)
+            with np.errstate(all="ignore"):
+                y, r, u_cmd, _, _, extra = loop.signals(t, z.T, u_held, piece)
+            out = tuple(np.array(np.broadcast_to(np.asarray(v, dtype=float), (size, n))) if size
+                        else np.zeros((0, n)) for v, size in zip((y, r, u_cmd, extra), sizes))
+            if all(np.allclose(v[:, [0, -1]], w, rtol=1e-9, atol=1e-12, equal_nan=True)
+                   for v, w in zip(out, one_by_one([0, n - 1]))):
+                return out
+        except (TypeError, ValueError, IndexError):  # scalar-only code
+            pass
+    return one_by_one(range(n))
+
+
 def _trajectory(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> pd.DataFrame:
     """The trajectory table: states, inputs, reference, measurements, actuator signals."""
     s = loop.s
     cols: dict[str, list] = {"t": t}
     for i, name in enumerate(s.plant.state_names):
         cols[name] = z[:, i]
-    rows = [loop.signals(ti, zi, hi) for ti, zi, hi in zip(t, z, held)]
+    y, r, u_cmd, extra = _sample_signals(loop, t, z, held)
     for j, name in enumerate(s.plant.input_names):
-        cols[name] = np.array([r[2][j] for r in rows]) if rows else np.zeros(0)
+        cols[name] = u_cmd[j]
     if s.plant.reference_state:
-        cols[f"{s.plant.reference_state}_ref"] = np.array([r[1] for r in rows]) if rows else np.zeros(0)
+        cols[f"{s.plant.reference_state}_ref"] = r[0]
     for k in s.noise:
-        i = s.plant.index(k)
-        cols[f"{k}_meas"] = np.array([r[0][i] for r in rows]) if rows else np.zeros(0)
+        cols[f"{k}_meas"] = y[s.plant.index(k)]
     for j, name in enumerate(s.actuator.output_names):
-        cols[name] = np.array([r[5][j] for r in rows]) if rows else np.zeros(0)
+        cols[name] = extra[j]
     for j, name in enumerate(getattr(s.controller, "state_names", ())):
         cols[name] = z[:, loop.np_ + loop.na + j]
     return pd.DataFrame(cols)
