@@ -247,14 +247,14 @@ def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: 
             built.ambiguities.append(build_ambiguity(ctx, item))
         for item in reg.TABLES:
             built.tables[item.id] = build_table(ctx, item, out)
+        # configs of every run, by hash, for the provenance section (written while figures are drawn)
+        results = list(runner.results.values())
+        for res in results:
+            if res.config is not None:
+                path = out / "configs" / f"{res.config_hash[:16]}.yaml"
+                if not path.exists():
+                    write_atomic(path, yaml_of(res.config))
         built.figures = finish_figures(figures, drawing)
-    # configs of every run, by hash, for the provenance section
-    results = list(runner.results.values())
-    for res in results:
-        if res.config is not None:
-            path = out / "configs" / f"{res.config_hash[:16]}.yaml"
-            if not path.exists():
-                write_atomic(path, yaml_of(res.config))
     for kind, entries in (("figure", built.figures.values()), ("table", built.tables.values()),
                           ("ambiguity", built.ambiguities)):
         built.failures += [f"{kind} {e['id']}: {e['error']}" for e in entries if e.get("error")]
