@@ -490,6 +490,10 @@ def broadcasts(setup: Setup, n: int = 3, seed: int = 0) -> str | None:
     the analyses fall back to :func:`simulate_each`. Plants, controllers and
     actuators broadcast when they index states as ``x[i]`` and use numpy ufuncs.
     """
+    if getattr(setup.actuator, "stiff", False):
+        # a fast internal loop (the motor's electrical pole, ~ -2.9e3 rad/s) is far past the fixed-step
+        # RK4's stability limit at the batch step (|lambda| dt <= 2.8): it needs the implicit solver
+        return f"actuator {setup.actuator.name} is stiff: integrated one run at a time by LSODA"
     loop = ClosedLoop(setup)
     nz = loop.np_ + loop.na + loop.nc
     rng = np.random.default_rng(seed)
