@@ -199,14 +199,17 @@ def simulate(s: Setup) -> SimResult:
         except (FloatingPointError, ZeroDivisionError, OverflowError, ValueError) as exc:
             outcome, t_event, message = "solver_failed", float(a), f"{type(exc).__name__}: {exc}"
             break
-        keep = record[:sol.t.size]
-        times.append(sol.t[keep])
-        states.append(sol.y.T[keep])
+        # solve_ivp leaves t and y as empty lists when a terminal event comes before the first t_eval
+        t_sol = np.asarray(sol.t, dtype=float)
+        y_sol = np.asarray(sol.y, dtype=float).reshape(z.size, t_sol.size)
+        keep = record[:t_sol.size]
+        times.append(t_sol[keep])
+        states.append(y_sol.T[keep])
         held.extend([u_held] * int(keep.sum()))
         if fall_time is None and sol.t_events[0].size:
             fall_time = float(sol.t_events[0][0])
         if sol.status == -1:
-            outcome, t_event, message = "solver_failed", float(sol.t[-1] if sol.t.size else a), sol.message
+            outcome, t_event, message = "solver_failed", float(t_sol[-1] if t_sol.size else a), sol.message
             break
         if sol.status == 1:  # a terminal event
             which = next(i for i, te in enumerate(sol.t_events) if te.size and piece_events[i].terminal)
@@ -218,7 +221,7 @@ def simulate(s: Setup) -> SimResult:
             states.append(sol.y_events[which][:1])
             held.append(u_held)
             break
-        z = sol.y[:, -1]
+        z = y_sol[:, -1]
         if not np.all(np.isfinite(z)):
             outcome, t_event, message = "solver_failed", float(b), "non-finite state"
             break

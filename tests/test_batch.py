@@ -177,3 +177,24 @@ def test_stiff_dc_motor_is_left_to_scipy(overrides):
     A = s.actuator.motor._A if hasattr(s.actuator, "motor") else s.plant._A
     assert np.max(np.abs(np.linalg.eigvals(A))) * 0.005 > 2.8
     assert broadcasts(s) is not None
+
+
+@pytest.mark.parametrize("scenario", ["tw_balance_tilt5", "tw_balance_tilt5_zoh"])
+def test_two_wheel_loop_broadcasts_and_matches_solve_ivp(scenario):
+    """The two-wheel model (25)-(28) and its servo LQR (continuous, and the 4 ms ZOH) run on
+    the batch engine; outcomes and final states agree with scipy run by run, on both sides of
+    the recoverable pitch (the PWM driver's voltage limit makes large tilts fall)."""
+    s = _setup(f"scenario={scenario}", t_end=3.0).setup
+    assert broadcasts(s) is None
+    x0 = np.zeros((6, 4))
+    x0[:, 1] = np.radians([5.0, -20.0, 40.0, -60.0, 80.0, -89.0])  # psi: the body's pitch
+    x0[:, 3] = [0.0, 1.0, -1.0, 0.5, 0.0, 0.0]
+    runs = Runs(x0)
+    batch, each = simulate_batch(s, runs, dt=None).frame(), simulate_each(s, runs)
+    assert set(each.outcome) == {"ok", "fallen"}  # the check sees both outcomes
+    assert list(batch.outcome) == list(each.outcome)
+    ok = (each.outcome == "ok").to_numpy()
+    cols = ["theta_final", "psi_final", "theta_dot_final", "psi_dot_final"]
+    # looser than the cart's 1e-4: fixed-step RK4 loses an order at the kinks of the PWM clip
+    # (saturated voltages), where the adaptive solver refines; measured up to 0.4 % on psi_dot
+    np.testing.assert_allclose(batch.loc[ok, cols].to_numpy(), each.loc[ok, cols].to_numpy(), rtol=1e-2, atol=1e-4)

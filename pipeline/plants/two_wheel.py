@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.plants.base import Plant
+from pipeline.plants.base import Plant, sin_cos
 from pipeline.validation import param_meta
 
 
@@ -80,7 +80,7 @@ class TwoWheel(Plant):
     def h_terms(self, psi: float) -> tuple[float, float, float]:
         """``(c2 cos(psi) - c3, h1, h2)`` of (21)-(22) (also (16), (19))."""
         c = self.c
-        b = c["c2"] * math.cos(psi) - c["c3"]
+        b = c["c2"] * sin_cos(psi)[1] - c["c3"]
         return b, b / c["c5"], b / c["c1"]
 
     def torques(self, x, u) -> tuple[float, float]:
@@ -93,8 +93,8 @@ class TwoWheel(Plant):
     def dynamics(self, t, x, u) -> np.ndarray:
         """State derivative (25)-(28), exactly as the document writes it."""
         c, be, fw, a = self.c, self.c["beta"], self.params.fw, self.c["alpha"]
-        _, psi, x3, x4 = x
-        s = math.sin(psi)
+        _, psi, x3, x4 = x  # one state, or (4, N): a batch of runs (pipeline.batch)
+        s = sin_cos(psi)[0]
         b, h1, h2 = self.h_terms(psi)
         us = u[0] + u[1]
         x3_dot = (-2 * (be * (1 + h1) + fw) * x3 + 2 * be * (1 + h1) * x4
