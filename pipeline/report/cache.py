@@ -444,6 +444,9 @@ class Runner:
         for res in misses:
             by_key.setdefault(res.key, []).append(res)
         order = sorted(by_key, key=lambda k: expected_seconds(by_key[k][0].config), reverse=True)
+        if len(prepared) >= 10:  # composing a cold report's runs takes a while: say where it stands
+            self.progress(f"[runs] {len(prepared)} composed: {len(order)} to simulate, "
+                          f"{sum(r.cached for r in prepared)} cached, {len(self._tasks)} task(s) not yet reported")
         futures = {self.submit(_simulate_job, by_key[k][0].config, k, str(self.cache_dir)): k for k in order}
         for fut in as_completed(list(futures) + list(self._tasks)):
             if fut in self._tasks:
