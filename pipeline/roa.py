@@ -280,7 +280,7 @@ def heatmap(frames: Mapping[str, pd.DataFrame], summaries: Mapping[str, dict] | 
         fig.colorbar(mesh, ax=axs, label="fraction of the third axis recovered", shrink=0.8)
     else:
         fig.legend(handles=[Patch(color=c, label=k) for c, k in zip(COLOURS, CLASSES)],
-                   loc="outside lower center", ncol=len(CLASSES), fontsize=8)
+                   loc="outside lower center", ncol=min(len(CLASSES), 2 * cols + 1), fontsize=8)  # 1 panel: 2 rows
     return fig
 
 

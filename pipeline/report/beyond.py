@@ -20,59 +20,66 @@ from pipeline.report import registry as reg
 from pipeline.report.cache import Task, memo_json, memo_path
 
 #: report-time resolution (make roa: 101 x 101 starts, 20 s, 0.1 deg line)
-ROA_OVERRIDES = ("roa.grid.theta.n=25", "roa.grid.theta_dot.n=25", "roa.line.step=${deg:1}", "sim.t_end=10",
-                 "roa.progress=false", "roa.n_jobs=1")
+_ROA_RESOLUTION = ("roa.line.step=${deg:1}", "sim.t_end=10", "roa.progress=false", "roa.n_jobs=1")
 ROA_CONTROLLERS = ("lqr", "lqr_recomputed", "io_linearization", "io_lyapunov")
+TWO_WHEEL = "two_wheel servo_lqr"
+#: each loop's overrides of conf/roa.yaml: the cart under its four controllers, and the two-wheel
+#: robot under its servo LQR through the PWM driver (whose 8.087 V limit bounds the region)
+ROA_LOOPS = {**{c: (f"controller={c}", "roa.grid.theta.n=25", "roa.grid.theta_dot.n=25", *_ROA_RESOLUTION)
+                for c in ROA_CONTROLLERS},
+             TWO_WHEEL: ("plant=two_wheel", "actuator=pwm_driver", "controller=servo_lqr", "roa/grid=two_wheel_psi",
+                         "roa.dt=null", "roa.grid.psi.n=25", "roa.grid.psi_dot.n=25", *_ROA_RESOLUTION)}
 #: report-time Monte Carlo (make robustness: N = 200 on Figs 9 and 11)
 ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=30", "robustness.progress=false")
+ROBUST_LOOPS = {c: (f"controller={c}", *ROBUST_OVERRIDES) for c in ROA_CONTROLLERS}
 BENCH_FILE = Path("outputs/bench/bench.json")
 
 
-def _roa_compute(controller: str) -> dict:
+def _roa_compute(label: str, overrides: tuple[str, ...]) -> dict:
     from pipeline.roa import region_of_attraction
 
-    grid, _, summary = region_of_attraction(
-        compose([f"controller={controller}", *ROA_OVERRIDES], config_name="roa"), label=controller)
+    grid, _, summary = region_of_attraction(compose(list(overrides), config_name="roa"), label=label)
     cols = [c for c in grid.columns if c.endswith("0")] + ["outcome", "recovered"]
     return {"summary": summary, "grid": grid[cols].to_dict(orient="list")}
 
 
-def _robustness_compute(controller: str) -> dict:
+def _robustness_compute(label: str, overrides: tuple[str, ...]) -> dict:
     from pipeline.robustness import study
 
-    table, summary = study(compose([f"controller={controller}", *ROBUST_OVERRIDES], config_name="robustness"),
-                           label=controller)
+    table, summary = study(compose(list(overrides), config_name="robustness"), label=label)
     keep = [c for c in ("success", "outcome", "peak_abs_angle_deg", "settling_time_angle", "settling_time_x")
             if c in table]
     return {"summary": summary, "table": table[keep].to_dict(orient="list")}
 
 
-ANALYSES = {"roa": (_roa_compute, ROA_OVERRIDES), "robustness": (_robustness_compute, ROBUST_OVERRIDES)}
+ANALYSES = {"roa": (_roa_compute, ROA_LOOPS), "robustness": (_robustness_compute, ROBUST_LOOPS)}
 
 
-def _analysis(cache_dir, kind: str, controller: str) -> dict:
-    compute, overrides = ANALYSES[kind]
-    return memo_json(cache_dir, kind, {"controller": controller, "overrides": overrides},
-                     lambda: compute(controller))
+def _payload(kind: str, label: str) -> dict:
+    return {"controller": label, "overrides": ANALYSES[kind][1][label]}
 
 
-def analysis_task(cache_dir: str, kind: str, controller: str) -> str:
+def _analysis(cache_dir, kind: str, label: str) -> dict:
+    compute, loops = ANALYSES[kind]
+    return memo_json(cache_dir, kind, _payload(kind, label), lambda: compute(label, loops[label]))
+
+
+def analysis_task(cache_dir: str, kind: str, label: str) -> str:
     """A prefetch task: one analysis computed in a worker of the report's first phase."""
-    summary = _analysis(cache_dir, kind, controller)["summary"]
+    summary = _analysis(cache_dir, kind, label)["summary"]
     rate = summary.get("fraction_recovered", summary.get("success_rate"))
-    return f"{kind} {controller}: {100 * rate:.1f} % recovered"
+    return f"{kind} {label}: {100 * rate:.1f} % recovered"
 
 
 def _tasks(kind: str, cost: float):
     def prefetch(ctx) -> list[Task]:
-        overrides = ANALYSES[kind][1]
-        return [Task(f"{kind} {c}", cost, analysis_task, (kind, c)) for c in ROA_CONTROLLERS
-                if not memo_path(ctx.runner.cache_dir, kind, {"controller": c, "overrides": overrides}).exists()]
+        return [Task(f"{kind} {c}", cost, analysis_task, (kind, c)) for c in ANALYSES[kind][1]
+                if not memo_path(ctx.runner.cache_dir, kind, _payload(kind, c)).exists()]
     return prefetch
 
 
-def _roa(ctx, controller: str) -> dict:
-    return _analysis(ctx.runner.cache_dir, "roa", controller)
+def _roa(ctx, label: str) -> dict:
+    return _analysis(ctx.runner.cache_dir, "roa", label)
 
 
 def _robustness(ctx, controller: str) -> dict:
@@ -90,12 +97,17 @@ def _plot_roa(trajectories, item, extra):
                    {c: d["summary"] for c, d in extra.items()})
 
 
+def _roa_two_wheel_data(ctx) -> dict:
+    return {TWO_WHEEL: _roa(ctx, TWO_WHEEL)}
+
+
 def _roa_table(ctx) -> pd.DataFrame:
     rows = []
-    for c, d in _roa_data(ctx).items():
-        s = d["summary"]
-        rows.append({"controller": c, "starts": s["n_starts"], "recovered (%)": 100 * s["fraction_recovered"],
-                     "largest recovered θ0 at rest (± deg)": s["largest_recoverable_abs_angle_deg"],
+    for c in ROA_LOOPS:
+        s = _roa(ctx, c)["summary"]
+        rows.append({"loop": c if c == TWO_WHEEL else f"cart {c}", "starts": s["n_starts"],
+                     "recovered (%)": 100 * s["fraction_recovered"],
+                     "largest recovered angle at rest (± deg)": s["largest_recoverable_abs_angle_deg"],
                      **{f"outcome {k}": v for k, v in sorted(s["outcomes"].items())}})
     return pd.DataFrame(rows).fillna(0)
 
@@ -136,9 +148,10 @@ def _bench_table(ctx) -> pd.DataFrame:
 _after = reg.index_of("ambiguities", "cart")
 reg.SECTIONS.insert(_after, reg.Section(
     "beyond", "Beyond the thesis: region of attraction and robustness", "figures",
-    "Where each controller works and how much model error it survives (nonlinear cart, ideal actuator). "
-    "Report-time resolution: region of attraction on a 25 × 25 grid of (θ0, θ̇0) over ±90° × ±5 rad/s with a "
-    "10 s horizon and a 1° line search at rest; robustness from 30 Monte Carlo runs of Fig. 9 with every "
+    "Where each controller works and how much model error it survives (nonlinear cart, ideal actuator; and the "
+    "two-wheeled robot through its PWM driver). Report-time resolution: region of attraction on a 25 × 25 grid of "
+    "(θ0, θ̇0) — (ψ0, ψ̇0) for the robot — over ±90° × ±5 rad/s with a 10 s horizon and a 1° line search at "
+    "rest; robustness from 30 Monte Carlo runs of Fig. 9 with every "
     "plant parameter perturbed ±20 % (the controller keeps the nominal model). `make roa` (101 × 101, 20 s, "
     "0.1°) and `make robustness` (N = 200, Figs 9 and 11) give the full-resolution numbers."))
 reg.SECTIONS.insert(_after + 1, reg.Section("beyond", "Beyond the thesis: tables and benchmarks", "tables"))
@@ -148,6 +161,13 @@ reg.figure(reg.FigureItem(
     caption="Outcome of each start: recovered (no event, |θ| ≤ 2° and |θ̇| ≤ 0.2 rad/s at the end), "
             "up but not settled, fallen, or singular (the IO laws' cos θ guard). "
             "`python -m pipeline.roa -m` for the full grid."))
+reg.figure(reg.FigureItem(
+    "roa_two_wheel", "beyond", "Region of attraction of the two-wheeled robot (servo LQR, PWM voltage limit)", {},
+    _plot_roa, data=_roa_two_wheel_data,
+    caption="Body pitch ψ0 and rate ψ̇0 at the start, wheels at rest; the servo LQR's voltages through the PWM "
+            "driver (7), clipped at 8.087 V. `python -m pipeline.roa plant=two_wheel actuator=pwm_driver "
+            "controller=servo_lqr roa/grid=two_wheel_psi roa.dt=null` for the full grid; with "
+            "`actuator=ideal` (no limit) the region is far larger (README)."))
 reg.figure(reg.FigureItem(
     "robustness_cart", "beyond", "Monte Carlo robustness (Fig. 9, ±20 % on every plant parameter)", {},
     _plot_robust, data=_robust_data,
