@@ -251,7 +251,7 @@ table(TableItem(
     f"there the clip never acts) and a first probe at {SUPPLY_V:g} V (the thesis's supply), which falls in every "
     f"scenario, so every bracket end is a run that was made. Bisected at report time to {REPORT_TOL:g} V: "
     f"{', '.join(f'Fig. {n}' for n in REPORT_SUPPLY)} (each run cached, so a warm report re-runs none). Figs "
-    f"{', '.join(str(n) for n in SUPPLY_REST)} (measurement noise: 5–6 s a run, ≈ 7 rounds) keep the bracket of "
+    f"{', '.join(str(n) for n in SUPPLY_REST)} (measurement noise: 4–5 s a run, ≈ 7 rounds) keep the bracket of "
     f"the runs made anyway; `{SUPPLY_REST_COMMAND}` narrows them, and `python -m pipeline.supply_voltage --jobs 2` "
     "gives the whole table to 0.05 V (README 'DC motor actuator'). Bisection assumes that a run holding at some "
     "voltage holds at every higher one.", runs=supply_runs, prefetch=supply_tasks, float_format="{:.4g}"))
