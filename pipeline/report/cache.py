@@ -242,6 +242,11 @@ class RunResult:
         return "error" if self.error else self.metrics.get("outcome", "?")
 
 
+def error_line(exc: BaseException) -> str:
+    """``Type: message``, first line only: how a failed run, task or item is reported."""
+    return f"{type(exc).__name__}: {exc}".splitlines()[0]
+
+
 #: the cached trajectory: pickled DataFrame (exact floats; 2 ms, where ``to_csv`` takes 80-200 ms a
 #: run). The pinned pandas is part of :func:`code_version`, so an entry is read by the pandas that
 #: wrote it; ``python -m pipeline.run`` still writes the CSV a person reads.
@@ -256,7 +261,7 @@ def simulate_entry(plain: dict, key: str, cache_dir: Path) -> tuple[float, str |
     try:
         result, metrics, built = run(plain)
     except Exception as exc:  # a failed scenario is reported, never cached
-        return time.perf_counter() - t0, f"{type(exc).__name__}: {exc}".splitlines()[0]
+        return time.perf_counter() - t0, error_line(exc)
     metrics = {**metrics, "controller": built.setup.controller.describe(),
                "actuator": built.setup.actuator.describe()}
     seconds = time.perf_counter() - t0
@@ -296,7 +301,7 @@ def _task_job(task: Task, cache_dir: str) -> str:
     try:
         line = task.fn(cache_dir, *task.args)
     except Exception as exc:  # noqa: BLE001 - the item that needs it reports the failure when built
-        line = f"FAILED {task.label}: {type(exc).__name__}: {exc}".splitlines()[0]
+        line = f"FAILED {task.label}: {error_line(exc)}"
     return f"{line} ({time.perf_counter() - t0:.2f} s)"
 
 
@@ -405,7 +410,7 @@ class Runner:
         try:
             res.config = resolved_config(run.overrides)
         except Exception as exc:  # a malformed override or an unknown choice
-            res.error = f"{type(exc).__name__}: {exc}".splitlines()[0]
+            res.error = error_line(exc)
             return res
         res.config_hash = config_hash(res.config)
         res.key = _sha(res.config_hash + code_version())
@@ -454,13 +459,13 @@ class Runner:
                 try:
                     line = fut.result()
                 except Exception as exc:  # the pool itself failed (a worker died)
-                    line = f"FAILED {task.label}: {type(exc).__name__}: {exc}".splitlines()[0]
+                    line = f"FAILED {task.label}: {error_line(exc)}"
                 self.progress(f"[task] {task.label}: {line}")
                 continue
             try:
                 seconds, error = fut.result()
             except Exception as exc:  # the pool itself failed (a worker died)
-                seconds, error = 0.0, f"{type(exc).__name__}: {exc}".splitlines()[0]
+                seconds, error = 0.0, error_line(exc)
             for res in by_key[futures[fut]]:
                 res.seconds, res.error = seconds, error
                 if not error:

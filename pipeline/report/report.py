@@ -18,8 +18,8 @@ from typing import Any
 
 from pipeline.io import write_atomic, write_json
 from pipeline.report import registry as reg
-from pipeline.report.cache import (CACHE_DIR, Run, Runner, config_hash, data_hash, memo_json, report_version,
-                                   resolved_config, yaml_of)
+from pipeline.report.cache import (CACHE_DIR, Run, Runner, config_hash, data_hash, error_line, memo_json,
+                                   report_version, resolved_config, yaml_of)
 from pipeline.report.cache import _PLAIN
 
 flush_configs = _PLAIN.flush
@@ -54,10 +54,6 @@ class Context:
         return memo_json(self.runner.cache_dir, kind, payload, compute)
 
 
-def _error(exc: BaseException) -> str:
-    return f"{type(exc).__name__}: {exc}".splitlines()[0]
-
-
 @dataclass
 class Built:
     figures: dict[str, dict] = field(default_factory=dict)
@@ -82,7 +78,7 @@ def collect_tasks(ctx: Context, built: Built) -> list:
             try:
                 tasks += list(item.prefetch(ctx))
             except Exception as exc:  # reported again when the table is built
-                built.failures.append(f"table {item.id}: collecting tasks: {_error(exc)}")
+                built.failures.append(f"table {item.id}: collecting tasks: {error_line(exc)}")
     return tasks
 
 
@@ -94,7 +90,7 @@ def collect_runs(ctx: Context, built: Built) -> list[Run]:
             try:
                 runs += _runs_of(item, ctx)
             except Exception as exc:  # reported again when the item itself is built
-                built.failures.append(f"{kind} {item.id}: collecting runs: {_error(exc)}")
+                built.failures.append(f"{kind} {item.id}: collecting runs: {error_line(exc)}")
     return list(dict.fromkeys(runs))
 
 
@@ -129,7 +125,7 @@ def prepare_figure(ctx: Context, item: reg.FigureItem, out: Path) -> tuple[dict,
         entry["cached"] = stamp.exists() and stamp.read_text() == key and png.exists() and svg.exists()
         return entry, None if entry["cached"] else (shown, trajectories, extra, base, key)
     except Exception as exc:
-        entry["error"] = _error(exc)
+        entry["error"] = error_line(exc)
         entry["traceback"] = traceback.format_exc(limit=4)
         return entry, None
 
@@ -144,7 +140,7 @@ def draw_figure(job: tuple) -> str | None:
         write_atomic(base.with_suffix(".key"), key)
         return None
     except Exception as exc:
-        return _error(exc)
+        return error_line(exc)
 
 
 def start_figures(ctx: Context, items, out: Path) -> tuple[dict[str, dict], dict]:
@@ -164,7 +160,7 @@ def finish_figures(entries: dict[str, dict], pending: dict) -> dict[str, dict]:
         try:
             err = fut.result()
         except Exception as exc:  # the pool itself failed (a worker died)
-            err = _error(exc)
+            err = error_line(exc)
         if err:
             entries[fid]["error"] = err
     return entries
@@ -188,7 +184,7 @@ def build_table(ctx: Context, item: reg.TableItem, out: Path) -> dict:
         entry["markdown"] = paths["md"].read_text()
         entry["html"] = paths["html"].read_text()
     except Exception as exc:
-        entry["error"] = _error(exc)
+        entry["error"] = error_line(exc)
         entry["traceback"] = traceback.format_exc(limit=4)
     return entry
 
@@ -204,7 +200,7 @@ def build_claim(ctx: Context, item: reg.ClaimItem) -> dict:
                      checks=[{"name": c.name, "value": c.value, "passed": bool(c.passed), "criterion": c.criterion}
                              for c in v.checks])
     except Exception as exc:
-        entry.update(verdict="failed", summary=_error(exc), checks=[], figures=[], error=_error(exc))
+        entry.update(verdict="failed", summary=error_line(exc), checks=[], figures=[], error=error_line(exc))
     return entry
 
 
@@ -216,7 +212,7 @@ def build_ambiguity(ctx: Context, item: reg.AmbiguityItem) -> dict:
         if item.evaluate is not None:
             entry["changes"] = item.evaluate(ctx)
     except Exception as exc:
-        entry["error"] = _error(exc)
+        entry["error"] = error_line(exc)
     return entry
 
 
