@@ -13,10 +13,10 @@ from pipeline.setup.config import CONF_DIR
 
 ROOT = Path(__file__).resolve().parent.parent
 
-#: imported by nothing a single run does: design tools, plotting, the batch engine and its
+#: imported by nothing a single run does: design tools, the scipy reference integrator, plotting, the batch engine and its
 #: process pool, the report (numba is not among them: a run's default engine is the compiled one,
 #: sim.engine=compiled, docs/engines.md)
-NOT_IN_A_RUN = ("control", "matplotlib", "matplotlib.pyplot", "scipy.signal", "pipeline.sim.batch", "joblib",
+NOT_IN_A_RUN = ("control", "matplotlib", "matplotlib.pyplot", "scipy.signal", "scipy.integrate", "pipeline.sim.batch", "joblib",
                 "pipeline.analysis", "pipeline.plots", "pipeline.report", "jinja2")
 
 CHECK = f"""

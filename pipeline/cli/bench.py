@@ -14,6 +14,8 @@ Writes ``outputs/bench/bench.json``:
   on ``--n-jobs`` processes: wall and CPU seconds, simulated seconds per wall
   second; with ``--verify`` (``all`` or a number of random starts) the same starts
   through ``simulate`` one by one, and how many outcomes agree.
+- **CLI start-up.** One CLI run of Fig. 9, whole process, against the imports every compiled
+  run needs and a bare interpreter, all best of 3 (:func:`cli_run`).
 - **report.** ``report_cold_seconds``/``report_warm_seconds``: a cold and a warm
   ``python -m pipeline.report`` in fresh interpreters on a temporary cache
   (``--report-only``: just these, ``make bench-report``); and the seconds its animations
@@ -245,6 +247,33 @@ def _timed(cmd: list[str]) -> tuple[float, float, int, str]:
     return wall, cpu, proc.returncode, (proc.stdout + proc.stderr).strip().splitlines()[-1:]
 
 
+#: what every compiled run must load before its first line of pipeline code: the floor under
+#: :func:`cli_run`'s whole-process time (numba's first call adds its registries and the cache load)
+CLI_FLOOR = "import numpy, pandas, omegaconf, hydra, numba"
+
+
+def cli_run(scenario: str = "fig09_step_reference", repeat: int = 3) -> dict:
+    """One CLI run, whole process (``python -m pipeline.run scenario=...`` in a fresh interpreter
+    into a temporary run directory), best of ``repeat`` wall and CPU seconds; next to it, in the same
+    bench run, the floor :data:`CLI_FLOOR` and a bare interpreter, so the start-up target (issue 13)
+    is judged against what the imports alone cost on this machine at this moment."""
+    out: dict = {}
+    with tempfile.TemporaryDirectory(prefix="bench-cli-") as tmp:
+        cases = {"cli_run": [sys.executable, "-m", "pipeline.run", f"scenario={scenario}"],
+                 "cli_import_floor": [sys.executable, "-c", CLI_FLOOR],
+                 "cli_bare_interpreter": [sys.executable, "-c", "pass"]}
+        for key, cmd in cases.items():
+            best = (np.inf, np.inf)
+            for i in range(repeat):
+                args = cmd + [f"hydra.run.dir={tmp}/run{i}"] if key == "cli_run" else cmd
+                wall, cpu, rc, tail = _timed(args)
+                if rc != 0:
+                    raise RuntimeError(f"{' '.join(args)} failed: {tail}")
+                best = (min(best[0], wall), min(best[1], cpu))
+            out[f"{key}_seconds"], out[f"{key}_cpu_seconds"] = round(best[0], 3), round(best[1], 3)
+    return out
+
+
 def bench_report(jobs: int | None = None) -> dict:
     """A cold (empty cache) and a warm (nothing changed) ``python -m pipeline.report``, each in a
     fresh interpreter as ``make report`` runs it, on a temporary cache and report directory so
@@ -307,6 +336,11 @@ REPORTED = (
     ("speed_ratio_scipy_over_compiled", "scipy engine time / compiled", "×"),
     ("single_run_compiled_vs_scipy_max_abs_diff", "largest state difference, compiled vs scipy", ""),
     ("single_run_max_abs_diff", "largest difference, default engine vs python-control", ""),
+    ("cli_run_seconds", "one CLI run of Fig. 9, whole process (`python -m pipeline.run`), best of 3", "s"),
+    ("cli_run_cpu_seconds", "the same, CPU time", "s"),
+    ("cli_import_floor_seconds", "the imports every compiled run needs (numpy, pandas, omegaconf, hydra, numba)", "s"),
+    ("cli_import_floor_cpu_seconds", "the same, CPU time", "s"),
+    ("cli_bare_interpreter_seconds", "a bare `python -c pass`", "s"),
     ("fig12_motor_compiled_seconds", "Fig. 12 with the DC motor (400 noise pieces), compiled", "s"),
     ("fig12_motor_scipy_seconds", "the same, scipy", "s"),
     ("fig13_motor_compiled_seconds", "Fig. 13 with the DC motor, compiled", "s"),
@@ -385,6 +419,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  ours {result['single_run_seconds']:.3f} s, python-control "
           f"{result['single_run_python_control_seconds']:.3f} s (x{result['speed_ratio_python_control_over_ours']:.2f}),"
           f" max |diff| {result['single_run_max_abs_diff']:.2e}", flush=True)
+    print("bench: one CLI run, whole process ...", flush=True)
+    result.update(cli_run())
+    print(f"  {result['cli_run_seconds']:.2f} s ({result['cli_run_cpu_seconds']:.2f} CPU s); the imports alone "
+          f"{result['cli_import_floor_seconds']:.2f} s", flush=True)
     print("bench: held-piece runs (noise, ZOH) ...", flush=True)
     result.update(held_piece_runs())
     print("bench: batch region-of-attraction grid ...", flush=True)

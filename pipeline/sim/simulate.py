@@ -17,7 +17,6 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
-from scipy.integrate import solve_ivp
 
 from pipeline.model.actuators import Actuator
 from pipeline.model.controllers.base import Controller
@@ -244,6 +243,8 @@ def simulate_scipy(s: Setup) -> SimResult:
     impulse narrower than :data:`MIN_PULSE_WIDTH` is delivered as a jump at its ``t0``.
     The wall-clock budget ``s.max_wall_s`` ends the run ``solver_failed``.
     """
+    from scipy.integrate import solve_ivp  # here: a compiled run (the default) never pays its import
+
     notes: list[str] = []
     kicks = narrow_pulses(s)
     if kicks:  # delivered as jumps (below); the pieces see no pulse
