@@ -258,8 +258,24 @@ def into_run_dir(task: Callable[[DictConfig, Path, list[str]], Any], cfg: DictCo
 
 # -- the wrapper around every Hydra task -------------------------------------------------
 
+#: the signals a single run received; a signal that lands inside an import or C code can reach the
+#: task as another exception (a KeyboardInterrupt in an extension's init becomes an ImportError)
+_SIGNALLED: list[int] = []
+
+
 def _terminate(signum, frame):  # SIGTERM: unwind like Ctrl-C, so staging and created dirs go
+    _SIGNALLED.append(signum)
     raise SystemExit(128 + signum)
+
+
+def _interrupt(signum, frame):  # SIGINT: Python's own KeyboardInterrupt, remembered
+    _SIGNALLED.append(signum)
+    raise KeyboardInterrupt
+
+
+def _interrupted() -> None:
+    print("error: interrupted; nothing written", file=sys.stderr)
+    sys.exit(130)
 
 
 def guarded(task: Callable[[DictConfig, Path, list[str]], object]) -> Callable[[DictConfig], None]:
@@ -272,8 +288,12 @@ def guarded(task: Callable[[DictConfig, Path, list[str]], object]) -> Callable[[
     def wrapper(cfg: DictConfig) -> Any:
         out = output_dir()
         multirun = is_multirun()
+        saved = {}
         if not multirun and threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGTERM, _terminate)
+            _SIGNALLED.clear()
+            saved[signal.SIGTERM] = signal.signal(signal.SIGTERM, _terminate)
+            if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when SIGINT is ignored
+                saved[signal.SIGINT] = signal.signal(signal.SIGINT, _interrupt)
         ok = False
         try:
             result = into_run_dir(task, cfg, out, task_overrides(),
@@ -281,15 +301,20 @@ def guarded(task: Callable[[DictConfig, Path, list[str]], object]) -> Callable[[
             ok = True
             return result
         except Exception as exc:  # noqa: BLE001 - every failure becomes one line
+            if _SIGNALLED:  # the signal, turned into another exception on its way
+                if _SIGNALLED[-1] == signal.SIGINT:
+                    _interrupted()
+                sys.exit(128 + _SIGNALLED[-1])
             line = failure_line(exc)
         except KeyboardInterrupt:
             if multirun:
                 raise
-            print("error: interrupted; nothing written", file=sys.stderr)
-            sys.exit(130)
+            _interrupted()
         finally:
             if not ok:
                 _release_job_dir(out, multirun)
+            for sig, handler in saved.items():
+                signal.signal(sig, handler)
         if not multirun:
             print(f"error: {line}", file=sys.stderr)
             sys.exit(2)
@@ -382,7 +407,8 @@ class RunDirs(Callback):
                 shutil.rmtree(root / FAILURES, ignore_errors=True)  # an earlier multirun's records
             else:
                 claim(root)
-            os.environ[_SWEEP_ENV] = json.dumps({"root": str(root), "existing": existing})
+            os.environ[_SWEEP_ENV] = json.dumps({"root": str(root), "existing": existing,
+                                                 "had_multirun_yaml": (root / "multirun.yaml").exists()})
         except ConfigError as exc:
             print(f"error: {str(exc).replace('hydra.run.dir', 'hydra.sweep.dir', 1)}", file=sys.stderr)
             sys.exit(2)
@@ -431,7 +457,7 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
 
     def main() -> int:
         _STATUS["code"] = 0  # a main() called again in one process starts clean
-        with _composed_once(sys.argv[1:]):
+        with _composed_once(sys.argv[1:]), _composition_errors_in_one_line():
             app()
         return exit_status()
 
@@ -472,3 +498,82 @@ def _composed_once(argv: list[str]):
         yield
     finally:
         owner.get_mode = saved
+
+
+def composition_line(exc: BaseException) -> str:
+    """Hydra's composition error (an unknown ``scenario=``, a bad override) as one line.
+
+    Hydra prints these over several lines (the options one per line, its search path, a hint
+    about ``HYDRA_FULL_ERROR``); the command's contract is one line naming the key, exit 2.
+    """
+    text = str(exc).split("Config search path:")[0]
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    head, options = [], []
+    for ln in lines:
+        (options if head and head[-1].startswith("Available options") else head).append(ln)
+        if options and ln.startswith("Available options"):  # a second options list
+            head.append(options.pop())
+    line = " ".join(h if h.endswith((".", ":")) else h + "." for h in head).replace(":.", ":")
+    override = getattr(exc, "override", None)  # a parse error names the override, not the key
+    if override and override not in line:
+        line = f"override {override!r}: {line}"
+    return f"{line} {', '.join(options)}" if options else line
+
+
+def _abandon_sweep() -> None:
+    """A sweep whose jobs do not compose leaves nothing: the ``multirun.yaml`` Hydra wrote before
+    composing the jobs goes unless one was there before, and the sweep directory if this process
+    made it."""
+    try:
+        state = json.loads(os.environ.get(_SWEEP_ENV, "{}"))
+    except ValueError:
+        return
+    root = Path(state.get("root", ""))
+    if not root.name:
+        return
+    if not state.get("had_multirun_yaml", True):
+        (root / "multirun.yaml").unlink(missing_ok=True)
+    release(root)  # only if this process made it, and it is empty
+
+
+@contextlib.contextmanager
+def _composition_errors_in_one_line():
+    """Within the block, a config that does not compose ends the command with one line, exit 2.
+
+    Wraps Hydra's ``compose_config`` (the run, ``--cfg`` and the start of a multirun) and the
+    config loader's ``load_sweep_config`` (each job of a sweep, composed before any job runs);
+    both are Hydra internals under the pinned hydra-core, so where they are missing Hydra
+    reports as it always does.
+    """
+    try:
+        from hydra._internal.config_loader_impl import ConfigLoaderImpl
+        from hydra._internal.hydra import Hydra
+        from hydra.errors import HydraException
+        from omegaconf.errors import OmegaConfBaseException
+    except ImportError:  # pragma: no cover - another Hydra layout
+        yield
+        return
+    saved = [(owner, name, owner.__dict__.get(name)) for owner, name in
+             ((Hydra, "compose_config"), (ConfigLoaderImpl, "load_sweep_config"))]
+
+    def one_line(fn, in_sweep: bool):
+        def wrapped(*args, **kwargs):
+            try:
+                return fn(*args, **kwargs)
+            except (HydraException, OmegaConfBaseException) as exc:
+                if in_sweep:
+                    _abandon_sweep()
+                print(f"error: {composition_line(exc)}", file=sys.stderr)
+                sys.exit(2)
+        return wrapped
+
+    for owner, name, fn in saved:
+        if fn is not None:
+            setattr(owner, name, one_line(fn, name == "load_sweep_config"))
+    try:
+        yield
+    finally:
+        for owner, name, fn in saved:
+            if fn is not None:
+                setattr(owner, name, fn)
+

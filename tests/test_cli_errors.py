@@ -1,0 +1,89 @@
+"""What a command says when its command line does not compose, or a signal arrives in an odd place: one line, nothing written."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra.errors import MissingConfigException, OverrideParseException
+
+from pipeline.cli.common import composition_line
+from tests.conftest import in_process
+from tests.test_runs import one_line
+
+ROOT = Path(__file__).resolve().parent.parent
+
+BAD = [
+    # (override, words the one line must contain)
+    ("scenario=nope", ("scenario/nope", "Available options in 'scenario':", "fig09_step_reference,")),
+    ("controller=nope", ("controller/nope", "io_lyapunov")),
+    ("+sim.method=LSODA", ("sim.method", "++sim.method=LSODA")),
+    ("sim.no_such_key=1", ("sim.no_such_key",)),
+    ("sim.t_end=[", ("override 'sim.t_end=['",)),
+]
+
+
+@pytest.mark.parametrize("override, words", BAD, ids=[b[0] for b in BAD])
+def test_a_run_that_does_not_compose_says_so_in_one_line(tmp_path, override, words):
+    out = tmp_path / "new" / "run"
+    proc = in_process("pipeline.cli.run", "scenario=fig09_step_reference", override, f"hydra.run.dir={out}")
+    one_line(proc, *words)
+    assert "HYDRA_FULL_ERROR" not in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "new").exists()
+
+
+def test_a_sweep_with_a_job_that_does_not_compose_leaves_nothing(tmp_path):
+    new, mine = tmp_path / "new" / "sweep", tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("the user's\n")
+    for where in (new, mine):
+        proc = in_process("pipeline.cli.run", "-m", "scenario=fig09_step_reference,nope", "sim.t_end=0.1",
+                          f"hydra.sweep.dir={where}")
+        one_line(proc, "scenario/nope")
+    assert not (tmp_path / "new").exists()  # made by the sweep, removed with it
+    assert sorted(p.name for p in mine.iterdir()) == ["notes.txt"]  # the user's dir, as it was
+
+
+def test_the_real_process_exits_2_without_hydras_hint(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "pipeline.run", "scenario=nope", f"hydra.run.dir={tmp_path / 'r'}"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1 and done.stderr.startswith("error: In 'config': Could not find 'scenario/nope'")
+    assert not (tmp_path / "r").exists()
+
+
+def test_composition_line_keeps_the_options_and_drops_the_search_path():
+    exc = MissingConfigException("In 'config': Could not find 'plant/x'\n\nAvailable options in 'plant':\n"
+                                 "\tcart_pendulum\n\ttwo_wheel\nConfig search path:\n\tprovider=main, path=file:///c")
+    assert composition_line(exc) == ("In 'config': Could not find 'plant/x'. Available options in 'plant': "
+                                     "cart_pendulum, two_wheel")
+    assert composition_line(OverrideParseException("a=[", "no viable alternative at input '['")) == (
+        "override 'a=[': no viable alternative at input '['.")
+
+
+# -- a signal that reaches the task as another exception ---------------------------------
+
+SIGNAL_IN_AN_IMPORT = """
+    import os, signal, sys
+    import pipeline.cli.run as r
+    def run_record(cfg):  # the signal lands while an extension module initialises
+        try:
+            os.kill(os.getpid(), signal.{sig})
+        except BaseException:
+            raise ImportError("initialization failed") from None
+    r.run_record = run_record
+    """
+
+
+@pytest.mark.parametrize("sig, code, message", [("SIGINT", 130, "error: interrupted; nothing written"),
+                                                 ("SIGTERM", 143, "")])
+def test_a_signal_turned_into_an_import_error_is_still_the_signal(tmp_path, sig, code, message):
+    from tests.test_runs import crashing
+
+    out = tmp_path / "new" / "run"
+    proc = crashing(tmp_path, SIGNAL_IN_AN_IMPORT.format(sig=sig), "scenario=fig09_step_reference",
+                    f"hydra.run.dir={out}")
+    assert proc.returncode == code, proc.stderr
+    assert proc.stderr.strip() == message and "ImportError" not in proc.stderr
+    assert not (tmp_path / "new").exists()
