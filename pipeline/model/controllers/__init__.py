@@ -16,11 +16,13 @@ from pipeline.model.plants.base import Plant
 
 Builder = Callable[[Mapping[str, Any], Mapping[str, Any], Plant], Controller]
 CONTROLLERS: dict[str, Builder] = {}
+#: the keys each controller reads besides ``name`` (its conf/controller/*.yaml sets them)
+KEYS: dict[str, frozenset[str]] = {}
 
 
-def register(name: str):
+def register(name: str, keys: tuple[str, ...] = ()):
     def deco(fn: Builder) -> Builder:
-        CONTROLLERS[name] = fn
+        CONTROLLERS[name], KEYS[name] = fn, frozenset(keys)
         return fn
     return deco
 
@@ -30,6 +32,11 @@ def build_controller(ctrl_cfg: Mapping[str, Any], plant_cfg: Mapping[str, Any], 
     name = ctrl_cfg.get("name")
     if name not in CONTROLLERS:
         raise ConfigError(f"controller.name must be one of {', '.join(CONTROLLERS)}; got {name!r}")
+    # a key the law does not read (a typo, a gain of another controller) would be ignored in silence
+    unknown = set(map(str, ctrl_cfg)) - KEYS[name] - {"name"}
+    if unknown:
+        raise ConfigError(f"controller has unknown key(s) for controller.name={name}: {', '.join(sorted(unknown))}"
+                          f" (it reads {', '.join(sorted(KEYS[name])) or 'none'})")
     return CONTROLLERS[name](ctrl_cfg, plant_cfg, model)
 
 
@@ -62,7 +69,7 @@ def lqr_design(cfg, plant_cfg, model) -> dict:
     return {"A": A, "B": B, "Q": Q, "R": R, "K": K, "P": P, "poles": poles, "linear_model": which}
 
 
-@register("lqr")
+@register("lqr", keys=("linear_model", "Q", "R"))
 def _lqr(cfg, plant_cfg, model):
     d = lqr_design(cfg, plant_cfg, model)
     ref = model.index(model.reference_state) if model.reference_state else None
@@ -74,7 +81,7 @@ def _lqr(cfg, plant_cfg, model):
                              "R": d["R"].tolist()}, linear)
 
 
-@register("servo_lqr")
+@register("servo_lqr", keys=("linear_model", "Q", "R", "sample_time", "discretization"))
 def _servo_lqr(cfg, plant_cfg, model):
     """Servo LQR (NXTway-GS): K on the plant's linear model augmented with int(x_ref - r)."""
     if not model.reference_state:
@@ -109,14 +116,14 @@ def _cos_guard(cfg) -> float:
     return guard
 
 
-@register("io_linearization")
+@register("io_linearization", keys=("k3", "k4", "cos_guard"))
 def _io(cfg, plant_cfg, model):
     _cart_only(model, "io_linearization")
     return IOLinearization(model, number("controller.k3", cfg.get("k3")), number("controller.k4", cfg.get("k4")),
                            _cos_guard(cfg))
 
 
-@register("io_lyapunov")
+@register("io_lyapunov", keys=("variant", "k3", "k4", "c1", "c2", "c3", "cos_guard"))
 def _io_lyapunov(cfg, plant_cfg, model):
     _cart_only(model, "io_lyapunov")
     gains = {k: number(f"controller.{k}", cfg.get(k)) for k in ("k3", "k4")}

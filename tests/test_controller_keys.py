@@ -1,0 +1,42 @@
+"""A controller key the law does not read is refused, naming it; each controller's keys are those its conf file sets."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from pipeline.core.validation import ConfigError
+from pipeline.model.controllers import KEYS
+from pipeline.setup.config import CONF_DIR, compose
+from pipeline.setup.scenario import build_setup
+
+
+def _conf_keys(name: str) -> set[str]:
+    """The keys conf/controller/<option>.yaml sets for controller.name=<name>, over all options of that name."""
+    keys: set[str] = set()
+    for f in Path(CONF_DIR, "controller").glob("*.yaml"):
+        body = yaml.safe_load(f.read_text()) or {}
+        if body.get("name") == name:
+            keys |= set(body) - {"name", "defaults"}
+    return keys
+
+
+@pytest.mark.parametrize("name", sorted(KEYS))
+def test_the_registry_knows_exactly_the_keys_conf_sets(name):
+    assert KEYS[name] == _conf_keys(name)
+
+
+@pytest.mark.parametrize("overrides, key", [
+    (["scenario=fig09_step_reference", "+controller.C1=5"], "C1"),                     # a typo of c1
+    (["scenario=fig07_lqr_linear_x05", "+controller.k3=90"], "k3"),                    # another law's gain
+    (["scenario=tw_balance_tilt5", "+controller.variant=4.18"], "variant"),
+])
+def test_an_unknown_controller_key_is_refused(overrides, key):
+    with pytest.raises(ConfigError, match=rf"^controller has unknown key\(s\) for controller.name=\w+: {key} "):
+        build_setup(compose(overrides))
+
+
+def test_every_scenario_still_builds():
+    for f in sorted(Path(CONF_DIR, "scenario").glob("*.yaml")):
+        build_setup(compose([f"scenario={f.stem}"]))
