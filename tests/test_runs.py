@@ -256,10 +256,10 @@ def test_a_multirun_runs_every_valid_job_and_lists_the_failed(tmp_path, launcher
 
 
 @pytest.mark.parametrize("override,words", [("nosuchkey=1", "nosuchkey"), ("scenario=fig99_nothing", "fig99_nothing")])
-def test_hydra_composition_errors_keep_hydras_message_without_a_traceback(tmp_path, override, words):
+def test_hydra_composition_errors_keep_hydras_message_in_one_line(tmp_path, override, words):
     proc = in_process("pipeline.cli.run", override, f"hydra.run.dir={tmp_path / 'x'}")
-    assert proc.returncode == 1
-    assert words in proc.stderr and "Traceback" not in proc.stderr
+    one_line(proc, words)  # exit 2, as any bad input (was Hydra's exit 1 over several lines)
+    assert "Traceback" not in proc.stderr
     assert not (tmp_path / "x").exists()
 
 
