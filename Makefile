@@ -15,7 +15,8 @@ $(STAMP): pyproject.toml constraints.txt
 install: $(STAMP)
 
 # ruff (pinned, configured in pyproject.toml), then the whole suite on every core (pytest-xdist;
-# --dist loadgroup keeps a module marked xdist_group on one worker, so its shared runs are simulated once)
+# --dist loadgroup keeps a module marked xdist_group on one worker, so its shared runs are simulated once;
+# docs/testing.md)
 lint: $(STAMP)
 	$(PY) -m ruff check .
 

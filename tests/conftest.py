@@ -1,5 +1,6 @@
 """Shared fixtures: composed configs and cached scenario runs (each scenario simulates once),
-and a command run in this process (:func:`in_process`)."""
+a command run in this process (:func:`in_process`), and the compiled engine's machine code built
+once for all pytest-xdist workers (:func:`_compiled_engine_built_once`). docs/testing.md."""
 from __future__ import annotations
 
 import contextlib
@@ -65,6 +66,28 @@ def in_process(module: str, *args: str) -> subprocess.CompletedProcess:
         err.write(f"{code}\n")
         code = 1
     return subprocess.CompletedProcess([sys.executable, "-m", module, *args], code, out.getvalue(), err.getvalue())
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_engine_built_once():
+    """Under pytest-xdist, before a worker's first test: the compiled engine's single-run code
+    (pipeline/sim/compiled.py) is compiled by the first worker to take the lock and loaded from
+    ``.cache/numba`` by the others. Without it, on a fresh clone every worker (and every CLI
+    subprocess started meanwhile) compiles the same code at once, since numba's disk cache only
+    helps a process that starts after the files were written. One process: nothing to share, so
+    the first run compiles as usual."""
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        yield
+        return
+    import fcntl
+
+    from pipeline.sim import compiled
+
+    compiled.CACHE_DIR.mkdir(parents=True, exist_ok=True)
+    with open(compiled.CACHE_DIR / "xdist-build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, also if the run raises
+        run(compose(["scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled"]))
+    yield
 
 
 @pytest.fixture(scope="session")

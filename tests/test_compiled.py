@@ -114,6 +114,9 @@ def test_wall_budget_ends_a_compiled_run():
     assert res.t_event < setup.t_end
 
 
+# both cases on one xdist worker: the first compiles the parallel batch kernel (the longest
+# compilation of the engine on a fresh clone), the second loads it instead of compiling it again
+@pytest.mark.xdist_group("compiled_batch")
 @pytest.mark.parametrize("controller", ["io_lyapunov", "lqr"])
 def test_batch_engines_agree_on_roa_starts(controller):
     """A sample of the ROA grid's starts (conf/roa/grid/cart_theta): the compiled batch gives the

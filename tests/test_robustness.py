@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from pipeline.analysis import robustness
@@ -57,12 +58,12 @@ def test_two_shards_merged_equal_one_study(tmp_path):
     case = tmp_path / "sweep" / "parameters" / "fig09_step_reference" / "cart_pendulum" / "ideal" / "io_lyapunov"
     for k in range(2):
         part = case / f"shard-{k}-of-2"
-        table, summ = robustness.study(compose([*SMALL, "robustness.shards=2", f"robustness.shard={k}"],
-                                               config_name="robustness"))
-        # run i keeps the seed of run i in the unsharded study: runs 0..1 and 2..4
-        assert list(table.run) == [[0, 1], [2, 3, 4]][k] and list(table.perturbation_seed) == list(table.run)
         rob_cli.task(compose([*SMALL, "robustness.shards=2", f"robustness.shard={k}"], config_name="robustness"),
                      part, SMALL)
+        # run i keeps the seed of run i in the unsharded study: runs 0..1 and 2..4 (the slice's table as
+        # the task wrote it, so each shard is simulated once)
+        table = pd.read_csv(part / "runs.csv")
+        assert list(table.run) == [[0, 1], [2, 3, 4]][k] and list(table.perturbation_seed) == list(table.run)
         assert not (part / "distributions.png").exists()  # a slice: no figure of its own
     table = rob_cli.write_summary(tmp_path / "sweep")
     assert len(table) == 1 and table.n[0] == 5

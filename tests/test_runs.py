@@ -21,7 +21,8 @@ from pipeline.core.io import write_atomic
 from tests.conftest import in_process
 
 ROOT = Path(__file__).resolve().parent.parent
-FAST = ["scenario=fig07_lqr_linear_x05", "sim.t_end=0.5"]
+# (4.19), no LQR design: a run process that does not import python-control (eight of them below)
+FAST = ["scenario=fig09_step_reference", "sim.t_end=0.5"]
 RUN_FILES = {"config.yaml", "overrides.yaml", "trajectory.csv", "metrics.json", MARKER}
 
 
@@ -80,7 +81,7 @@ def test_eight_concurrent_runs_get_eight_complete_directories(tmp_path):
              for _ in range(8)]
     outs = [p.communicate(timeout=400) for p in procs]
     assert [p.returncode for p in procs] == [0] * 8, [e[-500:] for _, e in outs]
-    dirs = sorted((tmp_path / "outputs" / "runs" / "fig07_lqr_linear_x05").iterdir())
+    dirs = sorted((tmp_path / "outputs" / "runs" / "fig09_step_reference").iterdir())
     assert len(dirs) == 8
     printed = {line.rsplit("-> ", 1)[1] for o, _ in outs for line in o.splitlines() if "-> " in line}
     assert printed == {str(d) for d in dirs}

@@ -70,9 +70,10 @@ def test_thesis_sweeps_name_real_keys(sweep):
 
 def test_joblib_multirun_and_collect(tmp_path):
     out = tmp_path / "mr"
-    cmd = [sys.executable, "-m", "pipeline.cli.run", "-m", "hydra/launcher=joblib", "scenario=fig11_release_10deg",
-           "controller.c1=5,10", "sim.t_end=2", f"hydra.sweep.dir={out}"]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=120)
+    # the sweep's parent in this process; joblib's workers are real processes (a joblib multirun's exit
+    # status from a real parent: tests/test_runs.py)
+    done = in_process("pipeline.cli.run", "-m", "hydra/launcher=joblib", "scenario=fig11_release_10deg",
+                      "controller.c1=5,10", "sim.t_end=2", f"hydra.sweep.dir={out}")
     assert done.returncode == 0, done.stderr[-2000:]
     table = collect(out)
     assert list(table["controller.c1"]) == [5, 10]
@@ -80,8 +81,7 @@ def test_joblib_multirun_and_collect(tmp_path):
     # the gain reaches the controller: the two runs differ
     assert table["final_state.x"].iloc[0] != table["final_state.x"].iloc[1]
     # the collect command, after the fact, detects a run sweep and writes the same table
-    done = subprocess.run([sys.executable, "-m", "pipeline.collect", str(out)], cwd=ROOT, capture_output=True,
-                          text=True, timeout=120)
+    done = in_process("pipeline.collect", str(out))
     assert done.returncode == 0 and "pipeline.run, 2 row(s)" in done.stdout, done.stderr[-2000:]
     import pandas as pd
 
@@ -150,18 +150,17 @@ def test_sharded_roa_multirun_merges_into_one_case(tmp_path):
                                            case / "heatmap.png")}
     for p in written:
         p.unlink()
-    done = subprocess.run([sys.executable, "-m", "pipeline.collect", str(out)], cwd=ROOT, capture_output=True,
-                          text=True, timeout=120)
+    done = in_process("pipeline.collect", str(out))
     assert done.returncode == 0 and "pipeline.roa, 1 row(s)" in done.stdout, done.stderr[-2000:]
     assert {p: p.read_bytes() for p in written} == written
 
 
 def test_sharded_robustness_multirun_merges_into_one_case(tmp_path):
     out = tmp_path / "mr"
-    cmd = [sys.executable, "-m", "pipeline.robustness", "-m", "scenario=fig09_step_reference", "controller=lqr",
-           "robustness.shards=2", "robustness.shard=range(2)", "robustness.n=4", "sim.t_end=2",
-           "robustness.progress=false", f"hydra.sweep.dir={out}"]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    # the sweep's parent in this process; its default launcher (joblib) runs the shards in real processes
+    done = in_process("pipeline.robustness", "-m", "scenario=fig09_step_reference", "controller=lqr",
+                      "robustness.shards=2", "robustness.shard=range(2)", "robustness.n=4", "sim.t_end=2",
+                      "robustness.progress=false", f"hydra.sweep.dir={out}")
     assert done.returncode == 0, done.stderr[-2000:]
     import pandas as pd
 
