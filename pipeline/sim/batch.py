@@ -174,7 +174,7 @@ class BatchResult:
     t_rec: np.ndarray | None = None
     #: (n_samples, nz, N) states every ``dt_out`` (NaN after a run's event); with ``record=True``
     rec: np.ndarray | None = None
-    #: ``compiled`` (pipeline.sim.compiled.batch_compiled) or ``numpy`` (the arrays over a run axis here)
+    #: ``compiled`` (pipeline.sim.compiled_batch.batch_compiled) or ``numpy`` (the arrays over a run axis here)
     engine: str = "numpy"
 
     @property
@@ -333,10 +333,10 @@ def simulate_batch(setup: Setup, runs: Runs, dt: float | None = DT, *, record: b
     if dt is None:
         dt = auto_dt(setup, record=record)
     if engine == "compiled" and setup.engine == "compiled":
-        from pipeline.sim import compiled
+        from pipeline.sim import compiled_batch
 
-        if compiled.batch_supports(setup, runs) is None:  # else the numpy engine below
-            return compiled.batch_compiled(setup, runs, dt, record, substeps, n_jobs)
+        if compiled_batch.batch_supports(setup, runs) is None:  # else the numpy engine below
+            return compiled_batch.batch_compiled(setup, runs, dt, record, substeps, n_jobs)
     from joblib import Parallel, cpu_count, delayed
 
     # a chunk below a few thousand runs is not worth a process: numpy's per-call cost dominates

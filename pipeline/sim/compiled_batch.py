@@ -1,0 +1,369 @@
+"""The compiled batch engine: :mod:`pipeline.sim.batch`'s fixed-step RK4, one run per thread iteration.
+
+Same step, held signals (at the step's midpoint), event rules and sub-step refinement as the numpy
+batch, the runs spread over ``n_jobs`` threads by ``numba.prange``; outcomes agree run by run.
+
+Why it is written on tuples of floats, not arrays: in a jitted function every array argument is
+reference-counted on entry and exit (an atomic increment/decrement of its meminfo), and a packed
+setup of a handful of arrays passed through ~40 small calls per RK4 step spent most of the step
+on that bookkeeping -- on the *same* meminfos from every thread. Here the setup's numbers are
+unpacked once per run into tuples (plant ``P``, actuator ``AP``, controller ``C``, gain ``K``, kind
+codes ``kd``), the closed-loop state is a ``NZ``-tuple, and every per-step function takes and
+returns only floats and tuples: nothing is counted, nothing allocated, and LLVM sees plain
+arithmetic. The kind codes stay runtime values (one compiled kernel for every plant x actuator x
+controller, cached on disk), branches the CPU predicts perfectly since they never change in a run.
+
+The equations are the model's own module-level functions, compiled by :mod:`pipeline.sim.compiled`
+(``compiled.COMPILED``): no second copy. Supported: the cart-pendulum and the two-wheeled pendulum
+(4 plant states), the ideal, PWM and DC-motor actuators, open loop, LQR, servo LQR and the two
+feedback-linearizing laws; anything else (a linear plant, per-run parameters of one) runs on the
+numpy batch (:func:`batch_supports` says why).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+
+import numba
+import numpy as np
+
+from pipeline.sim import compiled as cm
+
+_jit = numba.njit(cache=True, error_model="numpy")  # float division: IEEE inf/NaN, no Python check
+
+_cp_affine = cm.COMPILED["cart_pendulum.affine_terms"]
+_cp_deriv = cm.COMPILED["cart_pendulum.state_derivative"]
+_tw_h = cm.COMPILED["two_wheel.h_terms"]
+_tw_deriv = cm.COMPILED["two_wheel.state_derivative"]
+_pwm_voltage = cm.COMPILED["two_wheel.pwm_voltage"]
+_pwm_duty = cm.COMPILED["actuators.pwm_duty"]
+_motor_drive = cm.COMPILED["actuators.motor_drive"]
+_motor_voltage = cm.COMPILED["actuators.motor_lqr_voltage"]
+_nu = cm.COMPILED["feedback_linearization.new_input"]
+_lin_input = cm.COMPILED["feedback_linearization.linearizing_input"]
+_lyap = cm.COMPILED["feedback_linearization.lyapunov_term"]
+_cos_margin = cm.COMPILED["feedback_linearization.cos_margin"]
+
+BLOWUP = cm.BLOWUP
+PLANT_CART, PLANT_TWO_WHEEL = cm.PLANT_CART, cm.PLANT_TWO_WHEEL
+ACT_IDEAL, ACT_PWM, ACT_MOTOR = cm.ACT_IDEAL, cm.ACT_PWM, cm.ACT_MOTOR
+CTRL_NONE, CTRL_LQR, CTRL_SERVO, CTRL_IO, CTRL_IO_LYAP = (cm.CTRL_NONE, cm.CTRL_LQR, cm.CTRL_SERVO, cm.CTRL_IO,
+                                                          cm.CTRL_IO_LYAP)
+#: tuple sizes: closed-loop state (4 plant + 2 motor + 1 servo integral), plant, actuator and
+#: controller parameters, gain (2 inputs x 5 = 4 plant states + 1 integral)
+NZ, NP, NA, NC, NK_ROWS, NK_COLS = 7, 8, 9, 14, 2, 5
+# kind-code tuple layout
+K_PLANT, K_ACT, K_CTRL, K_NA, K_NC, K_M, K_REF, K_SPEED, K_ANGLE = range(9)
+
+
+# --- the closed loop on tuples -----------------------------------------------------------------
+
+@_jit
+def _control(y, xc, r, kd, C, K):
+    """The controller's command ``(u0, u1)`` at the measured plant state ``y`` (a 4-tuple)."""
+    kind = kd[K_CTRL]
+    if kind == CTRL_LQR or kind == CTRL_SERVO:
+        ref = kd[K_REF]
+        e0 = y[0] - (r if ref == 0 else 0.0)
+        e1 = y[1] - (r if ref == 1 else 0.0)
+        e2 = y[2] - (r if ref == 2 else 0.0)
+        e3 = y[3] - (r if ref == 3 else 0.0)
+        u0 = -(K[0] * e0 + K[1] * e1 + K[2] * e2 + K[3] * e3 + K[4] * xc)
+        u1 = -(K[5] * e0 + K[6] * e1 + K[7] * e2 + K[8] * e3 + K[9] * xc)
+        return u0, u1
+    if kind == CTRL_IO or kind == CTRL_IO_LYAP:
+        s, c = math.sin(y[2]), math.cos(y[2])
+        f2, g2, f4, g4 = _cp_affine(s, c, y[1], y[3], C[7], C[8], C[9], C[10], C[11], C[12], C[13])
+        nu = _nu(y[2], y[3], C[0], C[1])
+        v = _lin_input(nu, f4, g4)
+        if kind == CTRL_IO_LYAP:
+            v += C[6] * _lyap(y[0] - r, y[1], nu, f2, g2, f4, g4, C[3], C[4], C[5])
+        return v, 0.0
+    return 0.0, 0.0
+
+
+@_jit
+def _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K):
+    """The closed loop's derivative (an ``NZ``-tuple): :func:`pipeline.sim.compiled._loop` on tuples."""
+    y = (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
+    na, nc = kd[K_NA], kd[K_NC]
+    xc = z[4 + na] if nc else 0.0
+    if held:
+        u0, u1 = uh
+    else:
+        u0, u1 = _control(y, xc, r, kd, C, K)
+    u0 += u_in
+    u1 += u_in
+    ka = kd[K_ACT]
+    a0 = a1 = 0.0  # the actuator's state derivatives
+    if ka == ACT_PWM:
+        f0 = _pwm_voltage(_pwm_duty(u0, AP[0], AP[1] != 0.0), AP[2], AP[3], AP[4])
+        f1 = _pwm_voltage(_pwm_duty(u1, AP[0], AP[1] != 0.0), AP[2], AP[3], AP[4])
+    elif ka == ACT_MOTOR:
+        omega = AP[0] * z[kd[K_SPEED]]
+        va = _motor_voltage(z[4], omega, z[5], AP[1], AP[2], AP[3], AP[4])
+        f0, a0, a1 = _motor_drive(omega, z[5], va, u0, AP[0], AP[5], AP[6], AP[7], AP[8])
+        f1 = 0.0
+    else:
+        f0, f1 = u0, u1
+    if kd[K_PLANT] == PLANT_CART:
+        s, c = math.sin(z[2]), math.cos(z[2])
+        f2, g2, f4, g4 = _cp_affine(s, c, z[1], z[3], P[0], P[1], P[2], P[3], P[4], P[5], P[6])
+        d0, d1, d2, d3 = _cp_deriv(z[1], z[3], f2, g2, f4, g4, f0)
+    else:
+        b, h1, h2 = _tw_h(math.cos(z[1]), P[0], P[1], P[2], P[4])
+        d0, d1, d2, d3 = _tw_deriv(math.sin(z[1]), b, h1, h2, z[2], z[3], f0 + f1, P[0], P[1], P[3], P[4],
+                                   P[5], P[6], P[7])
+    integ = y[kd[K_REF]] - r if nc else 0.0  # the servo LQR's integral of the reference state's error
+    if na == 2:
+        return d0, d1, d2, d3, a0, a1, integ
+    return d0, d1, d2, d3, integ, 0.0, 0.0
+
+
+@_jit
+def _axpy(z, a, k):
+    return (z[0] + a * k[0], z[1] + a * k[1], z[2] + a * k[2], z[3] + a * k[3], z[4] + a * k[4],
+            z[5] + a * k[5], z[6] + a * k[6])
+
+
+@_jit
+def _rk4(z, h, off, r, u_in, held, uh, kd, P, AP, C, K):
+    """One classical RK4 step (pipeline.sim.batch._rk4) with the signals held over it."""
+    k1 = _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K)
+    k2 = _rhs(_axpy(z, 0.5 * h, k1), off, r, u_in, held, uh, kd, P, AP, C, K)
+    k3 = _rhs(_axpy(z, 0.5 * h, k2), off, r, u_in, held, uh, kd, P, AP, C, K)
+    k4 = _rhs(_axpy(z, h, k3), off, r, u_in, held, uh, kd, P, AP, C, K)
+    w = h / 6.0
+    return (z[0] + w * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0]), z[1] + w * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1]),
+            z[2] + w * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]), z[3] + w * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]),
+            z[4] + w * (k1[4] + 2.0 * (k2[4] + k3[4]) + k4[4]), z[5] + w * (k1[5] + 2.0 * (k2[5] + k3[5]) + k4[5]),
+            z[6] + w * (k1[6] + 2.0 * (k2[6] + k3[6]) + k4[6]))
+
+
+@_jit
+def _margins(z, off, kd, C, fall_angle):
+    """``(fall margin, singularity margin)`` of one state (pipeline.sim.batch._margins)."""
+    angle = kd[K_ANGLE]
+    fall = 1.0 if angle < 0 else fall_angle - abs(z[angle])
+    if kd[K_CTRL] == CTRL_IO or kd[K_CTRL] == CTRL_IO_LYAP:
+        return fall, _cos_margin(math.cos(z[2] + off[2]), C[2])
+    return fall, 1.0
+
+
+@_jit
+def _crossing(m0, m1):
+    """pipeline.sim.batch._crossing for one run."""
+    f = m0 / (m0 - m1) if m0 > m1 else 1.0
+    return min(max(f, 0.0), 1.0)
+
+
+@_jit
+def _events(m0_fall, m0_sing, z1, off, kd, C, fall_angle):
+    """pipeline.sim.batch._events for one run: ``(code, fraction, fall margin, singularity margin)``."""
+    m1_fall, m1_sing = _margins(z1, off, kd, C, fall_angle)
+    for v in z1:
+        if not abs(v) < BLOWUP:  # also NaN
+            return 3, 1.0, m1_fall, m1_sing
+    has_sing = kd[K_CTRL] == CTRL_IO or kd[K_CTRL] == CTRL_IO_LYAP
+    f_fall = _crossing(m0_fall, m1_fall) if m1_fall <= 0 else np.inf
+    f_sing = _crossing(m0_sing, m1_sing) if has_sing and m1_sing <= 0 else np.inf
+    if f_sing < f_fall:
+        return 2, f_sing, m1_fall, m1_sing
+    if math.isfinite(f_fall):
+        return 1, f_fall, m1_fall, m1_sing
+    return 0, min(f_fall, f_sing), m1_fall, m1_sing
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def _batch(z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+           n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+    """Every run of a batch (see :func:`batch_compiled`), the runs in parallel."""
+    angle = kd[K_ANGLE]
+    has_sing = kd[K_CTRL] == CTRL_IO or kd[K_CTRL] == CTRL_IO_LYAP
+    nz = out_z.shape[1]
+    n_noise, width = noise_idx.size, noise.shape[2]
+    held = sample_every > 0
+    for i in numba.prange(z0.shape[0]):
+        pr = pp_runs[i]
+        P = (pr[0], pr[1], pr[2], pr[3], pr[4], pr[5], pr[6], pr[7])
+        z = (z0[i, 0], z0[i, 1], z0[i, 2], z0[i, 3], z0[i, 4], z0[i, 5], z0[i, 6])
+        uh = (0.0, 0.0)
+        peak = abs(z[angle]) if angle >= 0 else 0.0
+        off = (0.0, 0.0, 0.0, 0.0)
+        code, t_ev, steps = 0, np.nan, 0
+        mf, ms = 1.0, 1.0
+        k = -1  # -1: the start, checked with the first step's signals
+        while k < n_steps:
+            t = max(k, 0) * dt
+            if n_noise:  # the measurement offsets held over this step (no list: nothing allocated)
+                o0 = o1 = o2 = o3 = 0.0
+                for j in range(n_noise):
+                    q = min(int((t + 0.5 * dt) / noise_ts[j]), width - 1)
+                    v, at = noise[i, j, max(q, 0)], noise_idx[j]
+                    if at == 0:
+                        o0 = v
+                    elif at == 1:
+                        o1 = v
+                    elif at == 2:
+                        o2 = v
+                    else:
+                        o3 = v
+                off = (o0, o1, o2, o3)
+            if k < 0:
+                mf, ms = _margins(z, off, kd, C, fall_angle)
+                if has_sing and ms <= 0:
+                    code, t_ev = 2, 0.0
+                    break
+                if mf <= 0:
+                    code, t_ev = 1, 0.0
+                    break
+                k = 0
+                continue
+            r, u_in = rs[k], us[k]
+            if held and k % sample_every == 0:
+                y = (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
+                uh = _control(y, z[4 + kd[K_NA]] if kd[K_NC] else 0.0, r, kd, C, K)
+            z1 = _rk4(z, dt, off, r, u_in, held, uh, kd, P, AP, C, K)
+            steps += 1
+            c, f, mf1, ms1 = _events(mf, ms, z1, off, kd, C, fall_angle)
+            if c > 0:
+                # re-take the step in n_sub sub-steps, the one holding the first event again, depth levels
+                z_at, zs = z1, z
+                m_f, m_s = mf, ms
+                ts, h_lvl, base, scale = t, dt, 0.0, 1.0
+                for _lvl in range(depth):
+                    h = h_lvl / n_sub
+                    zz = zs
+                    a_f, a_s = m_f, m_s
+                    found = False
+                    j_at = 0
+                    for j in range(n_sub):
+                        zf = _rk4(zz, h, off, r, u_in, held, uh, kd, P, AP, C, K)
+                        c2, f2, b_f, b_s = _events(a_f, a_s, zf, off, kd, C, fall_angle)
+                        if c2 > 0:
+                            found, j_at = True, j
+                            c, f = c2, base + scale * (j + f2) / n_sub
+                            z_at = zf
+                            break
+                        zz = zf
+                        a_f, a_s = b_f, b_s
+                    if not found:
+                        break
+                    zs = zz
+                    m_f, m_s = a_f, a_s
+                    ts += j_at * h
+                    base += scale * j_at / n_sub
+                    scale /= n_sub
+                    h_lvl = h
+                code, t_ev = c, t + dt * f
+                z = z_at
+                if angle >= 0:
+                    peak = max(peak, min(abs(z[angle]), fall_angle))
+                break
+            z = z1
+            mf, ms = mf1, ms1
+            if angle >= 0:
+                peak = max(peak, abs(z[angle]))
+            if rec_every > 0 and (k + 1) % rec_every == 0:
+                row = (k + 1) // rec_every
+                for q in range(nz):
+                    rec[row, q, i] = z[q]
+            k += 1
+        out_code[i], out_t[i], out_peak[i], out_steps[i] = code, t_ev, peak, steps
+        for q in range(nz):
+            out_z[i, q] = z[q]
+
+
+def _padded(values, n: int) -> tuple:
+    v = [float(x) for x in np.ravel(values)]
+    if len(v) > n:
+        raise cm.Unsupported(f"{len(v)} parameters (the batch kernel holds {n})")
+    return tuple(v + [0.0] * (n - len(v)))
+
+
+def batch_supports(setup, runs) -> str | None:
+    """None if :func:`batch_compiled` integrates these runs; else why not (the numpy batch does)."""
+    why = cm.supports(setup)
+    if why:
+        return why
+    ints = cm.pack(setup)[0]
+    if ints[cm.I_PLANT] not in (PLANT_CART, PLANT_TWO_WHEEL):
+        return "a linear plant (the batch kernel has the nonlinear plants only)"
+    if ints[cm.I_NP] != 4 or ints[cm.I_M] > NK_ROWS or ints[cm.I_NA] not in (0, 2) or ints[cm.I_NC] > 1:
+        return "a closed loop larger than the batch kernel's state"
+    return None
+
+
+def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, int], n_jobs: int):
+    """:func:`pipeline.sim.batch.simulate_batch`'s fixed-step RK4 batch, compiled and parallel over runs
+    (``n_jobs`` threads; -1: every core)."""
+    from pipeline.sim.batch import EVENTS, BatchNoise, BatchResult, batch_steps, breakpoints_on_grid, record_buffer
+    from pipeline.sim.simulate import ClosedLoop
+
+    t_wall, t_cpu = time.perf_counter(), time.process_time()
+    n_runs = len(runs)
+    x0 = runs.x0
+    n_steps = batch_steps(setup.t_end, dt)
+    loop = ClosedLoop(setup)
+    breakpoints_on_grid(loop, dt)
+    s = loop.s
+    sample_every = 0
+    if s.controller.sample_time:
+        q = s.controller.sample_time / dt
+        if abs(q - round(q)) > 1e-6:
+            raise ValueError(f"batch dt = {dt:g} s does not divide the controller's sample time")
+        sample_every = int(round(q))
+    ints, pp, _, _, ap, cpar, K = cm.pack(setup)
+    kd = tuple(int(ints[i]) for i in (cm.I_PLANT, cm.I_ACT, cm.I_CTRL, cm.I_NA, cm.I_NC, cm.I_M, cm.I_REF,
+                                       cm.I_SPEED, cm.I_ANGLE))
+    Kp = np.zeros((NK_ROWS, NK_COLS))
+    if ints[cm.I_CTRL] in (CTRL_LQR, CTRL_SERVO):
+        Kp[:K.shape[0], :K.shape[1]] = K
+    if runs.params is not None:
+        pp_runs = np.array([_padded(cm.pack(replace(setup, plant=runs.make_plant(p)))[1], NP) for p in runs.params])
+    else:
+        pp_runs = np.repeat(np.array(_padded(pp, NP))[None, :], n_runs, axis=0)
+    mids = (np.arange(n_steps) + 0.5) * dt
+    rs = np.array([s.reference(t) for t in mids], dtype=float)
+    us = np.array([s.input(t) for t in mids], dtype=float)
+    names = list(setup.noise)
+    noise_idx = np.array([s.plant.index(k) for k in names], dtype=np.int64)
+    noise_ts = np.array([setup.noise[k].sample_time for k in names], dtype=float)
+    rows = []
+    for k in names:
+        if k in runs.noise_seeds:
+            rows.append(BatchNoise.from_seeds(setup.noise[k], runs.noise_seeds[k], setup.t_end).samples)
+        else:
+            rows.append(np.repeat(setup.noise[k].samples[None, :], n_runs, axis=0))
+    width = max([r.shape[1] for r in rows], default=1)
+    noise = np.zeros((n_runs, len(names), width))
+    for j, r in enumerate(rows):
+        noise[:, j, :r.shape[1]] = r
+        noise[:, j, r.shape[1]:] = r[:, -1:]
+    xa0 = np.asarray(s.actuator.initial_state(x0.T), dtype=float)
+    if xa0.ndim == 1:
+        xa0 = np.repeat(xa0[:, None], n_runs, axis=1)
+    z0 = np.vstack((x0.T, xa0.reshape(loop.na, n_runs), np.zeros((loop.nc, n_runs)))).T
+    nz = z0.shape[1]
+    z0 = np.ascontiguousarray(np.hstack((z0, np.zeros((n_runs, NZ - nz)))))
+    rec_every, t_rec, rec = 0, None, np.zeros((1, nz, 1))
+    if record:
+        rec_every, t_rec, rec = record_buffer(s.dt_out, dt, n_steps, nz, n_runs)
+        rec[0] = z0[:, :nz].T
+    code = np.zeros(n_runs, dtype=np.int64)
+    t_event, peak = np.full(n_runs, np.nan), np.zeros(n_runs)
+    z_final = np.zeros((n_runs, nz))
+    steps = np.zeros(n_runs, dtype=np.int64)
+    threads = numba.config.NUMBA_NUM_THREADS if n_jobs < 0 else max(1, min(n_jobs, numba.config.NUMBA_NUM_THREADS))
+    numba.set_num_threads(threads)
+    with np.errstate(all="ignore"):
+        _batch(z0, np.ascontiguousarray(pp_runs, dtype=float), kd, _padded(ap, NA), _padded(cpar, NC),
+               tuple(float(v) for v in Kp.ravel()), float(dt), n_steps, rs, us, noise_idx, noise_ts, noise,
+               sample_every, float(s.fall_angle), int(substeps[0]), int(substeps[1]), rec_every, rec, code, t_event,
+               z_final, peak, steps)
+    return BatchResult(outcome=np.array(EVENTS, dtype=object)[code], t_event=t_event, z_final=z_final,
+                       peak_abs_angle=peak, state_names=tuple(setup.plant.state_names), x0=x0, dt=dt,
+                       t_end=setup.t_end, wall_seconds=time.perf_counter() - t_wall, steps=n_steps,
+                       run_steps=int(steps.sum()), cpu_seconds=time.process_time() - t_cpu, t_rec=t_rec,
+                       rec=rec if record else None, engine="compiled")
