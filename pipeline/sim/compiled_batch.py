@@ -31,19 +31,22 @@ import numpy as np
 from pipeline.sim import compiled as cm
 
 _jit = numba.njit(cache=True, error_model="numpy")  # float division: IEEE inf/NaN, no Python check
+_inline = numba.njit(cache=True, error_model="numpy", inline="always")
 
-_cp_affine = cm.COMPILED["cart_pendulum.affine_terms"]
-_cp_deriv = cm.COMPILED["cart_pendulum.state_derivative"]
-_tw_h = cm.COMPILED["two_wheel.h_terms"]
-_tw_deriv = cm.COMPILED["two_wheel.state_derivative"]
-_pwm_voltage = cm.COMPILED["two_wheel.pwm_voltage"]
-_pwm_duty = cm.COMPILED["actuators.pwm_duty"]
-_motor_drive = cm.COMPILED["actuators.motor_drive"]
-_motor_voltage = cm.COMPILED["actuators.motor_lqr_voltage"]
-_nu = cm.COMPILED["feedback_linearization.new_input"]
-_lin_input = cm.COMPILED["feedback_linearization.linearizing_input"]
-_lyap = cm.COMPILED["feedback_linearization.lyapunov_term"]
-_cos_margin = cm.COMPILED["feedback_linearization.cos_margin"]
+#: the model's own equation functions (compiled.MODEL_FUNCTIONS), compiled inline into the kernel
+INLINED = {k: _inline(f) for k, f in cm.MODEL_FUNCTIONS.items()}
+_cp_affine = INLINED["cart_pendulum.affine_terms"]
+_cp_deriv = INLINED["cart_pendulum.state_derivative"]
+_tw_h = INLINED["two_wheel.h_terms"]
+_tw_deriv = INLINED["two_wheel.state_derivative"]
+_pwm_voltage = INLINED["two_wheel.pwm_voltage"]
+_pwm_duty = INLINED["actuators.pwm_duty"]
+_motor_drive = INLINED["actuators.motor_drive"]
+_motor_voltage = INLINED["actuators.motor_lqr_voltage"]
+_nu = INLINED["feedback_linearization.new_input"]
+_lin_input = INLINED["feedback_linearization.linearizing_input"]
+_lyap = INLINED["feedback_linearization.lyapunov_term"]
+_cos_margin = INLINED["feedback_linearization.cos_margin"]
 
 BLOWUP = cm.BLOWUP
 PLANT_CART, PLANT_TWO_WHEEL = cm.PLANT_CART, cm.PLANT_TWO_WHEEL
@@ -59,9 +62,13 @@ K_PLANT, K_ACT, K_CTRL, K_NA, K_NC, K_M, K_REF, K_SPEED, K_ANGLE = range(9)
 
 # --- the closed loop on tuples -----------------------------------------------------------------
 
-@_jit
-def _control(y, xc, r, kd, C, K):
-    """The controller's command ``(u0, u1)`` at the measured plant state ``y`` (a 4-tuple)."""
+@_inline
+def _control(y, xc, r, kd, C, K, shared, f2, g2, f4, g4):
+    """The controller's command ``(u0, u1)`` at the measured plant state ``y`` (a 4-tuple).
+
+    ``shared``: the feedback-linearizing law's model terms ``f2, g2, f4, g4`` are the plant's,
+    already computed (its model is the simulated plant and ``y`` the true state): not computed twice.
+    """
     kind = kd[K_CTRL]
     if kind == CTRL_LQR or kind == CTRL_SERVO:
         ref = kd[K_REF]
@@ -73,8 +80,9 @@ def _control(y, xc, r, kd, C, K):
         u1 = -(K[5] * e0 + K[6] * e1 + K[7] * e2 + K[8] * e3 + K[9] * xc)
         return u0, u1
     if kind == CTRL_IO or kind == CTRL_IO_LYAP:
-        s, c = math.sin(y[2]), math.cos(y[2])
-        f2, g2, f4, g4 = _cp_affine(s, c, y[1], y[3], C[7], C[8], C[9], C[10], C[11], C[12], C[13])
+        if not shared:
+            f2, g2, f4, g4 = _cp_affine(math.sin(y[2]), math.cos(y[2]), y[1], y[3], C[7], C[8], C[9], C[10],
+                                        C[11], C[12], C[13])
         nu = _nu(y[2], y[3], C[0], C[1])
         v = _lin_input(nu, f4, g4)
         if kind == CTRL_IO_LYAP:
@@ -83,16 +91,21 @@ def _control(y, xc, r, kd, C, K):
     return 0.0, 0.0
 
 
-@_jit
-def _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K):
+@_inline
+def _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K, shared):
     """The closed loop's derivative (an ``NZ``-tuple): :func:`pipeline.sim.compiled._loop` on tuples."""
     y = (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
     na, nc = kd[K_NA], kd[K_NC]
     xc = z[4 + na] if nc else 0.0
+    cart = kd[K_PLANT] == PLANT_CART
+    f2 = g2 = f4 = g4 = 0.0
+    if cart:
+        f2, g2, f4, g4 = _cp_affine(math.sin(z[2]), math.cos(z[2]), z[1], z[3], P[0], P[1], P[2], P[3], P[4], P[5],
+                                    P[6])
     if held:
         u0, u1 = uh
     else:
-        u0, u1 = _control(y, xc, r, kd, C, K)
+        u0, u1 = _control(y, xc, r, kd, C, K, shared, f2, g2, f4, g4)
     u0 += u_in
     u1 += u_in
     ka = kd[K_ACT]
@@ -107,9 +120,7 @@ def _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K):
         f1 = 0.0
     else:
         f0, f1 = u0, u1
-    if kd[K_PLANT] == PLANT_CART:
-        s, c = math.sin(z[2]), math.cos(z[2])
-        f2, g2, f4, g4 = _cp_affine(s, c, z[1], z[3], P[0], P[1], P[2], P[3], P[4], P[5], P[6])
+    if cart:
         d0, d1, d2, d3 = _cp_deriv(z[1], z[3], f2, g2, f4, g4, f0)
     else:
         b, h1, h2 = _tw_h(math.cos(z[1]), P[0], P[1], P[2], P[4])
@@ -121,19 +132,19 @@ def _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K):
     return d0, d1, d2, d3, integ, 0.0, 0.0
 
 
-@_jit
+@_inline
 def _axpy(z, a, k):
     return (z[0] + a * k[0], z[1] + a * k[1], z[2] + a * k[2], z[3] + a * k[3], z[4] + a * k[4],
             z[5] + a * k[5], z[6] + a * k[6])
 
 
 @_jit
-def _rk4(z, h, off, r, u_in, held, uh, kd, P, AP, C, K):
+def _rk4(z, h, off, r, u_in, held, uh, kd, P, AP, C, K, shared):
     """One classical RK4 step (pipeline.sim.batch._rk4) with the signals held over it."""
-    k1 = _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K)
-    k2 = _rhs(_axpy(z, 0.5 * h, k1), off, r, u_in, held, uh, kd, P, AP, C, K)
-    k3 = _rhs(_axpy(z, 0.5 * h, k2), off, r, u_in, held, uh, kd, P, AP, C, K)
-    k4 = _rhs(_axpy(z, h, k3), off, r, u_in, held, uh, kd, P, AP, C, K)
+    k1 = _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K, shared)
+    k2 = _rhs(_axpy(z, 0.5 * h, k1), off, r, u_in, held, uh, kd, P, AP, C, K, shared)
+    k3 = _rhs(_axpy(z, 0.5 * h, k2), off, r, u_in, held, uh, kd, P, AP, C, K, shared)
+    k4 = _rhs(_axpy(z, h, k3), off, r, u_in, held, uh, kd, P, AP, C, K, shared)
     w = h / 6.0
     return (z[0] + w * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0]), z[1] + w * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1]),
             z[2] + w * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]), z[3] + w * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]),
@@ -187,6 +198,9 @@ def _batch(z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, 
     for i in numba.prange(z0.shape[0]):
         pr = pp_runs[i]
         P = (pr[0], pr[1], pr[2], pr[3], pr[4], pr[5], pr[6], pr[7])
+        # the controller's model is this run's plant and it measures the true state: share the terms
+        shared = (n_noise == 0 and kd[K_PLANT] == PLANT_CART and P[0] == C[7] and P[1] == C[8] and P[2] == C[9]
+                  and P[3] == C[10] and P[4] == C[11] and P[5] == C[12] and P[6] == C[13])
         z = (z0[i, 0], z0[i, 1], z0[i, 2], z0[i, 3], z0[i, 4], z0[i, 5], z0[i, 6])
         uh = (0.0, 0.0)
         peak = abs(z[angle]) if angle >= 0 else 0.0
@@ -223,8 +237,8 @@ def _batch(z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, 
             r, u_in = rs[k], us[k]
             if held and k % sample_every == 0:
                 y = (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
-                uh = _control(y, z[4 + kd[K_NA]] if kd[K_NC] else 0.0, r, kd, C, K)
-            z1 = _rk4(z, dt, off, r, u_in, held, uh, kd, P, AP, C, K)
+                uh = _control(y, z[4 + kd[K_NA]] if kd[K_NC] else 0.0, r, kd, C, K, False, 0.0, 0.0, 0.0, 0.0)
+            z1 = _rk4(z, dt, off, r, u_in, held, uh, kd, P, AP, C, K, shared)
             steps += 1
             c, f, mf1, ms1 = _events(mf, ms, z1, off, kd, C, fall_angle)
             if c > 0:
@@ -239,7 +253,7 @@ def _batch(z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, 
                     found = False
                     j_at = 0
                     for j in range(n_sub):
-                        zf = _rk4(zz, h, off, r, u_in, held, uh, kd, P, AP, C, K)
+                        zf = _rk4(zz, h, off, r, u_in, held, uh, kd, P, AP, C, K, shared)
                         c2, f2, b_f, b_s = _events(a_f, a_s, zf, off, kd, C, fall_angle)
                         if c2 > 0:
                             found, j_at = True, j
