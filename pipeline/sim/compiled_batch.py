@@ -138,7 +138,7 @@ def _axpy(z, a, k):
             z[5] + a * k[5], z[6] + a * k[6])
 
 
-@_jit
+@_inline
 def _rk4(z, h, off, r, u_in, held, uh, kd, P, AP, C, K, shared):
     """One classical RK4 step (pipeline.sim.batch._rk4) with the signals held over it."""
     k1 = _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K, shared)
@@ -152,7 +152,7 @@ def _rk4(z, h, off, r, u_in, held, uh, kd, P, AP, C, K, shared):
             z[6] + w * (k1[6] + 2.0 * (k2[6] + k3[6]) + k4[6]))
 
 
-@_jit
+@_inline
 def _margins(z, off, kd, C, fall_angle):
     """``(fall margin, singularity margin)`` of one state (pipeline.sim.batch._margins)."""
     angle = kd[K_ANGLE]
@@ -162,14 +162,14 @@ def _margins(z, off, kd, C, fall_angle):
     return fall, 1.0
 
 
-@_jit
+@_inline
 def _crossing(m0, m1):
     """pipeline.sim.batch._crossing for one run."""
     f = m0 / (m0 - m1) if m0 > m1 else 1.0
     return min(max(f, 0.0), 1.0)
 
 
-@_jit
+@_inline
 def _events(m0_fall, m0_sing, z1, off, kd, C, fall_angle):
     """pipeline.sim.batch._events for one run: ``(code, fraction, fall margin, singularity margin)``."""
     m1_fall, m1_sing = _margins(z1, off, kd, C, fall_angle)
@@ -190,31 +190,53 @@ def _events(m0_fall, m0_sing, z1, off, kd, C, fall_angle):
 def _batch(z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
            n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
     """Every run of a batch (see :func:`batch_compiled`), the runs in parallel."""
+    for i in numba.prange(z0.shape[0]):
+        _run(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+             n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
+
+
+@_jit
+def _run(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+         n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+    """Run ``i`` of :func:`_batch` (a function of its own: the parallel loop's analysis stays out of it).
+
+    One call site of the step (:func:`_rk4`, inlined): the run's loop either takes its next step
+    (``lvl < 0``) or re-takes the step that had an event in ``n_sub`` sub-steps, the one holding
+    the first event again, ``depth`` levels (``lvl`` the level, ``j`` the sub-step), as
+    pipeline.sim.batch._refine does -- so the step is compiled once.
+    """
     angle = kd[K_ANGLE]
     has_sing = kd[K_CTRL] == CTRL_IO or kd[K_CTRL] == CTRL_IO_LYAP
     nz = out_z.shape[1]
     n_noise, width = noise_idx.size, noise.shape[2]
     held = sample_every > 0
-    for i in numba.prange(z0.shape[0]):
-        pr = pp_runs[i]
-        P = (pr[0], pr[1], pr[2], pr[3], pr[4], pr[5], pr[6], pr[7])
-        # the controller's model is this run's plant and it measures the true state: share the terms
-        shared = (n_noise == 0 and kd[K_PLANT] == PLANT_CART and P[0] == C[7] and P[1] == C[8] and P[2] == C[9]
-                  and P[3] == C[10] and P[4] == C[11] and P[5] == C[12] and P[6] == C[13])
-        z = (z0[i, 0], z0[i, 1], z0[i, 2], z0[i, 3], z0[i, 4], z0[i, 5], z0[i, 6])
-        uh = (0.0, 0.0)
-        peak = abs(z[angle]) if angle >= 0 else 0.0
-        off = (0.0, 0.0, 0.0, 0.0)
-        code, t_ev, steps = 0, np.nan, 0
-        mf, ms = 1.0, 1.0
-        k = -1  # -1: the start, checked with the first step's signals
-        while k < n_steps:
+    pr = pp_runs[i]
+    P = (pr[0], pr[1], pr[2], pr[3], pr[4], pr[5], pr[6], pr[7])
+    # the controller's model is this run's plant and it measures the true state: share the terms
+    shared = (n_noise == 0 and kd[K_PLANT] == PLANT_CART and P[0] == C[7] and P[1] == C[8] and P[2] == C[9]
+              and P[3] == C[10] and P[4] == C[11] and P[5] == C[12] and P[6] == C[13])
+    z = (z0[i, 0], z0[i, 1], z0[i, 2], z0[i, 3], z0[i, 4], z0[i, 5], z0[i, 6])
+    uh = (0.0, 0.0)
+    peak = abs(z[angle]) if angle >= 0 else 0.0
+    off = (0.0, 0.0, 0.0, 0.0)
+    code, t_ev, steps = 0, np.nan, 0
+    mf, ms = 1.0, 1.0
+    r, u_in, t = 0.0, 0.0, 0.0
+    # the step taken: from zin (margins a_f, a_s) by hh; refinement state: the event so far
+    zin, a_f, a_s, hh = z, 1.0, 1.0, dt
+    c, f, z_at, base, scale = 0, 0.0, z, 0.0, 1.0
+    lvl, j = -1, 0
+    k = -1  # -1: the start, checked with the first step's signals
+    while True:
+        if lvl < 0:
+            if k >= n_steps:
+                break
             t = max(k, 0) * dt
             if n_noise:  # the measurement offsets held over this step (no list: nothing allocated)
                 o0 = o1 = o2 = o3 = 0.0
-                for j in range(n_noise):
-                    q = min(int((t + 0.5 * dt) / noise_ts[j]), width - 1)
-                    v, at = noise[i, j, max(q, 0)], noise_idx[j]
+                for q in range(n_noise):
+                    kq = min(int((t + 0.5 * dt) / noise_ts[q]), width - 1)
+                    v, at = noise[i, q, max(kq, 0)], noise_idx[q]
                     if at == 0:
                         o0 = v
                     elif at == 1:
@@ -238,55 +260,46 @@ def _batch(z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, 
             if held and k % sample_every == 0:
                 y = (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
                 uh = _control(y, z[4 + kd[K_NA]] if kd[K_NC] else 0.0, r, kd, C, K, False, 0.0, 0.0, 0.0, 0.0)
-            z1 = _rk4(z, dt, off, r, u_in, held, uh, kd, P, AP, C, K, shared)
+            zin, a_f, a_s, hh = z, mf, ms, dt
+        z1 = _rk4(zin, hh, off, r, u_in, held, uh, kd, P, AP, C, K, shared)
+        c1, f1, b_f, b_s = _events(a_f, a_s, z1, off, kd, C, fall_angle)
+        if lvl < 0:
             steps += 1
-            c, f, mf1, ms1 = _events(mf, ms, z1, off, kd, C, fall_angle)
-            if c > 0:
-                # re-take the step in n_sub sub-steps, the one holding the first event again, depth levels
-                z_at, zs = z1, z
-                m_f, m_s = mf, ms
-                ts, h_lvl, base, scale = t, dt, 0.0, 1.0
-                for _lvl in range(depth):
-                    h = h_lvl / n_sub
-                    zz = zs
-                    a_f, a_s = m_f, m_s
-                    found = False
-                    j_at = 0
-                    for j in range(n_sub):
-                        zf = _rk4(zz, h, off, r, u_in, held, uh, kd, P, AP, C, K, shared)
-                        c2, f2, b_f, b_s = _events(a_f, a_s, zf, off, kd, C, fall_angle)
-                        if c2 > 0:
-                            found, j_at = True, j
-                            c, f = c2, base + scale * (j + f2) / n_sub
-                            z_at = zf
-                            break
-                        zz = zf
-                        a_f, a_s = b_f, b_s
-                    if not found:
-                        break
-                    zs = zz
-                    m_f, m_s = a_f, a_s
-                    ts += j_at * h
-                    base += scale * j_at / n_sub
-                    scale /= n_sub
-                    h_lvl = h
-                code, t_ev = c, t + dt * f
-                z = z_at
+            if c1 == 0:
+                z, mf, ms = z1, b_f, b_s
                 if angle >= 0:
-                    peak = max(peak, min(abs(z[angle]), fall_angle))
-                break
-            z = z1
-            mf, ms = mf1, ms1
-            if angle >= 0:
-                peak = max(peak, abs(z[angle]))
-            if rec_every > 0 and (k + 1) % rec_every == 0:
-                row = (k + 1) // rec_every
-                for q in range(nz):
-                    rec[row, q, i] = z[q]
-            k += 1
-        out_code[i], out_t[i], out_peak[i], out_steps[i] = code, t_ev, peak, steps
-        for q in range(nz):
-            out_z[i, q] = z[q]
+                    peak = max(peak, abs(z[angle]))
+                if rec_every > 0 and (k + 1) % rec_every == 0:
+                    row = (k + 1) // rec_every
+                    for q in range(nz):
+                        rec[row, q, i] = z[q]
+                k += 1
+                continue
+            c, f, z_at, base, scale = c1, f1, z1, 0.0, 1.0
+            if depth > 0:  # refine: level 0 starts where this step started
+                lvl, j, hh = 0, 0, dt / n_sub
+                continue
+        elif c1 > 0:  # the event is in sub-step j: refine that one, one level down
+            c, f, z_at = c1, base + scale * (j + f1) / n_sub, z1
+            base += scale * j / n_sub
+            scale /= n_sub
+            lvl += 1
+            if lvl < depth:  # zin and its margins are the sub-step's start
+                j, hh = 0, hh / n_sub
+                continue
+        else:
+            zin, a_f, a_s = z1, b_f, b_s
+            j += 1
+            if j < n_sub:
+                continue
+        # the event: at t + dt f, the state where it was found
+        code, t_ev, z = c, t + dt * f, z_at
+        if angle >= 0:
+            peak = max(peak, min(abs(z[angle]), fall_angle))
+        break
+    out_code[i], out_t[i], out_peak[i], out_steps[i] = code, t_ev, peak, steps
+    for q in range(nz):
+        out_z[i, q] = z[q]
 
 
 def _padded(values, n: int) -> tuple:
