@@ -114,7 +114,7 @@ def test_wall_budget_ends_a_compiled_run():
     assert res.t_event < setup.t_end
 
 
-@pytest.mark.parametrize("controller", ["io_lyapunov", "lqr"])
+@pytest.mark.parametrize("controller", ["io_lyapunov", "lqr", "io_linearization"])
 def test_batch_engines_agree_on_roa_starts(controller):
     """A sample of the ROA grid's starts (conf/roa/grid/cart_theta): the compiled batch gives the
     numpy batch's outcomes run by run (the same RK4, step and event rules) and their final states to
@@ -129,8 +129,8 @@ def test_batch_engines_agree_on_roa_starts(controller):
     starts = grid_starts(grid_axes(cfg.roa.grid, s.plant), s.plant, s.x0)
     idx = np.sort(np.random.default_rng(1).choice(len(starts), 300, replace=False))
     runs = Runs(starts[idx])
-    c = simulate_batch(s, runs, engine="compiled")
-    q = simulate_batch(s, runs)
+    c = simulate_batch(s, runs)  # the default (sim.batch_engine)
+    q = simulate_batch(s, runs, engine="numpy")
     assert (c.engine, q.engine) == ("compiled", "numpy")
     assert list(c.outcome) == list(q.outcome)
     assert len(set(c.outcome)) > 1  # the sample straddles the region's boundary
@@ -139,3 +139,59 @@ def test_batch_engines_agree_on_roa_starts(controller):
     few = Runs(starts[idx[::30]])
     each = simulate_each(replace(s, dt_out=1.0), few)
     assert list(each["outcome"]) == list(c.outcome[::30])
+
+
+def _kind_case(name):
+    """``(setup, runs, dt)`` of one plant x actuator x controller case the compiled batch kernel has."""
+    from pipeline.model.plants import perturbation, perturbed_params
+    from pipeline.sim.batch import Runs
+
+    if name.startswith("tw"):  # two-wheel, PWM driver, servo LQR (continuous / 4 ms ZOH: held commands)
+        s = build_setup(compose(name, ["sim.t_end=3", "sim.dt_out=0.02"])).setup
+        x0 = np.zeros((6, 4))
+        x0[:, 1] = np.radians([5.0, -20.0, 40.0, -60.0, 80.0, -89.0])
+        x0[:, 3] = [0.0, 1.0, -1.0, 0.5, 0.0, 0.0]
+        return s, Runs(x0), 0.004
+    if name == "motor":  # the DC motor's two states; a step its electrical pole allows
+        s = build_setup(compose("fig09_step_reference", ["actuator=dc_motor_lqr", "sim.t_end=0.5"])).setup
+        return s, Runs(np.tile(s.x0, (3, 1)) + np.array([[0, 0, 0.1, 0], [0, 0, -0.3, 1], [0, 0, 1.2, 2]])), 1e-4
+    if name == "noise":  # measurement noise, one realization per run
+        s = build_setup(compose("fig13_noise_x_theta_square", ["sim.t_end=4"])).setup
+        return s, Runs(np.tile(s.x0, (3, 1)), noise_seeds={"x": [23341, 5, 6], "theta": [23342, 7, 8]}), 0.005
+    if name == "params":  # the true plant perturbed per run, the controller nominal
+        built = build_setup(compose("fig11_release_10deg", ["sim.t_end=5"]))
+        pert = perturbation({"name": "cart_pendulum", "perturbation": {"fraction": 0.2, "seed": 0}})
+        params = [perturbed_params(built.model.params, pert[0], seed, pert[2]) for seed in range(4)]
+        return built.setup, Runs(np.tile(built.setup.x0, (4, 1)), params=params, make_plant=type(built.model)), 0.005
+    # io_linearization: starts at the singularity, either side of it and past the fall angle
+    s = build_setup(compose("fig11_release_10deg", ["controller=io_linearization", "sim.t_end=2"])).setup
+    x0 = np.zeros((6, 4))
+    x0[:, 2] = np.radians([89.9, -89.9, 30.0, 60.0, -45.0, 95.0])
+    x0[:, 3] = [0.0, 0.0, 1.0, -2.0, 3.0, 0.0]
+    return s, Runs(x0), 0.005
+
+
+@pytest.mark.parametrize("name", ["tw_balance_tilt5", "tw_balance_tilt5_zoh", "motor", "noise", "params", "io_edge"])
+def test_batch_engines_agree_on_every_kind(name):
+    """Every plant, actuator and controller kind of the compiled batch kernel (and per-run noise
+    and plant parameters): the numpy batch's outcomes run by run, states and event times to rounding."""
+    from pipeline.sim.batch import simulate_batch
+
+    s, runs, dt = _kind_case(name)
+    c = simulate_batch(s, runs, dt, record=True, engine="compiled")
+    if name == "motor":  # the numpy batch has no motor (its clipped voltage is scalar code): the single runs
+        from pipeline.sim.batch import simulate_each
+
+        each = simulate_each(s, runs)
+        assert c.engine == "compiled" and list(c.outcome) == list(each["outcome"])
+        states = [f"{k}_final" for k in s.plant.state_names]
+        # RK4 at 0.1 ms against Dormand-Prince at rtol 1e-7: integration accuracy, not rounding
+        assert np.allclose(c.z_final[:, :4], each[states].to_numpy(), rtol=1e-5, atol=1e-7)
+        return
+    q = simulate_batch(s, runs, dt, record=True, engine="numpy")
+    assert (c.engine, q.engine) == ("compiled", "numpy")
+    assert list(c.outcome) == list(q.outcome)
+    assert np.allclose(c.z_final, q.z_final, rtol=1e-9, atol=1e-9, equal_nan=True)
+    assert np.allclose(c.t_event, q.t_event, rtol=1e-9, atol=1e-12, equal_nan=True)
+    assert np.allclose(c.rec, q.rec, rtol=1e-9, atol=1e-9, equal_nan=True)
+    assert c.run_steps == q.run_steps

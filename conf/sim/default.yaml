@@ -2,6 +2,9 @@
 engine: compiled     # compiled: numba Dormand-Prince 5(4) (pipeline/sim/compiled.py, docs/engines.md);
                      # scipy: solve_ivp piece by piece, the reference. A setup without a compiled form
                      # falls back to scipy, and metrics.json's engine says which one ran
+batch_engine: compiled  # many runs at once (ROA, robustness, pipeline.sim.batch.simulate_batch): compiled:
+                        # numba RK4, runs in parallel threads (pipeline/sim/compiled_batch.py); numpy: arrays
+                        # over runs. A loop without a compiled batch form runs on numpy (docs/engines.md)
 t_end: 20.0          # s
 dt_out: 0.01         # trajectory sample period, s (<= t_end; the run's end is always a row)
 method: auto         # scipy engine: RK45; LSODA when the actuator is stiff (the DC motor); or any solve_ivp

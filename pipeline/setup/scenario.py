@@ -21,7 +21,7 @@ from pipeline.model.plants import build_model, build_sim_plant
 from pipeline.model.signals import Signal, noise_from_config, signal_from_config
 from pipeline.setup import config as _config  # noqa: F401  (registers the ${deg:} resolver)
 from pipeline.sim.metrics import compute_metrics
-from pipeline.sim.simulate import ENGINES, Setup, SimResult, simulate
+from pipeline.sim.simulate import BATCH_ENGINES, ENGINES, Setup, SimResult, simulate
 
 METHODS = ("auto", "RK45", "DOP853", "Radau", "BDF", "LSODA", "RK23")
 
@@ -55,7 +55,7 @@ def initial_state(plant_cfg: Mapping[str, Any], names: tuple[str, ...]) -> np.nd
 
 
 SIM_KEYS = ("t_end", "dt_out", "method", "rtol", "atol", "max_step", "fall_angle_deg", "stop_on_fall",
-            "max_wall_s", "limits", "engine")
+            "max_wall_s", "limits", "engine", "batch_engine")
 LIMIT_KEYS = ("samples", "pieces", "steps")
 #: scipy's floor on rtol (100 machine epsilons): below it solve_ivp warns and raises rtol itself
 MIN_RTOL = 100 * np.finfo(float).eps
@@ -193,6 +193,7 @@ def build_setup(cfg) -> Built:
         stop_on_fall=stop_on_fall,
         max_wall_s=wall,
         engine=choice("sim.engine", sim.get("engine", "compiled"), ENGINES),
+        batch_engine=choice("sim.batch_engine", sim.get("batch_engine", "compiled"), BATCH_ENGINES),
     )
     notes = _size_notes(t_end, dt_out, {f"signals.{k}": v for k, v in signals.items()}, noise_ts,
                         controller.sample_time)

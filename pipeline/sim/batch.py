@@ -313,7 +313,7 @@ def _progress_printer(label: str, stream=sys.stderr):
 
 def simulate_batch(setup: Setup, runs: Runs, dt: float | None = DT, *, record: bool = False,
                    progress: bool | str | Callable = False, n_jobs: int = 1,
-                   substeps: tuple[int, int] = (8, 3), engine: str = "numpy") -> BatchResult:
+                   substeps: tuple[int, int] = (8, 3), engine: str | None = None) -> BatchResult:
     """Integrate all ``runs`` of ``setup`` together with RK4 at step ``dt`` (None: :func:`auto_dt`).
 
     ``n_jobs > 1`` (-1: every core) splits the runs into that many chunks of at
@@ -325,14 +325,16 @@ def simulate_batch(setup: Setup, runs: Runs, dt: float | None = DT, *, record: b
     ``dt``) in ``rec``, for metrics of the whole trajectory. ``progress`` prints
     the state of the batch to stderr every 10 % of the horizon (a string is the label).
 
-    ``engine="compiled"`` (with ``setup.engine == "compiled"`` and a setup that compiles): the
-    same RK4 in :func:`pipeline.sim.compiled.batch_compiled`, ``n_jobs`` threads, no progress.
-    Not the default: measured slower than these arrays on the ROA grid so far (docs/engines.md).
+    ``engine`` (None: ``setup.batch_engine``, ``sim.batch_engine`` in conf/sim/default.yaml):
+    ``"compiled"`` runs the same RK4 in :func:`pipeline.sim.compiled_batch.batch_compiled` on
+    ``n_jobs`` threads, without progress printing, when the loop has a compiled batch form
+    (:func:`~pipeline.sim.compiled_batch.batch_supports`); ``"numpy"``, or a loop without that
+    form, runs the arrays over runs here. Both give the same outcomes run by run (docs/engines.md).
     """
     n_runs = len(runs)
     if dt is None:
         dt = auto_dt(setup, record=record)
-    if engine == "compiled" and setup.engine == "compiled":
+    if (setup.batch_engine if engine is None else engine) == "compiled":
         from pipeline.sim import compiled_batch
 
         if compiled_batch.batch_supports(setup, runs) is None:  # else the numpy engine below

@@ -58,6 +58,8 @@ class Setup:
     max_wall_s: float = math.inf
     #: ``sim.engine``: ``compiled`` (pipeline.sim.compiled) or ``scipy`` (solve_ivp, the reference)
     engine: str = "compiled"
+    #: ``sim.batch_engine``: ``compiled`` (pipeline.sim.compiled_batch) or ``numpy`` (pipeline.sim.batch)
+    batch_engine: str = "compiled"
 
 
 @dataclass
@@ -211,6 +213,7 @@ def _pulse_jump(loop: ClosedLoop, t: float, z, piece, u_held, role: str, sig: Si
 
 
 ENGINES = ("compiled", "scipy")
+BATCH_ENGINES = ("compiled", "numpy")
 
 
 def simulate(s: Setup) -> SimResult:
