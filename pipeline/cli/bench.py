@@ -11,8 +11,11 @@ Writes ``outputs/bench/bench.json``:
   trajectories (``single_run_max_abs_diff``, over all states and samples).
 - **batch throughput.** The region-of-attraction grid (``conf/roa/grid/cart_theta``:
   101 x 101 starts, 20 s each) of (4.19) by :func:`pipeline.sim.batch.simulate_batch`
-  on ``--n-jobs`` processes: wall and CPU seconds, simulated seconds per wall
-  second; with ``--verify`` (``all`` or a number of random starts) the same starts
+  (the default batch engine, ``sim.batch_engine``) on ``--n-jobs`` threads or processes: wall and
+  CPU seconds, simulated seconds per wall second; the same grid by the compiled fixed-step
+  reference (:mod:`pipeline.sim.batch_reference`, issue 13's yardstick) timed alternately in the
+  same process, and the ratio of the two; the numpy batch engine on the grid's first 1,000
+  starts; with ``--verify`` (``all`` or a number of random starts) the same starts
   through ``simulate`` one by one, and how many outcomes agree.
 - **report.** ``report_cold_seconds``/``report_warm_seconds``: a cold and a warm
   ``python -m pipeline.report`` in fresh interpreters on a temporary cache
@@ -141,31 +144,47 @@ def single_run(scenario: str = "fig09_step_reference", repeat: int = 5) -> dict:
 
 
 def batch_grid(controller: str = "io_lyapunov", n_jobs: int = 2, dt: float = DT, verify: str = "0",
-               compiled_runs: int = 1000) -> dict:
+               numpy_runs: int = 1000, repeat: int = 2) -> dict:
+    """The ROA grid by the default batch engine, and by the compiled reference kernel
+    (:mod:`pipeline.sim.batch_reference`) in the same process, alternately, best of ``repeat``:
+    their ratio is measured on the same machine at the same moment. The numpy batch engine on the
+    grid's first ``numpy_runs`` starts, with the default engine's outcomes on them."""
     import resource
+
+    from pipeline.sim.batch_reference import reference_batch
 
     cfg = compose([f"controller={controller}"], config_name="roa")
     s = build_setup(cfg).setup
     axes = grid_axes(cfg.roa.grid, s.plant)
     runs = Runs(grid_starts(axes, s.plant, s.x0))
-    res = simulate_batch(s, runs, dt, n_jobs=n_jobs)  # the default batch engine (numpy)
+    t0 = time.perf_counter()
+    simulate_batch(s, runs.subset(np.arange(4)), dt, n_jobs=n_jobs)  # loads (or compiles) the kernel
+    first_s = time.perf_counter() - t0
+    res, ref = None, None
+    for _ in range(max(1, repeat)):
+        r = simulate_batch(s, runs, dt, n_jobs=n_jobs)  # the default batch engine (sim.batch_engine)
+        q = reference_batch(s, runs.x0, dt, n_jobs)
+        res = r if res is None or r.wall_seconds < res.wall_seconds else res
+        ref = q if ref is None or q["wall_seconds"] < ref["wall_seconds"] else ref
     n = res.n_runs
-    out = {"roa_grid_engine": res.engine,
-           "roa_grid_peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
-    if compiled_runs:  # the compiled batch on the first compiled_runs starts of the grid
-        sub = runs.subset(np.arange(min(compiled_runs, n)))
-        simulate_batch(s, runs.subset(np.arange(4)), dt, n_jobs=n_jobs, engine="compiled")  # load/compile
-        c = simulate_batch(s, sub, dt, n_jobs=n_jobs, engine="compiled")
-        ref = simulate_batch(s, sub, dt, n_jobs=n_jobs)
-        out.update({"roa_compiled_runs": len(sub), "roa_compiled_engine": c.engine,
-                    "roa_compiled_seconds": c.wall_seconds, "roa_compiled_numpy_seconds": ref.wall_seconds,
-                    "roa_compiled_outcomes_agree": int(np.sum(ref.outcome == c.outcome)),
-                    "roa_compiled_seconds_per_run_step_us": 1e6 * c.wall_seconds / max(c.run_steps, 1),
-                    "roa_numpy_seconds_per_run_step_us": 1e6 * ref.wall_seconds / max(ref.run_steps, 1)})
+    out = {"roa_grid_engine": res.engine, "roa_grid_first_call_seconds": first_s,
+           "roa_grid_peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+           "roa_reference_seconds": ref["wall_seconds"], "roa_reference_cpu_seconds": ref["cpu_seconds"],
+           "roa_reference_run_steps": ref["run_steps"], "roa_grid_run_steps": res.run_steps,
+           "roa_batch_over_reference": res.wall_seconds / ref["wall_seconds"],
+           "roa_batch_over_reference_cpu": res.cpu_seconds / ref["cpu_seconds"],
+           "roa_seconds_per_run_step_us": 1e6 * res.wall_seconds / max(res.run_steps, 1),
+           "roa_reference_seconds_per_run_step_us": 1e6 * ref["wall_seconds"] / max(ref["run_steps"], 1)}
+    if numpy_runs:  # the numpy batch on the first numpy_runs starts of the grid
+        idx = np.arange(min(numpy_runs, n))
+        q = simulate_batch(s, runs.subset(idx), dt, n_jobs=n_jobs, engine="numpy")
+        out.update({"roa_numpy_runs": int(idx.size), "roa_numpy_seconds": q.wall_seconds,
+                    "roa_numpy_outcomes_agree": int(np.sum(q.outcome == res.outcome[idx])),
+                    "roa_numpy_seconds_per_run_step_us": 1e6 * q.wall_seconds / max(q.run_steps, 1)})
     out.update({
         "controller": controller, "roa_grid_runs": n, "roa_grid_seconds": res.wall_seconds,
         "roa_grid_horizon_s": s.t_end, "dt": dt, "n_jobs": n_jobs,
-        "roa_grid_cpu_seconds": res.cpu_seconds,  # summed over the worker processes
+        "roa_grid_cpu_seconds": res.cpu_seconds,  # summed over the threads / worker processes
         "roa_grid_cpu_seconds_per_core": res.cpu_seconds / max(1, min(n_jobs, os.cpu_count() or 1)),
         "batch_simulated_seconds_per_wall_second": n * s.t_end / res.wall_seconds,
         "batch_integrated_seconds_per_wall_second": res.run_steps * dt / res.wall_seconds,
@@ -316,8 +335,14 @@ REPORTED = (
     ("roa_grid_seconds", "ROA grid of (4.19), 10,201 starts × 20 s, batch engine (wall)", "s"),
     ("roa_grid_cpu_seconds", "the same, CPU time of all processes", "s"),
     ("roa_grid_engine", "which batch engine that was", ""),
-    ("roa_compiled_seconds_per_run_step_us", "compiled batch engine, wall µs per run-step (first 1,000 starts)", "µs"),
-    ("roa_numpy_seconds_per_run_step_us", "numpy batch engine, the same starts", "µs"),
+    ("roa_reference_seconds", "the same grid, the compiled fixed-step reference (hand-specialised RK4 kernel, "
+     "same threads)", "s"),
+    ("roa_batch_over_reference", "batch engine wall / reference wall (issue 13 target: <= 1.5)", "×"),
+    ("roa_batch_over_reference_cpu", "the same ratio in CPU time", "×"),
+    ("roa_grid_first_call_seconds", "first batch call in the process (kernel cache load)", "s"),
+    ("roa_seconds_per_run_step_us", "batch engine, wall µs per run-step (whole grid)", "µs"),
+    ("roa_numpy_seconds_per_run_step_us", "numpy batch engine, wall µs per run-step (the grid's first 1,000 starts)",
+     "µs"),
     ("roa_grid_peak_rss_mb", "peak resident memory of the bench process", "MB"),
     ("batch_simulated_seconds_per_wall_second", "batch throughput, simulated s per wall s", ""),
     ("roa_grid_peak_rss_mib", "peak memory (max RSS) of one process simulating that grid (n_jobs=1)", "MiB"),
