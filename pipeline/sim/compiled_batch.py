@@ -140,11 +140,21 @@ def _axpy(z, a, k):
 
 @_inline
 def _rk4(z, h, off, r, u_in, held, uh, kd, P, AP, C, K, shared):
-    """One classical RK4 step (pipeline.sim.batch._rk4) with the signals held over it."""
-    k1 = _rhs(z, off, r, u_in, held, uh, kd, P, AP, C, K, shared)
-    k2 = _rhs(_axpy(z, 0.5 * h, k1), off, r, u_in, held, uh, kd, P, AP, C, K, shared)
-    k3 = _rhs(_axpy(z, 0.5 * h, k2), off, r, u_in, held, uh, kd, P, AP, C, K, shared)
-    k4 = _rhs(_axpy(z, h, k3), off, r, u_in, held, uh, kd, P, AP, C, K, shared)
+    """One classical RK4 step (pipeline.sim.batch._rk4, the same operations in the same order) with
+    the signals held over it. The four stages are one loop around one call of :func:`_rhs`: the
+    right-hand side is compiled once, not four times (the compile time is mostly its size)."""
+    k1 = k2 = k3 = k4 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    zi = z
+    for stage in range(4):
+        k = _rhs(zi, off, r, u_in, held, uh, kd, P, AP, C, K, shared)
+        if stage == 0:
+            k1, zi = k, _axpy(z, 0.5 * h, k)
+        elif stage == 1:
+            k2, zi = k, _axpy(z, 0.5 * h, k)
+        elif stage == 2:
+            k3, zi = k, _axpy(z, h, k)
+        else:
+            k4 = k
     w = h / 6.0
     return (z[0] + w * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0]), z[1] + w * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1]),
             z[2] + w * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]), z[3] + w * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]),
