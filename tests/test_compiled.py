@@ -195,3 +195,21 @@ def test_batch_engines_agree_on_every_kind(name):
     assert np.allclose(c.t_event, q.t_event, rtol=1e-9, atol=1e-12, equal_nan=True)
     assert np.allclose(c.rec, q.rec, rtol=1e-9, atol=1e-9, equal_nan=True)
     assert c.run_steps == q.run_steps
+
+
+def test_reference_kernel_integrates_the_same_runs():
+    """make bench's yardstick (pipeline.sim.batch_reference) does the batch engine's work on ROA
+    starts: the same run-steps, and no event exactly where the engine has none."""
+    from pipeline.analysis.roa import grid_axes, grid_starts
+    from pipeline.sim.batch import Runs, simulate_batch
+    from pipeline.sim.batch_reference import reference_batch
+
+    cfg = hydra_compose(["controller=io_lyapunov"], config_name="roa")
+    s = build_setup(cfg).setup
+    starts = grid_starts(grid_axes(cfg.roa.grid, s.plant), s.plant, s.x0)
+    idx = np.sort(np.random.default_rng(2).choice(len(starts), 200, replace=False))
+    c = simulate_batch(s, Runs(starts[idx]), engine="compiled")
+    ref = reference_batch(s, starts[idx], c.dt, 2)
+    assert set(c.outcome) > {"ok"}
+    assert ref["run_steps"] == c.run_steps
+    assert list(ref["code"] == 0) == list(c.outcome == "ok")

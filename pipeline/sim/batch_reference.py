@@ -10,7 +10,8 @@ to the engine in the same process and report their ratio on the same machine at 
 It is not a second model: it calls the model's own functions (``cart_pendulum.affine_terms``,
 ``state_derivative``, ``feedback_linearization.new_input``, ``linearizing_input``,
 ``lyapunov_term``, ``cos_margin``), compiled inline. It stops a run at the step where the fall
-or the singularity margin reaches 0 or the state leaves the blow-up guard (the engine then also
+or the singularity margin reaches 0 or the state leaves the blow-up guard (a start already at a
+limit takes no step), as the engine does (the engine then also
 refines the event time, once per run, which does not matter for the timing), and returns the
 outcome codes so the bench can check it integrates the same runs as the engine.
 """
@@ -52,8 +53,12 @@ def _kernel(z0, P, C, rs, dt, fall_angle, blowup, code, steps):
     for i in numba.prange(z0.shape[0]):
         x, xd, th, thd = z0[i, 0], z0[i, 1], z0[i, 2], z0[i, 3]
         c = 0
+        if _cos_margin(math.cos(th), guard) <= 0.0:  # a start already at a limit: no step
+            c = 2
+        elif fall_angle - abs(th) <= 0.0:
+            c = 1
         k = 0
-        while k < rs.size:
+        while c == 0 and k < rs.size:
             r = rs[k]
             a1, b1, c1, d1 = _f(x, xd, th, thd, r, P, C)
             a2, b2, c2, d2 = _f(x + h2 * a1, xd + h2 * b1, th + h2 * c1, thd + h2 * d1, r, P, C)
@@ -64,8 +69,7 @@ def _kernel(z0, P, C, rs, dt, fall_angle, blowup, code, steps):
             th += h6 * (c1 + 2.0 * (c2 + c3) + c4)
             thd += h6 * (d1 + 2.0 * (d2 + d3) + d4)
             k += 1
-            big = max(abs(x), abs(xd), abs(th), abs(thd))
-            if not big < blowup:  # also NaN
+            if not (abs(x) < blowup and abs(xd) < blowup and abs(th) < blowup and abs(thd) < blowup):  # or NaN
                 c = 3
                 break
             if _cos_margin(math.cos(th), guard) <= 0.0:
