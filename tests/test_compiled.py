@@ -87,10 +87,16 @@ def test_compiled_code_is_the_model_functions():
     assert "state_derivative(sin_cos(psi)[0], *self.h_terms(psi)" in src["two_wheel"]
     assert "motor_drive(omega, xa[1], va" in src["actuators"]
     assert "lyapunov_term(y[0] - r" in src["feedback_linearization"]
-    # no equation typed a second time in the engine
-    engine = inspect.getsource(compiled)
-    for fragment in ("(alpha * s) ** 2", "c1 - h1 * b", "Kt * ia", "(nu - f4) / g4", "- c2 * g2"):
-        assert fragment not in engine, fragment
+    # the batch kernel and make bench's reference kernel compile the same objects
+    from pipeline.sim import batch_reference, compiled_batch
+
+    for key, fn in compiled_batch.INLINED.items():
+        assert fn.py_func is compiled.MODEL_FUNCTIONS[key]
+    assert batch_reference._affine.py_func is cp.affine_terms and batch_reference._lyap.py_func is fl.lyapunov_term
+    # no equation typed a second time in the engines
+    for engine in map(inspect.getsource, (compiled, compiled_batch, batch_reference)):
+        for fragment in ("(alpha * s) ** 2", "c1 - h1 * b", "Kt * ia", "(nu - f4) / g4", "- c2 * g2"):
+            assert fragment not in engine, fragment
 
 
 def test_fallback_to_scipy_is_recorded():
