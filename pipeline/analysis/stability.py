@@ -10,9 +10,10 @@ from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
+from omegaconf import DictConfig
 from scipy.stats import spearmanr
 
-from pipeline.setup.config import compose
+from pipeline.setup.config import compose, to_plain
 from pipeline.setup.scenario import build_setup
 from pipeline.sim.linearization import closed_loop_poles
 
@@ -99,8 +100,20 @@ def max_real_closed(A, B, K) -> float:
     return float(np.max(np.linalg.eigvals(np.asarray(A) - np.asarray(B) @ np.asarray(K)).real))
 
 
+def gain_function(base: Sequence[str], param: str, compose=compose):
+    """``v -> ``largest real part of the closed loop's poles with ``param = v``: ``base`` composed once,
+    ``v`` then set in its resolved config, as the override ``param=v`` sets it (no file of ``conf/``
+    refers to a controller gain, so nothing else moves), without a composition per value."""
+    from pipeline.analysis.poles import loop_poles
+
+    cfg = compose(list(base))
+    plain = to_plain(cfg) if isinstance(cfg, DictConfig) else dict(cfg)
+    return lambda v: float(np.max(loop_poles(plain, {param: v}).real))
+
+
 def stability_scan(base: Sequence[str], param: str, grid: Sequence[float], compose=compose) -> list[float]:
-    return [max_real_pole([*base, f"{param}={v!r}"], compose) for v in grid]
+    f = gain_function(base, param, compose)
+    return [f(v) for v in grid]
 
 
 def stability_boundary(base: Sequence[str], param: str, grid: Sequence[float], nominal: float,
@@ -112,7 +125,8 @@ def stability_boundary(base: Sequence[str], param: str, grid: Sequence[float], n
     side that is stable, and the scan (for plots).
     """
     grid = sorted(float(v) for v in grid)
-    re = stability_scan(base, param, grid, compose)
+    f = gain_function(base, param, compose)
+    re = [f(v) for v in grid]
     changes = [i for i in range(len(grid) - 1) if (re[i] < 0) != (re[i + 1] < 0)]
     out = {"param": param, "grid": grid, "max_real": re, "boundary": None, "stable_side": None}
     if not changes:
@@ -122,7 +136,7 @@ def stability_boundary(base: Sequence[str], param: str, grid: Sequence[float], n
     f_lo = re[i]
     while hi - lo > tol * max(abs(lo), 1e-12):
         mid = 0.5 * (lo + hi)
-        f_mid = max_real_pole([*base, f"{param}={mid!r}"], compose)
+        f_mid = f(mid)
         if (f_mid < 0) == (f_lo < 0):
             lo, f_lo = mid, f_mid
         else:
