@@ -255,14 +255,17 @@ def bench_report(jobs: int | None = None) -> dict:
             cmd += ["--jobs", str(jobs)]
         load = os.getloadavg() if hasattr(os, "getloadavg") else None
         cold, cold_cpu, rc_cold, tail_cold = _timed(cmd)
+        # the cold build's own breakdown (phases, each task's seconds), read before the warm run
+        cold_json = json.loads(Path(f"{tmp}/report/report.json").read_text())
         warm, warm_cpu, rc_warm, tail_warm = _timed(cmd)
-        n_runs = len(json.loads(Path(f"{tmp}/report/report.json").read_text())["runs"])
+        n_runs = len(cold_json["runs"])
     out = {"report_cold_seconds": round(cold, 2), "report_warm_seconds": round(warm, 2),
            # CPU time: what the runs cost regardless of other load on the machine
            "report_cold_cpu_seconds": round(cold_cpu, 2), "report_warm_cpu_seconds": round(warm_cpu, 2),
            "exit_codes": [rc_cold, rc_warm], "runs": n_runs, "cpus": os.cpu_count(),
            "load_average_before": load, "python": platform.python_version(), "platform": platform.platform(),
-           "last_lines": {"cold": tail_cold, "warm": tail_warm}}
+           "last_lines": {"cold": tail_cold, "warm": tail_warm},
+           "cold_phases": cold_json["timing"].get("phases"), "cold_tasks": cold_json["timing"].get("tasks")}
     return out
 
 

@@ -539,13 +539,15 @@ def _simulate_job(plain, key, cache_dir):
     return simulate_entry(plain, key, Path(cache_dir))
 
 
-def _task_job(task: Task, cache_dir: str) -> str:
-    t0 = time.perf_counter()
+def _task_job(task: Task, cache_dir: str) -> tuple[str, float, float]:
+    """``(progress line, wall seconds, CPU seconds)`` of one task in a worker."""
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         line = task.fn(cache_dir, *task.args)
     except Exception as exc:  # noqa: BLE001 - the item that needs it reports the failure when built
         line = f"FAILED {task.label}: {error_line(exc)}"
-    return f"{line} ({time.perf_counter() - t0:.2f} s)"
+    wall = time.perf_counter() - t0
+    return f"{line} ({wall:.2f} s)", wall, time.process_time() - c0
 
 
 def expected_seconds(plain: dict) -> float:
@@ -635,6 +637,8 @@ class Runner:
         self._count = 0
         self._pool = None
         self._tasks: dict[Future, Task] = {}  # started, not yet reported
+        #: each finished task's wall and CPU seconds in its worker (``report.json``'s ``timing``)
+        self.task_seconds: dict[str, dict] = {}
 
     # -- the pool
 
@@ -738,7 +742,8 @@ class Runner:
             if fut in self._tasks:
                 task = self._tasks.pop(fut)
                 try:
-                    line = fut.result()
+                    line, wall, cpu = fut.result()
+                    self.task_seconds[task.label] = {"wall": round(wall, 3), "cpu": round(cpu, 3)}
                 except Exception as exc:  # the pool itself failed (a worker died)
                     line = f"FAILED {task.label}: {error_line(exc)}"
                 self.progress(f"[task] {task.label}: {line}")

@@ -37,6 +37,31 @@ flush_configs = _PLAIN.flush
 
 
 
+class _Marks:
+    """Wall and CPU seconds of the build's phases, for ``report.json``'s ``timing`` (read by
+    ``make bench-report``; the report's pages show none). CPU: this process, and the pool's workers
+    once they have ended (``RUSAGE_CHILDREN`` counts a child when it has been waited for)."""
+
+    def __init__(self):
+        self.phases: list[dict] = []
+        self._wall, self._cpu, self._children = time.perf_counter(), time.process_time(), _children_cpu()
+
+    def __call__(self, name: str) -> None:
+        wall, cpu, children = time.perf_counter(), time.process_time(), _children_cpu()
+        self.phases.append({"phase": name, "wall": round(wall - self._wall, 3), "cpu_main": round(cpu - self._cpu, 3),
+                            "cpu_ended_workers": round(children - self._children, 3)})
+        self._wall, self._cpu, self._children = wall, cpu, children
+
+
+def _children_cpu() -> float:
+    try:
+        import resource
+    except ImportError:  # not on Windows
+        return 0.0
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def load_items() -> None:
     for name in reg.ITEM_MODULES:
         importlib.import_module(name)
@@ -243,8 +268,10 @@ def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: 
     from pipeline.report import provenance, render
 
     t0 = time.perf_counter()
+    marks = _Marks()
     out = Path(out)
     load_items()
+    marks("items_loaded")
     with Runner(cache_dir, n_jobs=n_jobs, progress=progress) as runner:
         ctx = Context(runner)
         built = Built()
@@ -255,6 +282,7 @@ def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: 
         progress(f"report: {len(runs)} runs, {len(tasks)} tasks ({runner.cache_dir}/)")
         runner.run_all(runs)
         t_runs = time.perf_counter()
+        marks("runs_and_tasks")
         progress(f"report: building {len(reg.FIGURES)} figures, {len(reg.TABLES)} tables, {len(reg.CLAIMS)} claims, "
                  f"{len(reg.AMBIGUITIES)} ambiguities")
         figures, drawing = start_figures(ctx, reg.FIGURES, out)
@@ -264,6 +292,7 @@ def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: 
             built.ambiguities.append(build_ambiguity(ctx, item))
         for item in reg.TABLES:
             built.tables[item.id] = build_table(ctx, item, out)
+        marks("claims_ambiguities_tables")
         # configs of every run, by hash, for the provenance section (written while figures are drawn)
         results = list(runner.results.values())
         for res in results:
@@ -272,6 +301,9 @@ def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: 
                 if not path.exists():
                     write_atomic(path, yaml_of(res.config))
         built.figures = finish_figures(figures, drawing)
+        marks("figures_waited")
+        task_seconds = dict(runner.task_seconds)
+    marks("pool_closed")  # the workers' CPU seconds are counted here, when they have ended
     from pipeline.report.headline import headline
 
     built.headline = headline(built.claims, built.tables, out)
@@ -291,11 +323,14 @@ def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: 
         "failures": sorted(set(built.failures)),
         "timing": {"runs_seconds": t_runs - t0, "total_seconds": None,
                    "simulated": sum(1 for r in results if not r.cached and r.ok),
-                   "cached": sum(1 for r in results if r.cached)},
+                   "cached": sum(1 for r in results if r.cached),
+                   "tasks": task_seconds},
     }
     render.render_report(out, summary, built, reg.SECTIONS)
     flush_configs()
+    marks("rendered")
     summary["timing"]["total_seconds"] = time.perf_counter() - t0
+    summary["timing"]["phases"] = marks.phases
     write_json(out / "report.json", summary)
     verdicts = [c["verdict"] for c in built.claims]
     progress(f"report: {out / 'index.html'} — claims: " + ", ".join(f"{verdicts.count(v)} {v}" for v in reg.VERDICTS
