@@ -111,3 +111,21 @@ def test_success_reads_the_reference_held_at_the_end_not_a_change_at_t_end():
     table, summ = robustness.study(cfg)
     assert table.x_final.to_numpy() == pytest.approx(-0.5, abs=0.01)
     assert summ["success_rate"] == 1.0 and table.settling_time_x.notna().all()
+
+
+def test_compiled_batch_engine_gives_the_numpy_study():
+    """robustness.batch_engine=compiled (what the report uses: few runs) integrates the same RK4 with the
+    same events: outcomes and successes equal, every number equal to rounding."""
+    base = ["robustness.n=6", "sim.t_end=8", "robustness.progress=false", "controller=io_lyapunov"]
+    t_np, s_np = robustness.study(compose(base, config_name="robustness"))
+    t_c, s_c = robustness.study(compose([*base, "robustness.batch_engine=compiled"], config_name="robustness"))
+    assert list(t_c.outcome) == list(t_np.outcome) and list(t_c.success) == list(t_np.success)
+    assert s_c["success_rate"] == s_np["success_rate"]
+    for col in ("peak_abs_angle_deg", "settling_time_angle", "settling_time_x"):
+        np.testing.assert_allclose(t_c[col], t_np[col], rtol=1e-9, atol=1e-12, equal_nan=True)
+
+
+def test_batch_engine_is_checked():
+    cfg = compose(["robustness.n=2", "robustness.batch_engine=fast"], config_name="robustness")
+    with pytest.raises(ConfigError, match="robustness.batch_engine"):
+        robustness.study(cfg)

@@ -31,8 +31,10 @@ ROA_LOOPS = {**{c: (f"controller={c}", "roa.grid.theta.n=25", "roa.grid.theta_do
                 for c in ROA_CONTROLLERS},
              TWO_WHEEL: ("plant=two_wheel", "actuator=pwm_driver", "controller=servo_lqr", "roa/grid=two_wheel_psi",
                          "roa.dt=null", "roa.grid.psi.n=25", "roa.grid.psi_dot.n=25", *_ROA_RESOLUTION)}
-#: report-time Monte Carlo (make robustness: N = 200 on Figs 9 and 11)
-ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=30", "robustness.progress=false")
+#: report-time Monte Carlo (make robustness: N = 200 on Figs 9 and 11). 30 runs are too few for the numpy
+#: batch's arrays to pay off: the compiled batch (same RK4, same events) integrates them several times faster
+ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=30", "robustness.progress=false",
+                    "robustness.batch_engine=compiled")
 ROBUST_LOOPS = {c: (f"controller={c}", *ROBUST_OVERRIDES) for c in ROA_CONTROLLERS}
 #: where `make bench` (pipeline.cli.bench) writes its dated numbers, between these markers
 PERF_DOC = ROOT / "docs" / "performance.md"
@@ -68,17 +70,24 @@ def _analysis(cache_dir, kind: str, label: str) -> dict:
     return memo_json(cache_dir, kind, _payload(kind, label), lambda: compute(label, loops[label]))
 
 
-def analysis_task(cache_dir: str, kind: str, label: str) -> str:
-    """A prefetch task: one analysis computed in a worker of the report's first phase."""
-    summary = _analysis(cache_dir, kind, label)["summary"]
-    rate = summary.get("fraction_recovered", summary.get("success_rate"))
-    return f"{kind} {label}: {100 * rate:.1f} % recovered"
+def analysis_task(cache_dir: str, kind: str, *labels: str) -> str:
+    """A prefetch task: analyses computed one after the other in a worker of the report's first phase."""
+    lines = []
+    for label in labels:
+        summary = _analysis(cache_dir, kind, label)["summary"]
+        rate = summary.get("fraction_recovered", summary.get("success_rate"))
+        lines.append(f"{kind} {label}: {100 * rate:.1f} % recovered")
+    return "; ".join(lines)
 
 
-def _tasks(kind: str, cost: float):
+def _tasks(kind: str, cost: float, together: bool = False):
+    """The analyses of ``kind`` whose memo is missing: a task each, or (``together``) one task for all
+    of them, so that one worker loads the compiled batch engine once instead of every worker."""
     def prefetch(ctx) -> list[Task]:
-        return [Task(f"{kind} {c}", cost, analysis_task, (kind, c)) for c in ANALYSES[kind][1]
-                if not memo_ok(ctx.runner.cache_dir, kind, _payload(kind, c))]
+        todo = tuple(c for c in ANALYSES[kind][1] if not memo_ok(ctx.runner.cache_dir, kind, _payload(kind, c)))
+        if together and todo:
+            return [Task(f"{kind} {', '.join(todo)}", cost * len(todo), analysis_task, (kind, *todo))]
+        return [Task(f"{kind} {c}", cost, analysis_task, (kind, c)) for c in todo]
     return prefetch
 
 
@@ -202,7 +211,7 @@ reg.table(reg.TableItem("robustness_summary", "beyond", "Robustness: success rat
                         note="Success: the recovery rule of the region of attraction with the bounds of "
                              "conf/robustness.yaml (cart within robustness.cart_settle_m of its reference, slower "
                              "than cart_settle_rate at t_end); the next column is the pendulum-only rule.",
-                        prefetch=_tasks("robustness", 2.0)))
+                        prefetch=_tasks("robustness", 2.0, together=True)))
 reg.table(reg.TableItem("bench", "beyond", "Benchmarks (docs/performance.md, measured by `make bench`)",
                         _bench_table,
                         note="Quoted from the generated block of docs/performance.md as committed (the last row says "
