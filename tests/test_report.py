@@ -29,6 +29,17 @@ def test_compose_run_equals_hydra_compose(overrides):
     assert to_plain(compose_run(overrides)) == to_plain(compose(overrides))
 
 
+@pytest.mark.parametrize("overrides", [["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"],
+                                       ["scenario=tw_balance_tilt5_zoh"], ["scenario=fig04_impulse"]])
+def test_yaml_of_is_omegaconfs_yaml(overrides):
+    from omegaconf import OmegaConf
+
+    from pipeline.report.cache import resolved_config, yaml_of
+
+    plain = resolved_config(overrides)
+    assert yaml_of(plain) == OmegaConf.to_yaml(OmegaConf.create(plain))
+
+
 @pytest.mark.parametrize("bad", [["scenario=fig09_step_reference", "controller.nokey=1"],
                                  ["scenario=fig06_lqr_linear_theta5", "+signals.input.amplitude=1"],
                                  ["scenario=no_such_scenario"]])

@@ -826,7 +826,16 @@ def memo_json(cache_dir: Path, kind: str, payload: Any, compute: Callable[[], An
 
 
 def yaml_of(plain: dict) -> str:
-    return OmegaConf.to_yaml(OmegaConf.create(plain))
+    """``OmegaConf.to_yaml(OmegaConf.create(plain))`` for a resolved config of plain containers, the
+    same text without building the DictConfig first (a third of the CPU time; the report writes one
+    per run): the container ``to_yaml`` dumps is ``plain`` itself, through OmegaConf's own dumper."""
+    try:
+        import yaml
+        from omegaconf._utils import get_omega_conf_dumper  # the pinned omegaconf's (constraints.txt)
+    except ImportError:  # another omegaconf: its public path
+        return OmegaConf.to_yaml(OmegaConf.create(plain))
+    return yaml.dump(plain, default_flow_style=False, allow_unicode=True, sort_keys=False,
+                     Dumper=get_omega_conf_dumper())
 
 
 __all__ = ["Run", "RunResult", "Runner", "Task", "CorruptEntry", "scenario_run", "compose_run", "code_version",
