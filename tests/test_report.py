@@ -188,6 +188,12 @@ def test_small_build_reports_failures_in_place_and_reruns_from_cache(tmp_path, m
     assert (out / "tables" / "params.csv").exists() and "| symbol" in (out / "report.md").read_text()
     report = json.loads((out / "report.json").read_text())
     assert report["runs"][0]["command"].startswith("python -m pipeline.run scenario=fig09_step_reference")
+    # the build's phases, in order, each with its wall and CPU seconds (n_jobs=1: no workers)
+    phases = report["timing"]["phases"]
+    assert [p["phase"] for p in phases] == ["items_loaded", "runs_and_tasks", "claims_ambiguities_tables",
+                                            "figures_waited", "pool_closed", "rendered"]
+    assert all(p["wall"] >= 0 and p["cpu_main"] >= 0 for p in phases)
+    assert sum(p["wall"] for p in phases) <= report["timing"]["total_seconds"] + 1e-3
     again = rp.build(out, cache, n_jobs=1, progress=lambda s: None)
     assert again["timing"]["simulated"] == 0
     assert again["figures"]["fig09"]["cached"] is True
