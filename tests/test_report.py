@@ -29,6 +29,17 @@ def test_compose_run_equals_hydra_compose(overrides):
     assert to_plain(compose_run(overrides)) == to_plain(compose(overrides))
 
 
+@pytest.mark.parametrize("overrides", [["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"],
+                                       ["scenario=tw_balance_tilt5_zoh"], ["scenario=fig04_impulse"]])
+def test_yaml_of_is_omegaconfs_yaml(overrides):
+    from omegaconf import OmegaConf
+
+    from pipeline.report.cache import resolved_config, yaml_of
+
+    plain = resolved_config(overrides)
+    assert yaml_of(plain) == OmegaConf.to_yaml(OmegaConf.create(plain))
+
+
 @pytest.mark.parametrize("bad", [["scenario=fig09_step_reference", "controller.nokey=1"],
                                  ["scenario=fig06_lqr_linear_theta5", "+signals.input.amplitude=1"],
                                  ["scenario=no_such_scenario"]])
@@ -177,6 +188,12 @@ def test_small_build_reports_failures_in_place_and_reruns_from_cache(tmp_path, m
     assert (out / "tables" / "params.csv").exists() and "| symbol" in (out / "report.md").read_text()
     report = json.loads((out / "report.json").read_text())
     assert report["runs"][0]["command"].startswith("python -m pipeline.run scenario=fig09_step_reference")
+    # the build's phases, in order, each with its wall and CPU seconds (n_jobs=1: no workers)
+    phases = report["timing"]["phases"]
+    assert [p["phase"] for p in phases] == ["items_loaded", "runs_and_tasks", "claims_ambiguities_tables",
+                                            "figures_waited", "pool_closed", "rendered"]
+    assert all(p["wall"] >= 0 and p["cpu_main"] >= 0 for p in phases)
+    assert sum(p["wall"] for p in phases) <= report["timing"]["total_seconds"] + 1e-3
     again = rp.build(out, cache, n_jobs=1, progress=lambda s: None)
     assert again["timing"]["simulated"] == 0
     assert again["figures"]["fig09"]["cached"] is True
