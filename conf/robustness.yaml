@@ -23,8 +23,6 @@ robustness:
   cart_settle_rate: 0.1   # ... and |x_dot(t_end)| <= this (m/s)
   dt: 0.005           # batch RK4 step, s (null: the largest <= 5 ms that fits the signals)
   n_jobs: 1           # 200 runs are one chunk; the multirun runs controllers in parallel
-  batch_engine: numpy # simulate_batch's engine: numpy (arrays over the run axis) | compiled (numba,
-                      # pipeline/sim/compiled.py; same RK4 and events, faster on a few dozen runs)
   # one study over N jobs: -m robustness.shards=N 'robustness.shard=range(N)' (each job a
   # contiguous slice of the n runs, seeds as unsharded, in <case>/shard-<k>-of-<N>/); the
   # multirun summary (or pendulum-repro collect) merges them

@@ -71,11 +71,11 @@ def in_process(module: str, *args: str) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="session", autouse=True)
 def _compiled_engine_built_once():
     """Under pytest-xdist, before a worker's first test: the compiled engine's single-run code
-    (pipeline/sim/compiled.py) is compiled by the first worker to take the lock and loaded from
-    ``.cache/numba`` by the others. Without it, on a fresh clone every worker (and every CLI
-    subprocess started meanwhile) compiles the same code at once, since numba's disk cache only
-    helps a process that starts after the files were written. One process: nothing to share, so
-    the first run compiles as usual."""
+    (pipeline/sim/compiled.py) and batch kernel (pipeline/sim/compiled_batch.py) are compiled by
+    the first worker to take the lock and loaded from ``.cache/numba`` by the others. Without it,
+    on a fresh clone every worker (and every CLI subprocess started meanwhile) compiles the same
+    code at once, since numba's disk cache only helps a process that starts after the files were
+    written. One process: nothing to share, so the first run compiles as usual."""
     if not os.environ.get("PYTEST_XDIST_WORKER"):
         yield
         return
@@ -87,7 +87,20 @@ def _compiled_engine_built_once():
     with open(compiled.CACHE_DIR / "xdist-build.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, also if the run raises
         run(compose(["scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled"]))
+        _build_compiled_batch()
     yield
+
+
+def _build_compiled_batch() -> None:
+    """Two starts through the compiled batch kernel (the default batch engine), recorded and not."""
+    import numpy as np
+
+    from pipeline.setup.scenario import build_setup
+    from pipeline.sim.batch import Runs, simulate_batch
+
+    s = build_setup(compose(["scenario=fig05_release_5deg", "sim.t_end=0.1"])).setup
+    for record in (False, True):
+        simulate_batch(s, Runs(np.array([s.x0, s.x0])), record=record, engine="compiled")
 
 
 @pytest.fixture(scope="session")

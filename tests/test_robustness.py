@@ -115,11 +115,11 @@ def test_success_reads_the_reference_held_at_the_end_not_a_change_at_t_end():
 
 
 def test_compiled_batch_engine_gives_the_numpy_study():
-    """robustness.batch_engine=compiled (what the report uses: few runs) integrates the same RK4 with the
-    same events: outcomes and successes equal, every number equal to rounding."""
+    """sim.batch_engine=compiled (the default) integrates the same RK4 with the same events as
+    sim.batch_engine=numpy: outcomes and successes equal, every number equal to rounding."""
     base = ["robustness.n=6", "sim.t_end=8", "robustness.progress=false", "controller=io_lyapunov"]
-    t_np, s_np = robustness.study(compose(base, config_name="robustness"))
-    t_c, s_c = robustness.study(compose([*base, "robustness.batch_engine=compiled"], config_name="robustness"))
+    t_np, s_np = robustness.study(compose([*base, "sim.batch_engine=numpy"], config_name="robustness"))
+    t_c, s_c = robustness.study(compose([*base, "sim.batch_engine=compiled"], config_name="robustness"))
     assert list(t_c.outcome) == list(t_np.outcome) and list(t_c.success) == list(t_np.success)
     assert s_c["success_rate"] == s_np["success_rate"]
     for col in ("peak_abs_angle_deg", "settling_time_angle", "settling_time_x"):
@@ -127,6 +127,6 @@ def test_compiled_batch_engine_gives_the_numpy_study():
 
 
 def test_batch_engine_is_checked():
-    cfg = compose(["robustness.n=2", "robustness.batch_engine=fast"], config_name="robustness")
-    with pytest.raises(ConfigError, match="robustness.batch_engine"):
+    cfg = compose(["robustness.n=2", "sim.batch_engine=fast"], config_name="robustness")
+    with pytest.raises(ConfigError, match="sim.batch_engine"):
         robustness.study(cfg)

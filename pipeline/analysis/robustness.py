@@ -56,8 +56,6 @@ from pipeline.sim.metrics import settling_time
 
 QUANTILES = (0.05, 0.5, 0.95)
 STUDIES = ("parameters", "noise", "parameters+noise")
-#: :func:`pipeline.sim.batch.simulate_batch`'s engines (``compiled`` falls back to numpy where a setup does not compile)
-BATCH_ENGINES = ("numpy", "compiled")
 
 
 def settings(cfg: Mapping[str, Any]) -> dict:
@@ -75,7 +73,6 @@ def settings(cfg: Mapping[str, Any]) -> dict:
         "seed": int(checked("robustness.seed", get("seed"), "nonnegative")),
         "dt": None if get("dt") is None else checked("robustness.dt", get("dt"), "positive"),
         "n_jobs": int(checked("robustness.n_jobs", get("n_jobs"), None)),
-        "batch_engine": choice("robustness.batch_engine", get("batch_engine"), BATCH_ENGINES),
         **rule_settings(get, "robustness"),
         "progress": bool(get("progress")),
     }
@@ -164,7 +161,7 @@ def study(cfg, label: str | None = None) -> tuple[pd.DataFrame, dict]:
         raise ConfigError(f"robustness needs a closed loop that broadcasts over runs: {reason}")
     t0 = time.perf_counter()
     try:
-        res = simulate_batch(s, runs, opt["dt"], record=True, n_jobs=opt["n_jobs"], engine=opt["batch_engine"],
+        res = simulate_batch(s, runs, opt["dt"], record=True, n_jobs=opt["n_jobs"],
                              progress=f"robustness {label}" if opt["progress"] else False)
     except ValueError as exc:  # a step that does not fit the signals' breakpoints or dt_out
         raise ConfigError(f"robustness.dt: {exc}") from None

@@ -31,10 +31,9 @@ ROA_LOOPS = {**{c: (f"controller={c}", "roa.grid.theta.n=25", "roa.grid.theta_do
                 for c in ROA_CONTROLLERS},
              TWO_WHEEL: ("plant=two_wheel", "actuator=pwm_driver", "controller=servo_lqr", "roa/grid=two_wheel_psi",
                          "roa.dt=null", "roa.grid.psi.n=25", "roa.grid.psi_dot.n=25", *_ROA_RESOLUTION)}
-#: report-time Monte Carlo (make robustness: N = 200 on Figs 9 and 11). 30 runs are too few for the numpy
-#: batch's arrays to pay off: the compiled batch (same RK4, same events) integrates them several times faster
-ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=30", "robustness.progress=false",
-                    "robustness.batch_engine=compiled")
+#: report-time Monte Carlo (make robustness: N = 200 on Figs 9 and 11), on the default batch engine
+#: (sim.batch_engine: compiled)
+ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=30", "robustness.progress=false")
 ROBUST_LOOPS = {c: (f"controller={c}", *ROBUST_OVERRIDES) for c in ROA_CONTROLLERS}
 #: where `make bench` (pipeline.cli.bench) writes its dated numbers, between these markers
 PERF_DOC = ROOT / "docs" / "performance.md"
