@@ -3,6 +3,12 @@
 # with the measured value beside it. Read by pipeline/report/claims.py.
 # Not a Hydra group of the run config: loaded with pipeline.setup.config.report_settings("claims").
 
+# "small" cart displacement (the LQR cases of Figs 6-8, Fig. 11): less than half the 0.5 m moves the thesis commands elsewhere
+small_cart_m: 0.25
+# "small" pendulum deviation (the LQR cases of Figs 6-8)
+small_angle_deg: 5.0
+# Figs 12-13, "aproximadamente ±15°": a peak within 20 % of 15°
+peak_15_band_deg: [12.0, 18.0]
 # Fig. 6, "rapidamente retornando à sua posição original": the cart settles within this time --
 # a third of the figure's 30 s window
 rapid_return_s: 10.0

@@ -25,6 +25,13 @@ sweeps:
   c2: {param: controller.c2, figure: 9, grid: [0.75, 1, 1.5, 2, 4, 8],
        metric: settling_time_x, ylabel: "cart settling time [s]", long: true}
 
+# a sweep shows an effect when its metric spans at least this over the holding points:
+# overshoot_x in metres (5 mm: 1 % of Fig. 9's 0.5 m step), settling times as a fraction of the
+# value at the nominal gain
+effect_min_span: {overshoot_x: 0.005, settling_time_theta: 0.25, settling_time_x: 0.25}
+# a trend ("rises/falls with k4") is named only when |Spearman ρ| >= this; below it, "no monotone trend"
+trend_rho_min: 0.8
+
 # Linear analyses of the loops (pipeline/analysis/poles.py, frequency.py; docs/linear.md)
 linear:
   # root locus of (4.19) over c1 (Fig. 11's loop, others nominal): closed-loop eigenvalues at the origin

@@ -19,15 +19,12 @@ from pipeline.report.cache import Run, compose_run, scenario_run
 from pipeline.report.registry import Check, ClaimItem, FigureItem, Verdict, claim, figure
 from pipeline.setup.config import report_settings, thesis_figures
 
-#: "small" cart displacement: less than half the 0.5 m moves the thesis commands elsewhere
-SMALL_CART_M = 0.25
-#: "small" pendulum deviation
-SMALL_ANGLE_DEG = 5.0
-#: "approximately +/-15 deg": within 20 %
-PEAK_15_BAND = (12.0, 18.0)
-
 #: thresholds where the text has no number (conf/report/claims.yaml): each a stated choice
 CHOICES = report_settings("claims")
+#: "small" cart displacement and pendulum deviation
+SMALL_CART_M, SMALL_ANGLE_DEG = CHOICES["small_cart_m"], CHOICES["small_angle_deg"]
+#: "approximately +/-15 deg"
+PEAK_15_BAND = tuple(CHOICES["peak_15_band_deg"])
 
 #: thesis figure number -> its scenario (each scenario's ``scenario.figure``)
 FIG = thesis_figures()
@@ -385,11 +382,13 @@ claim(ClaimItem(
 SWEEP_T_END = f"sim.t_end={TUNING['sweep_t_end']:g}"
 SWEEPS = {k: (v["param"], v["figure"], v["grid"], v["metric"], v["ylabel"], (SWEEP_T_END,) if v["long"] else ())
           for k, v in TUNING["sweeps"].items()}
-#: an effect counts when the metric spans at least this much over the holding points
-EFFECT_RULE = {"overshoot_x": (0.005, "max − min ≥ 5 mm (1 % of the 0.5 m step)"),
-               "settling_time_theta": (0.25, "max − min ≥ 25 % of the value at the nominal gain"),
-               "settling_time_x": (0.25, "max − min ≥ 25 % of the value at the nominal gain")}
-RHO_MIN = 0.8
+#: an effect counts when the metric spans at least this much over the holding points (conf/report/tuning.yaml:
+#: metres for the overshoot, a fraction of the value at the nominal gain for a settling time)
+EFFECT_RULE = {m: (span, f"max − min ≥ {span * 1000:g} mm" if m == "overshoot_x"
+                   else f"max − min ≥ {span * 100:g} % of the value at the nominal gain")
+               for m, span in TUNING["effect_min_span"].items()}
+#: a trend is named only when |Spearman ρ| reaches this
+RHO_MIN = TUNING["trend_rho_min"]
 
 
 def sweep_runs(key: str) -> list[Run]:
