@@ -120,6 +120,24 @@ def test_wall_budget_ends_a_compiled_run():
     assert res.t_event < setup.t_end
 
 
+def test_compiled_batch_progress_prints_by_tenths_and_changes_nothing(capsys):
+    """``progress`` on the compiled batch: the runs go in ten slices with a line after each, and the
+    result is the one-call result exactly (the slices are the same runs, each integrated alone)."""
+    from pipeline.sim.batch import Runs, simulate_batch
+    from pipeline.sim.compiled_batch import PROGRESS_CHUNKS
+
+    s = build_setup(hydra_compose(["scenario=fig11_release_10deg", "sim.t_end=2"])).setup
+    x0 = np.array([s.x0 * f for f in np.linspace(0.0, 9.0, 23)])  # up to 90 deg: some fall
+    quiet = simulate_batch(s, Runs(x0), record=True, engine="compiled")
+    capsys.readouterr()
+    loud = simulate_batch(s, Runs(x0), record=True, engine="compiled", progress="roa test")
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == PROGRESS_CHUNKS and lines[-1].startswith(f"roa test: {len(x0)}/{len(x0)} runs done")
+    assert len(set(quiet.outcome)) > 1 and list(loud.outcome) == list(quiet.outcome)
+    for a, b in ((loud.z_final, quiet.z_final), (loud.t_event, quiet.t_event), (loud.rec, quiet.rec)):
+        np.testing.assert_array_equal(a, b)
+
+
 # both cases on one xdist worker: the first compiles the parallel batch kernel (the longest
 # compilation of the engine on a fresh clone), the second loads it instead of compiling it again
 @pytest.mark.xdist_group("compiled_batch")

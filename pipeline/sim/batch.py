@@ -327,7 +327,7 @@ def simulate_batch(setup: Setup, runs: Runs, dt: float | None = DT, *, record: b
 
     ``engine`` (None: ``setup.batch_engine``, ``sim.batch_engine`` in conf/sim/default.yaml):
     ``"compiled"`` runs the same RK4 in :func:`pipeline.sim.compiled_batch.batch_compiled` on
-    ``n_jobs`` threads, without progress printing, when the loop has a compiled batch form
+    ``n_jobs`` threads (``progress``: a line per tenth of the runs), when the loop has a compiled batch form
     (:func:`~pipeline.sim.compiled_batch.batch_supports`); ``"numpy"``, or a loop without that
     form, runs the arrays over runs here. Both give the same outcomes run by run (docs/engines.md).
     """
@@ -338,7 +338,8 @@ def simulate_batch(setup: Setup, runs: Runs, dt: float | None = DT, *, record: b
         from pipeline.sim import compiled_batch
 
         if compiled_batch.batch_supports(setup, runs) is None:  # else the numpy engine below
-            return compiled_batch.batch_compiled(setup, runs, dt, record, substeps, n_jobs)
+            label = (progress if isinstance(progress, str) else "batch") if progress else None
+            return compiled_batch.batch_compiled(setup, runs, dt, record, substeps, n_jobs, progress=label)
     from joblib import Parallel, cpu_count, delayed
 
     # a chunk below a few thousand runs is not worth a process: numpy's per-call cost dominates

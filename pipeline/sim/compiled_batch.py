@@ -22,6 +22,7 @@ numpy batch (:func:`batch_supports` says why).
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import replace
 
@@ -58,6 +59,8 @@ CTRL_NONE, CTRL_LQR, CTRL_SERVO, CTRL_IO, CTRL_IO_LYAP = (cm.CTRL_NONE, cm.CTRL_
 NZ, NP, NA, NC, NK_ROWS, NK_COLS = 7, 8, 9, 14, 2, 5
 # kind-code tuple layout
 K_PLANT, K_ACT, K_CTRL, K_NA, K_NC, K_M, K_REF, K_SPEED, K_ANGLE = range(9)
+#: with a progress label, a batch goes in this many slices of its runs, a line after each
+PROGRESS_CHUNKS = 10
 
 
 # --- the closed loop on tuples -----------------------------------------------------------------
@@ -197,10 +200,10 @@ def _events(m0_fall, m0_sing, z1, off, kd, C, fall_angle):
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def _batch(z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
-           n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
-    """Every run of a batch (see :func:`batch_compiled`), the runs in parallel."""
-    for i in numba.prange(z0.shape[0]):
+def _batch(i0, i1, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
+           fall_angle, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+    """Runs ``i0 .. i1 - 1`` of a batch (see :func:`batch_compiled`), in parallel."""
+    for i in numba.prange(i0, i1):
         _run(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
              n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
 
@@ -332,9 +335,11 @@ def batch_supports(setup, runs) -> str | None:
     return None
 
 
-def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, int], n_jobs: int):
+def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, int], n_jobs: int,
+                   progress: str | None = None):
     """:func:`pipeline.sim.batch.simulate_batch`'s fixed-step RK4 batch, compiled and parallel over runs
-    (``n_jobs`` threads; -1: every core)."""
+    (``n_jobs`` threads; -1: every core). With a ``progress`` label the runs go in
+    :data:`PROGRESS_CHUNKS` slices, a line on stderr after each (the kernel cannot print)."""
     from pipeline.sim.batch import EVENTS, BatchNoise, BatchResult, batch_steps, breakpoints_on_grid, record_buffer
     from pipeline.sim.simulate import ClosedLoop
 
@@ -394,11 +399,17 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
     steps = np.zeros(n_runs, dtype=np.int64)
     threads = numba.config.NUMBA_NUM_THREADS if n_jobs < 0 else max(1, min(n_jobs, numba.config.NUMBA_NUM_THREADS))
     numba.set_num_threads(threads)
-    with np.errstate(all="ignore"):
-        _batch(z0, np.ascontiguousarray(pp_runs, dtype=float), kd, _padded(ap, NA), _padded(cpar, NC),
-               tuple(float(v) for v in Kp.ravel()), float(dt), n_steps, rs, us, noise_idx, noise_ts, noise,
-               sample_every, float(s.fall_angle), int(substeps[0]), int(substeps[1]), rec_every, rec, code, t_event,
-               z_final, peak, steps)
+    pp_runs, ap, cpar = np.ascontiguousarray(pp_runs, dtype=float), _padded(ap, NA), _padded(cpar, NC)
+    Kt = tuple(float(v) for v in Kp.ravel())
+    cuts = np.linspace(0, n_runs, (PROGRESS_CHUNKS if progress else 1) + 1).round().astype(int)
+    for i0, i1 in zip(cuts[:-1], cuts[1:]):
+        with np.errstate(all="ignore"):
+            _batch(int(i0), int(i1), z0, pp_runs, kd, ap, cpar, Kt, float(dt), n_steps, rs, us, noise_idx, noise_ts,
+                   noise, sample_every, float(s.fall_angle), int(substeps[0]), int(substeps[1]), rec_every, rec, code,
+                   t_event, z_final, peak, steps)
+        if progress:
+            print(f"{progress}: {i1}/{n_runs} runs done, {time.perf_counter() - t_wall:5.1f} s",
+                  file=sys.stderr, flush=True)
     return BatchResult(outcome=np.array(EVENTS, dtype=object)[code], t_event=t_event, z_final=z_final,
                        peak_abs_angle=peak, state_names=tuple(setup.plant.state_names), x0=x0, dt=dt,
                        t_end=setup.t_end, wall_seconds=time.perf_counter() - t_wall, steps=n_steps,
