@@ -109,6 +109,17 @@ def test_fallback_to_scipy_is_recorded():
     assert metrics["engine"] == "scipy" and "notes" not in metrics
 
 
+def test_a_method_asked_for_by_name_is_honoured():
+    """auto picks LSODA for the stiff motor loop on scipy, which the compiled engine may replace by its
+    Dormand-Prince; sim.method=LSODA named on the command line is run by scipy's LSODA, with a note."""
+    base = ["actuator=dc_motor_lqr", "sim.t_end=0.5"]
+    result, metrics, built = run(compose("fig09_step_reference", base))
+    assert built.setup.method == "LSODA" and metrics["engine"] == "compiled"
+    result, metrics, built = run(compose("fig09_step_reference", [*base, "sim.method=LSODA"]))
+    assert metrics["engine"] == "scipy"
+    assert any("sim.engine=compiled: sim.method=LSODA" in n for n in metrics["notes"])
+
+
 def test_blowup_constant_is_the_simulators():
     assert compiled.BLOWUP == sim.BLOWUP
 

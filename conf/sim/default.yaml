@@ -8,7 +8,8 @@ batch_engine: compiled  # many runs at once (ROA, robustness, pipeline.sim.batch
 t_end: 20.0          # s
 dt_out: 0.01         # trajectory sample period, s (<= t_end; the run's end is always a row)
 method: auto         # scipy engine: RK45; LSODA when the actuator is stiff (the DC motor); or any solve_ivp
-                     # method (the compiled engine: auto/RK45/LSODA, else it falls back to scipy)
+                     # method (the compiled engine runs auto and RK45 as Dormand-Prince 5(4); a method
+                     # named here, LSODA included, falls back to scipy with a note)
 rtol: 1.0e-7         # >= 1e-13 (scipy silently raises anything below 100 machine epsilons)
 atol: 1.0e-9
 max_step: null       # s; null = no limit

@@ -180,12 +180,13 @@ def build_setup(cfg) -> Built:
             raise ConfigError(f"signals.noise.{state}: not a state of {plant.name} "
                               f"({', '.join(plant.state_names)})")
         noise[state] = noise_from_config(spec, f"signals.noise.{state}", t_end)
+    method = choice("sim.method", sim.get("method", "auto"), METHODS)
     setup = Setup(
         plant=plant, controller=controller, actuator=actuator,
         x0=initial_state(plant_cfg, plant.state_names), t_end=t_end,
         reference=signals["reference"], input=signals["input"], noise=noise,
         dt_out=dt_out,
-        method=integration_method(choice("sim.method", sim.get("method", "auto"), METHODS), actuator),
+        method=integration_method(method, actuator), method_explicit=method != "auto",
         rtol=rtol,
         atol=checked("sim.atol", sim.get("atol", 1e-9), "positive"),
         max_step=max_step,

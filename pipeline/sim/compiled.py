@@ -147,7 +147,8 @@ def supports(s) -> str | None:
     """None if :func:`simulate_compiled` integrates ``s``; else why not (then scipy does)."""
     from pipeline.sim.simulate import narrow_pulses
 
-    if s.method not in ("RK45", "LSODA"):
+    # auto's LSODA (a stiff actuator) is the engine's to replace; a method asked for by name is not
+    if s.method not in ("RK45", "LSODA") or (s.method == "LSODA" and s.method_explicit):
         return f"sim.method={s.method} (the compiled engine integrates Dormand-Prince 5(4) only)"
     if narrow_pulses(s):
         return "an impulse narrower than MIN_PULSE_WIDTH (delivered as a jump by the scipy path)"

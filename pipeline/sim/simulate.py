@@ -48,6 +48,8 @@ class Setup:
     noise: dict[str, BandLimitedWhiteNoise] = field(default_factory=dict)
     dt_out: float = 0.01
     method: str = "RK45"
+    #: ``sim.method`` named a method (not ``auto``): the compiled engine then runs only RK45's pair
+    method_explicit: bool = False
     rtol: float = 1e-7
     atol: float = 1e-9
     max_step: float = math.inf
