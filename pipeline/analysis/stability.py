@@ -111,11 +111,6 @@ def gain_function(base: Sequence[str], param: str, compose=compose):
     return lambda v: float(np.max(loop_poles(plain, {param: v}).real))
 
 
-def stability_scan(base: Sequence[str], param: str, grid: Sequence[float], compose=compose) -> list[float]:
-    f = gain_function(base, param, compose)
-    return [f(v) for v in grid]
-
-
 def stability_boundary(base: Sequence[str], param: str, grid: Sequence[float], nominal: float,
                        tol: float = 1e-4, compose=compose) -> dict:
     """The value of ``param`` nearest ``nominal`` where the closed loop loses stability.
