@@ -508,11 +508,9 @@ def composition_line(exc: BaseException) -> str:
     """
     text = str(exc).split("Config search path:")[0]
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
-    head, options = [], []
-    for ln in lines:
-        (options if head and head[-1].startswith("Available options") else head).append(ln)
-        if options and ln.startswith("Available options"):  # a second options list
-            head.append(options.pop())
+    # the lines after "Available options in '<group>':" are the options, one per line
+    cut = next((i + 1 for i, ln in enumerate(lines) if ln.startswith("Available options")), len(lines))
+    head, options = lines[:cut], lines[cut:]
     line = " ".join(h if h.endswith((".", ":")) else h + "." for h in head).replace(":.", ":")
     override = getattr(exc, "override", None)  # a parse error names the override, not the key
     if override and override not in line:
