@@ -22,4 +22,8 @@ limits:
   samples: 1.0e7     # trajectory rows: t_end / dt_out + 1 (each ~100 B in memory and in the CSV)
   pieces: 1.0e6      # held pieces integrated one by one: square-wave half periods, noise samples,
                      # a sampled controller's periods (each costs a solver start, ~0.1-1 ms)
-  steps: 1.0e7       # solver steps at least: t_end / max_step (each ~20-100 us)
+  steps: 1.0e7       # solver steps at least: t_end / max_step (each ~20-100 us); a batch's fixed
+                     # steps per run: t_end / roa.dt or robustness.dt
+  runs: 1.0e7        # runs of one batch: ROA grid starts (the whole grid, also when sharded: each
+                     # job builds every start, then takes its slice) and line starts, Monte Carlo
+                     # samples (each a row in memory and in roa.csv / runs.csv)

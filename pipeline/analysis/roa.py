@@ -30,6 +30,7 @@ side-by-side ``heatmap.png``/``.svg`` of every controller into the sweep directo
 """
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
 from typing import Any
@@ -37,8 +38,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from pipeline.core.validation import ConfigError, checked, choice, integer, setting
-from pipeline.setup.scenario import build_setup
+from pipeline.core.validation import ConfigError, checked, choice, flag, integer, mapping, n_jobs, setting
+from pipeline.setup.scenario import build_setup, check_batch_work, check_runs, limits
 from pipeline.sim.batch import Runs, auto_dt, broadcasts, simulate_batch, simulate_each
 
 ENGINES = ("auto", "batch", "scipy")
@@ -52,20 +53,24 @@ def rate_state(plant) -> str | None:
     return name if name in plant.state_names else None
 
 
-def grid_axes(grid_cfg: Mapping[str, Any], plant) -> dict[str, np.ndarray]:
-    """``roa.grid``: state -> ``linspace(min, max, n)`` (state units, radians for angles)."""
+def grid_axes(grid_cfg: Mapping[str, Any], plant, max_runs: float = math.inf) -> dict[str, np.ndarray]:
+    """``roa.grid``: state -> ``linspace(min, max, n)`` (state units, radians for angles); more
+    than ``max_runs`` starts in all (``sim.limits.runs``) is refused before any axis is built."""
+    grid_cfg = mapping("roa.grid", grid_cfg)
     if not grid_cfg:
         raise ConfigError("roa.grid needs at least one axis")
-    axes = {}
+    specs, total = {}, 1.0
     for name, spec in grid_cfg.items():
         if name not in plant.state_names:
             raise ConfigError(f"roa.grid.{name}: not a state of {plant.name} ({', '.join(plant.state_names)})")
+        spec = mapping(f"roa.grid.{name}", spec, ("min", "max", "n"))
         lo, hi = (checked(f"roa.grid.{name}.{k}", spec.get(k), None) for k in ("min", "max"))
         n = checked(f"roa.grid.{name}.n", spec.get("n"), "positive")
         if n != int(n) or hi < lo:
             raise ConfigError(f"roa.grid.{name}: needs an integer n and min <= max")
-        axes[name] = np.linspace(lo, hi, int(n))
-    return axes
+        specs[name], total = (lo, hi, int(n)), total * n
+    check_runs(total, "roa.grid", {"runs": max_runs}, f"{' x '.join(str(n) for *_, n in specs.values())} =")
+    return {name: np.linspace(lo, hi, n) for name, (lo, hi, n) in specs.items()}
 
 
 def grid_starts(axes: Mapping[str, np.ndarray], plant, base: np.ndarray) -> np.ndarray:
@@ -77,10 +82,12 @@ def grid_starts(axes: Mapping[str, np.ndarray], plant, base: np.ndarray) -> np.n
     return x0
 
 
-def line_starts(line_cfg: Mapping[str, Any], plant) -> np.ndarray:
-    """Angles ``-max .. max`` every ``step``, every other state 0."""
+def line_starts(line_cfg: Mapping[str, Any], plant, max_runs: float = math.inf) -> np.ndarray:
+    """Angles ``-max .. max`` every ``step``, every other state 0 (at most ``max_runs`` of them)."""
+    line_cfg = mapping("roa.line", line_cfg, ("max", "step"))
     hi = checked("roa.line.max", line_cfg.get("max"), "positive")
     step = checked("roa.line.step", line_cfg.get("step"), "positive")
+    check_runs(2 * (hi / step) + 1, "roa.line.step", {"runs": max_runs}, "roa.line.max / step asks for")
     n = int(round(hi / step))
     x0 = np.zeros((2 * n + 1, plant.n_states))
     x0[:, plant.index(plant.angle_state)] = np.arange(-n, n + 1) * step
@@ -189,10 +196,11 @@ def settings(cfg: Mapping[str, Any]) -> dict:
         "shards": shards, "shard": shard,
         "engine": choice("roa.engine", get("engine"), ENGINES),
         "dt": None if get("dt") is None else checked("roa.dt", get("dt"), "positive"),
-        "n_jobs": int(checked("roa.n_jobs", get("n_jobs"), None)),
+        "n_jobs": n_jobs("roa.n_jobs", get("n_jobs")),
         **rule_settings(get, "roa"),
         "verify": verify,
-        "progress": bool(get("progress")),
+        "progress": flag("roa.progress", get("progress")),
+        "limits": limits(cfg.get("sim") or {}),
     }
 
 
@@ -204,13 +212,14 @@ def region_of_attraction(cfg, label: str | None = None) -> tuple[pd.DataFrame, p
     if plant.angle_state is None:
         raise ConfigError(f"roa needs a plant with an angle state; {plant.name} has none")
     opt = settings(c)
-    axes = grid_axes((c.get("roa") or {}).get("grid") or {}, plant)
+    axes = grid_axes((c.get("roa") or {}).get("grid"), plant, opt["limits"]["runs"])
+    check_batch_work(s.t_end, opt["dt"], "roa.dt", opt["limits"])
     label = label or c["controller"]["name"]
     progress = f"roa {label}" if opt["progress"] else False
 
     # grid and line in one batch: one pass of the per-step overhead
     grid_x0 = grid_starts(axes, plant, s.x0)
-    line_x0 = line_starts((c.get("roa") or {}).get("line") or {}, plant)
+    line_x0 = line_starts((c.get("roa") or {}).get("line"), plant, opt["limits"]["runs"])
     shard = None
     if opt["shards"] > 1:  # this job's contiguous slice of the grid and of the line
         g, ln = (shard_slice(len(x), opt["shard"], opt["shards"]) for x in (grid_x0, line_x0))

@@ -47,9 +47,9 @@ import numpy as np
 import pandas as pd
 
 from pipeline.analysis.roa import apply_rule, cart_reference, rule_settings, shard_slice
-from pipeline.core.validation import ConfigError, checked, choice, integer, setting
+from pipeline.core.validation import ConfigError, checked, choice, flag, integer, n_jobs, number, setting
 from pipeline.model.plants import perturbation_keys, perturbed_params
-from pipeline.setup.scenario import build_setup
+from pipeline.setup.scenario import build_setup, check_batch_work, check_runs, limits
 from pipeline.sim.batch import Runs, broadcasts, simulate_batch
 from pipeline.sim.metrics import DEFAULTS as METRIC_DEFAULTS
 from pipeline.sim.metrics import settling_time
@@ -72,10 +72,13 @@ def settings(cfg: Mapping[str, Any]) -> dict:
         "fraction": checked("robustness.fraction", get("fraction"), "nonnegative"),
         "seed": int(checked("robustness.seed", get("seed"), "nonnegative")),
         "dt": None if get("dt") is None else checked("robustness.dt", get("dt"), "positive"),
-        "n_jobs": int(checked("robustness.n_jobs", get("n_jobs"), None)),
+        "n_jobs": n_jobs("robustness.n_jobs", get("n_jobs")),
         **rule_settings(get, "robustness"),
-        "progress": bool(get("progress")),
+        "progress": flag("robustness.progress", get("progress")),
     }
+    lim = limits(cfg.get("sim") or {})
+    check_runs(opt["n"], "robustness.n", lim, "a study of")
+    check_batch_work(number("sim.t_end", (cfg.get("sim") or {}).get("t_end")), opt["dt"], "robustness.dt", lim)
     shards = integer("robustness.shards", get("shards"), 1)
     shard = integer("robustness.shard", get("shard"), 0)
     if shard >= shards:

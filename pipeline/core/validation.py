@@ -156,6 +156,15 @@ def integer(key: str, value: Any, minimum: int = 0) -> int:
     return int(out)
 
 
+def n_jobs(key: str, value: Any) -> int:
+    """A worker count as joblib reads it: a whole number >= 1, or negative for "every core but
+    |n| - 1" (-1: every core); 0 means nothing and is refused."""
+    out = number(key, value)
+    if out != int(out) or out == 0:
+        raise ConfigError(f"{key} must be an integer >= 1, or -1 for every core; got {value!r}")
+    return int(out)
+
+
 def finite_array(key: str, value: Any, what: str) -> np.ndarray:
     """``value`` as a float array; raise naming ``key`` if any entry is inf or NaN
     (a derived quantity -- model matrix, gain -- that overflowed)."""

@@ -56,7 +56,7 @@ def initial_state(plant_cfg: Mapping[str, Any], names: tuple[str, ...]) -> np.nd
 
 SIM_KEYS = ("t_end", "dt_out", "method", "rtol", "atol", "max_step", "fall_angle_deg", "stop_on_fall",
             "max_wall_s", "limits", "engine", "batch_engine")
-LIMIT_KEYS = ("samples", "pieces", "steps")
+LIMIT_KEYS = ("samples", "pieces", "steps", "runs")
 #: scipy's floor on rtol (100 machine epsilons): below it solve_ivp warns and raises rtol itself
 MIN_RTOL = 100 * np.finfo(float).eps
 NOISE_KEYS = ("power", "sample_time", "seed")
@@ -102,6 +102,24 @@ def check_work(t_end: float, dt_out: float, max_step: float, pieces: list[tuple[
     if math.isfinite(max_step) and t_end / max_step > lim["steps"]:
         raise ConfigError(f"sim.max_step={max_step:g} with sim.t_end={t_end:g} asks for at least "
                           f"{t_end / max_step:.3g} solver steps, more than sim.limits.steps={lim['steps']:g}")
+
+
+def check_batch_work(t_end: float, dt: float | None, dt_key: str, lim: dict[str, float]) -> None:
+    """Refuse a batch (ROA grid, Monte Carlo) whose fixed step ``dt`` asks for more than
+    ``sim.limits.steps`` steps per run, naming ``dt_key``, before anything is allocated. (The number
+    of runs is checked where the runs are counted: ``sim.limits.runs``.)"""
+    if dt is not None and t_end / dt > lim["steps"]:
+        raise ConfigError(f"{dt_key}={dt:g} with sim.t_end={t_end:g} asks for {t_end / dt:.3g} steps per run, "
+                          f"more than sim.limits.steps={lim['steps']:g}; use a larger {dt_key} (or null: the "
+                          f"largest <= 5 ms that fits the signals)")
+
+
+def check_runs(n: float, key: str, lim: dict[str, float], what: str) -> None:
+    """Refuse ``n`` runs in one batch beyond ``sim.limits.runs``, naming ``key``, before their
+    starts are allocated."""
+    if n > lim["runs"]:
+        raise ConfigError(f"{key}: {what} {n:.3g} runs, more than sim.limits.runs={lim['runs']:g}; "
+                          f"ask for fewer, or raise sim.limits.runs")
 
 
 def _size_notes(t_end: float, dt_out: float, signals: dict[str, Signal], noise_ts: dict[str, float],
