@@ -71,10 +71,13 @@ class Bracket:
         self.probe = lower if 0.0 < lower < hi else None
 
     def candidate(self, tol: float) -> float | None:
-        """The next voltage to try, or None when the bracket is narrower than ``tol``."""
+        """The next voltage to try, or None when the bracket is narrower than ``tol`` (or than
+        the floats between its ends)."""
         if self.probe is not None:
             return self.probe
-        return None if self.hi - self.lo <= tol else 0.5 * (self.lo + self.hi)
+        mid = 0.5 * (self.lo + self.hi)
+        # a tol below the floats' spacing would never be met: stop where the midpoint is an end
+        return None if self.hi - self.lo <= tol or not self.lo < mid < self.hi else mid
 
     def update(self, v: float, metrics: dict) -> None:
         self.runs += 1

@@ -6,11 +6,12 @@ overrides apply to every run (e.g. ``actuator.reflect_inertia=true``).
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
 from pipeline.analysis.supply_voltage import ACTUATORS, CLOSED_LOOP, OUT, TOL, min_supply_voltage_table
-from pipeline.core.io import write_atomic, write_json
+from pipeline.core.io import writable_dir, write_atomic, write_json
 from pipeline.core.validation import ConfigError
 from pipeline.setup.config import CONF_DIR, scenario_names
 
@@ -37,9 +38,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=OUT)
     ap.add_argument("overrides", nargs="*", help="Hydra overrides applied to every run")
     a = ap.parse_args(argv)
+    # `--scenarios a b key=value` puts the overrides into the greedy list: names never hold '='
+    for opt in ("scenarios", "actuators"):
+        names = getattr(a, opt)
+        setattr(a, opt, [n for n in names if "=" not in n])
+        a.overrides = [n for n in names if "=" in n] + a.overrides
     try:
         if not a.tol > 0:
             raise ConfigError(f"--tol must be > 0, got {a.tol:g}")
+        if not (math.isfinite(a.lower) and a.lower >= 0):
+            raise ConfigError(f"--lower must be a voltage >= 0, got {a.lower:g}")
+        if a.jobs < 1:
+            raise ConfigError(f"--jobs must be >= 1, got {a.jobs}")
+        writable_dir(a.out, "--out")
         _check_names(a.scenarios, a.actuators)
         table = min_supply_voltage_table(a.scenarios, a.actuators, a.overrides, a.tol, a.jobs, a.lower)
     except ConfigError as exc:

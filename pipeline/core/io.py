@@ -28,6 +28,23 @@ def _jsonable(obj: Any):
     return obj
 
 
+def writable_dir(path: Path | str, key: str) -> Path:
+    """``path`` as a directory a command can make and write into, checked before anything is
+    computed or written (nothing is created here): it is a directory, or its nearest existing
+    ancestor is a writable one. Otherwise a ``ConfigError`` naming ``key`` (``--out``)."""
+    from pipeline.core.validation import ConfigError
+
+    path = Path(path)
+    probe = path
+    while not probe.exists() and probe.parent != probe:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ConfigError(f"{key}: cannot write to {path}: {probe} is not a directory")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise ConfigError(f"{key}: cannot write to {path}: {probe} is not writable")
+    return path
+
+
 def _umask() -> int:
     """The process's umask, read without changing it where the OS allows (Linux)."""
     try:

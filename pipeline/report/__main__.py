@@ -9,6 +9,23 @@ from pipeline.report import stamp
 from pipeline.report.paths import CACHE_DIR, OUT_DIR
 
 
+def _refused(args) -> int:
+    """2 (after one line on stderr) when ``--jobs`` or a directory cannot be used, before anything
+    is built or written; else 0. Not on the up-to-date path, which writes nothing."""
+    from pipeline.core.io import writable_dir
+    from pipeline.core.validation import ConfigError
+
+    try:
+        if args.jobs is not None and args.jobs < 1:
+            raise ConfigError(f"--jobs must be >= 1 (or left out: all cores), got {args.jobs}")
+        for key, path in (("--out", args.out), ("--cache", args.cache)):
+            writable_dir(path, key)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m pipeline.report", description=__doc__)
     p.add_argument("--out", type=Path, default=OUT_DIR, help="report directory (default %(default)s)")
@@ -20,13 +37,15 @@ def main(argv: list[str] | None = None) -> int:
     if args.figure:
         from pipeline.report.report import build_one_figure
 
-        return build_one_figure(args.figure, args.out, args.cache, args.jobs)
+        return _refused(args) or build_one_figure(args.figure, args.out, args.cache, args.jobs)
     # the heavy imports (numpy, pandas, Hydra, the registry) only when something has to be built
     key = stamp.input_key()
     if not args.force and stamp.up_to_date(args.out, key):
         print(f"report: {args.out / 'index.html'} is up to date (inputs and files match "
               f"{args.out / stamp.STAMP}); nothing rebuilt")
         return 0
+    if _refused(args):
+        return 2
     from pipeline.report.report import build
 
     stamp.clear(args.out)
