@@ -6,7 +6,6 @@ writes ``summary.csv`` and the side-by-side heatmap of every case into the sweep
 """
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -15,14 +14,17 @@ from omegaconf import DictConfig
 
 from pipeline.analysis.roa import merge_shards, region_of_attraction
 from pipeline.cli.common import hydra_command, into_run_dir, shown, write_config
-from pipeline.core.io import write_atomic, write_json
+from pipeline.core.io import read_summary, read_table, write_atomic, write_json
 from pipeline.plots.roa import heatmap, save_figure
 
 
 def _read_case(d: Path) -> tuple[pd.DataFrame, pd.DataFrame | None, dict]:
+    """A case's tables and summary; ``ValueError`` naming the file if one cannot be what the
+    command wrote (unparsable, a column of the grid's starts missing, rows not ``n_starts``)."""
+    summ = read_summary(d / "summary.json", ("axes", "n_starts"))
+    grid = read_table(d / "roa.csv", [*(f"{a}0" for a in summ["axes"]), "outcome", "recovered"], summ["n_starts"])
     line = d / "roa_line.csv"
-    return (pd.read_csv(d / "roa.csv"), pd.read_csv(line) if line.is_file() else None,
-            json.loads((d / "summary.json").read_text()))
+    return grid, read_table(line, ["outcome", "recovered"]) if line.is_file() else None, summ
 
 
 def cases(root: Path) -> dict[Path, tuple[pd.DataFrame, pd.DataFrame | None, dict, bool]]:
@@ -40,7 +42,11 @@ def cases(root: Path) -> dict[Path, tuple[pd.DataFrame, pd.DataFrame | None, dic
             continue  # a staging directory: a run not (yet) complete
         if not (path.parent / "roa.csv").is_file():
             continue
-        grid, line, summ = _read_case(path.parent)
+        try:
+            grid, line, summ = _read_case(path.parent)
+        except (ValueError, TypeError) as exc:
+            print(f"roa: {path.parent}: left out: {exc}", file=sys.stderr, flush=True)
+            continue
         if summ.get("merged_from"):
             continue  # merged from shards by write_summary: merged again from the shards below
         if "shard" in summ:
@@ -55,10 +61,10 @@ def cases(root: Path) -> dict[Path, tuple[pd.DataFrame, pd.DataFrame | None, dic
     return dict(sorted(whole.items()))
 
 
-def collect(root: Path) -> tuple[pd.DataFrame, dict[str, pd.DataFrame], dict[str, dict]]:
+def collect(root: Path, found: dict | None = None) -> tuple[pd.DataFrame, dict[str, pd.DataFrame], dict[str, dict]]:
     """Every case under ``root`` (shards merged): summary table, grids, summaries."""
     frames, summaries, rows = {}, {}, []
-    for d, (grid, _, summ, _) in cases(root).items():
+    for d, (grid, _, summ, _) in (cases(root) if found is None else found).items():
         key = str(d.relative_to(root)) if d != Path(root) else summ["label"]
         frames[key] = grid
         summaries[key] = summ
@@ -86,11 +92,12 @@ def write_summary(root: Path) -> pd.DataFrame:
     heatmap in its own directory (above the shards), as the unsharded run would write them.
     """
     root = Path(root)
-    for d, (grid, line, summ, merged) in cases(root).items():
+    found = cases(root)  # read once: a damaged case is reported once
+    for d, (grid, line, summ, merged) in found.items():
         if merged:
             into_run_dir(lambda cfg, out, overrides: _write_case(out, grid, line, summ), None, d, [],
                          overwrite=True, key="roa.shards")
-    table, frames, summaries = collect(root)
+    table, frames, summaries = collect(root, found)
     if not len(table):
         return table
     write_atomic(root / "summary.csv", table.to_csv(index=False, float_format="%.6g"))

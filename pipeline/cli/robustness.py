@@ -6,7 +6,6 @@ writes ``summary.csv`` and the comparison figure ``robustness.png``/``.svg`` int
 """
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -16,7 +15,7 @@ from omegaconf import DictConfig
 from pipeline.analysis.robustness import merge_shards, study
 from pipeline.cli.common import hydra_command, into_run_dir, shown, write_config
 from pipeline.cli.roa import hydra_label
-from pipeline.core.io import write_atomic, write_json
+from pipeline.core.io import read_summary, read_table, write_atomic, write_json
 from pipeline.plots.roa import save_figure
 from pipeline.plots.robustness import figure
 
@@ -24,8 +23,11 @@ SHARD_FLOAT = "%.17g"  # a shard's runs.csv round-trips exactly, so the merge eq
 
 
 def _read_case(d: Path) -> tuple[pd.DataFrame, dict]:
-    # pandas' default parser reads SHARD_FLOAT's 17 digits back to the same doubles
-    return pd.read_csv(d / "runs.csv"), json.loads((d / "summary.json").read_text())
+    """A case's runs and summary; ``ValueError`` naming the file if one cannot be what the
+    command wrote. pandas' default parser reads SHARD_FLOAT's 17 digits back to the same doubles."""
+    summ = read_summary(d / "summary.json", ("n",))
+    rows = summ["shard"]["runs"][1] - summ["shard"]["runs"][0] if isinstance(summ.get("shard"), dict) else summ["n"]
+    return read_table(d / "runs.csv", ["run", "outcome", "success"], rows), summ
 
 
 def cases(root: Path) -> dict[Path, tuple[pd.DataFrame, dict, bool]]:
@@ -43,7 +45,11 @@ def cases(root: Path) -> dict[Path, tuple[pd.DataFrame, dict, bool]]:
             continue  # a staging directory: a run not (yet) complete
         if not (path.parent / "runs.csv").is_file():
             continue
-        table, summ = _read_case(path.parent)
+        try:
+            table, summ = _read_case(path.parent)
+        except (ValueError, TypeError, IndexError) as exc:
+            print(f"robustness: {path.parent}: left out: {exc}", file=sys.stderr, flush=True)
+            continue
         if summ.get("merged_from"):
             continue  # merged from shards by write_summary: merged again from the shards below
         if "shard" in summ:
@@ -58,10 +64,10 @@ def cases(root: Path) -> dict[Path, tuple[pd.DataFrame, dict, bool]]:
     return dict(sorted(whole.items()))
 
 
-def collect(root: Path) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
+def collect(root: Path, found: dict | None = None) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
     """Every case under ``root`` (shards merged): one summary row per case, the run tables."""
     rows, tables = [], {}
-    for d, (table, summ, _) in cases(root).items():
+    for d, (table, summ, _) in (cases(root) if found is None else found).items():
         key = str(d.relative_to(root)) if d != Path(root) else summ["label"]
         tables[key] = table
         row = {"case": key, "study": summ["study"], "scenario": summ["scenario"],
@@ -89,11 +95,12 @@ def write_summary(root: Path) -> pd.DataFrame:
     figure in its own directory (above the shards), as the unsharded study would write them.
     """
     root = Path(root)
-    for d, (table, summ, merged) in cases(root).items():
+    found = cases(root)  # read once: a damaged case is reported once
+    for d, (table, summ, merged) in found.items():
         if merged:
             into_run_dir(lambda cfg, out, overrides: _write_case(out, table, summ), None, d, [],
                          overwrite=True, key="robustness.shards")
-    table, tables = collect(root)
+    table, tables = collect(root, found)
     if not len(table):
         return table
     write_atomic(root / "summary.csv", table.to_csv(index=False, float_format="%.6g"))

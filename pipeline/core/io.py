@@ -1,4 +1,5 @@
-"""Writing results without ever leaving a half-written file behind."""
+"""Writing results without ever leaving a half-written file behind, and reading them back
+checked (a damaged file is one ``ValueError`` naming it, never a ``KeyError`` further on)."""
 from __future__ import annotations
 
 import json
@@ -26,6 +27,36 @@ def _jsonable(obj: Any):
     if isinstance(obj, complex):
         return {"re": obj.real, "im": obj.imag}
     return obj
+
+
+def read_summary(path: Path, required: tuple[str, ...] = ()) -> dict:
+    """A JSON object with the ``required`` keys, as a command wrote it; else ``ValueError`` naming the file."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+        raise ValueError(f"{Path(path).name} is unreadable ({exc})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{Path(path).name} is not a JSON object")
+    missing = [k for k in required if k not in data]
+    if missing:
+        raise ValueError(f"{Path(path).name} lacks {', '.join(missing)}")
+    return data
+
+
+def read_table(path: Path, columns, rows: int | None = None):
+    """A CSV table (pandas) with ``columns`` and, if given, ``rows`` rows; else ``ValueError`` naming the file."""
+    import pandas as pd
+
+    try:
+        table = pd.read_csv(path)
+    except (OSError, ValueError) as exc:  # ParserError, EmptyDataError, UnicodeDecodeError
+        raise ValueError(f"{Path(path).name} is unreadable ({str(exc).splitlines()[0] if str(exc) else exc})") from None
+    missing = [c for c in columns if c not in table.columns]
+    if missing:
+        raise ValueError(f"{Path(path).name} lacks column(s) {', '.join(missing)}")
+    if rows is not None and len(table) != rows:
+        raise ValueError(f"{Path(path).name} has {len(table)} rows, its summary.json says {rows}")
+    return table
 
 
 def writable_dir(path: Path | str, key: str) -> Path:

@@ -1,0 +1,63 @@
+"""``pendulum-repro collect`` on a sweep with a damaged case: the case is left out with one line
+naming its directory and file, the others are summarised; a sweep with no readable case is exit 2
+with nothing written. A truncated ``roa.csv`` used to end in ``KeyError: 'theta0'`` after
+``summary.csv`` was already rewritten, a broken ``summary.json`` in a JSON error naming no file."""
+from __future__ import annotations
+
+import shutil
+
+import pandas as pd
+import pytest
+
+from pipeline.cli import collect as collect_cli
+from pipeline.cli import roa as roa_cli
+from pipeline.cli import robustness as rob_cli
+from pipeline.cli.common import into_run_dir
+from pipeline.setup.config import compose
+
+ROA = ["roa.grid.theta.n=5", "roa.grid.theta_dot.n=3", "roa.line.step=${deg:15}", "sim.t_end=2",
+       "roa.n_jobs=1", "roa.progress=false", "controller=io_lyapunov"]
+ROB = ["robustness.n=3", "sim.t_end=2", "robustness.progress=false", "controller=io_lyapunov"]
+
+DAMAGE = {  # file -> (new content, what the line says)
+    "roa.csv": ("garbage\x00,,\n1,2\n", "roa.csv lacks column(s) theta0"),
+    "summary.json": ("{bad", "summary.json is unreadable"),
+    "runs.csv": ("run,outcome,success\n0,ok,True\n", "runs.csv has 1 rows, its summary.json says 3"),
+}
+
+
+@pytest.fixture(scope="module")
+def sweeps(tmp_path_factory):
+    """One ROA and one robustness sweep of two cases each (lqr, io_lyapunov), made once."""
+    root = tmp_path_factory.mktemp("sweeps")
+    for app, task, base, name in (("roa", roa_cli.task, ROA, "roa"), ("rob", rob_cli.task, ROB, "robustness")):
+        for ctrl in ("lqr", "io_lyapunov"):
+            over = [*base, f"controller={ctrl}"]
+            out = root / app / ctrl
+            out.mkdir(parents=True)
+            into_run_dir(task, compose(over, config_name=name), out, over, overwrite=False)
+    return root
+
+
+@pytest.mark.parametrize("app, file", [("roa", "roa.csv"), ("roa", "summary.json"),
+                                       ("rob", "runs.csv"), ("rob", "summary.json")])
+def test_a_damaged_case_is_left_out_in_one_line(tmp_path, capsys, sweeps, app, file):
+    sweep = tmp_path / "sweep"
+    shutil.copytree(sweeps / app, sweep)
+    content, said = DAMAGE[file]
+    (sweep / "lqr" / file).write_text(content)
+    assert collect_cli.main([str(sweep)]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{sweep / 'lqr'}: left out: {said}" in err[0], err
+    assert list(pd.read_csv(sweep / "summary.csv").case) == ["io_lyapunov"]
+
+
+def test_no_readable_case_is_exit_2_and_nothing_written(tmp_path, capsys, sweeps):
+    sweep = tmp_path / "sweep"
+    shutil.copytree(sweeps / "roa", sweep)
+    for ctrl in ("lqr", "io_lyapunov"):
+        (sweep / ctrl / "roa.csv").write_text(DAMAGE["roa.csv"][0])
+    before = sorted(p for p in sweep.rglob("*"))
+    assert collect_cli.main([str(sweep)]) == 2
+    assert "no complete case of pipeline.roa" in capsys.readouterr().err
+    assert sorted(p for p in sweep.rglob("*")) == before
