@@ -61,3 +61,27 @@ def test_no_readable_case_is_exit_2_and_nothing_written(tmp_path, capsys, sweeps
     assert collect_cli.main([str(sweep)]) == 2
     assert "no complete case of pipeline.roa" in capsys.readouterr().err
     assert sorted(p for p in sweep.rglob("*")) == before
+
+
+@pytest.mark.parametrize("file, content, said", [
+    ("metrics.json", "{bad", "metrics.json is unreadable"),
+    ("metrics.json", "[1, 2]", "metrics.json is not a JSON object"),
+    ("overrides.yaml", "a: [", "while parsing"),
+    ("overrides.yaml", "a: 1", "overrides.yaml is not a list"),
+])
+def test_a_damaged_run_job_is_left_out_in_one_line(tmp_path, capsys, file, content, said):
+    """A plain run sweep (jobs as ``pipeline.run -m`` writes them: run.json, metrics.json, overrides.yaml)."""
+    sweep = tmp_path / "sweep"
+    for job, c1 in (("0", 10), ("1", 12)):
+        d = sweep / job
+        d.mkdir(parents=True)
+        (d / "metrics.json").write_text('{"outcome": "ok", "t_final": 2.0}')
+        (d / "overrides.yaml").write_text(f"- controller.c1={c1}\n")
+        (d / "run.json").write_text('{"complete": true, "files": ["metrics.json", "overrides.yaml"], '
+                                    '"command": ["python", "-m", "pipeline.cli.run"]}')
+    (sweep / "0" / file).write_text(content)
+    assert collect_cli.main([str(sweep)]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{sweep / '0'}: left out: " in err[0] and said in err[0], err
+    table = pd.read_csv(sweep / "summary.csv")
+    assert list(table.job) == [1] and list(table["controller.c1"]) == [12]

@@ -8,12 +8,14 @@ The CLI writes ``summary.csv`` next to the jobs.
 """
 from __future__ import annotations
 
-import json
+import sys
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 import yaml
+
+from pipeline.core.io import read_summary
 
 
 def _flat(d: dict, prefix: str = "") -> dict[str, Any]:
@@ -44,12 +46,19 @@ def collect(root: Path) -> pd.DataFrame:
         if any(part.startswith(".") for part in path.relative_to(root).parts):
             continue  # a staging directory: a run not (yet) complete
         row: dict[str, Any] = {"job": str(path.parent.relative_to(root))}
-        over = path.parent / "overrides.yaml"
-        if over.is_file():
-            for item in yaml.safe_load(over.read_text()) or []:
-                key, _, value = str(item).partition("=")
-                row[key.lstrip("+~")] = _value(value)
-        for k, v in _flat(json.loads(path.read_text())).items():
+        try:
+            metrics = read_summary(path, ("outcome",))
+            over = path.parent / "overrides.yaml"
+            items = (yaml.safe_load(over.read_text()) or []) if over.is_file() else []
+            if not isinstance(items, list):
+                raise ValueError("overrides.yaml is not a list of overrides")
+        except (ValueError, OSError, yaml.YAMLError) as exc:  # a damaged job: say so, keep the others
+            print(f"sweep: {path.parent}: left out: {str(exc).splitlines()[0]}", file=sys.stderr, flush=True)
+            continue
+        for item in items:
+            key, _, value = str(item).partition("=")
+            row[key.lstrip("+~")] = _value(value)
+        for k, v in _flat(metrics).items():
             # a metric that repeats an override (controller.c1) must agree; if not, keep both
             row[k if k not in row or row[k] == v else f"metrics.{k}"] = v
         rows.append(row)
