@@ -24,6 +24,7 @@ Batches: :mod:`pipeline.sim.compiled_batch` (the same model functions, on tuples
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import time
@@ -271,6 +272,8 @@ def _beyond_guard(z):
 
 @_jit
 def _now():
+    """The clock, read through the interpreter: a signal handler pending there runs now, so a
+    Ctrl-C (or SIGTERM) stops a long run within 32 steps; see :func:`_interruptible`."""
     with numba.objmode(out="float64"):
         out = time.monotonic()
     return out
@@ -364,7 +367,7 @@ def _integrate(z0, edges, offs, rs, uins, t_out, sampled, rtol, atol, max_step, 
         a, b = edges[k], edges[k + 1]
         if b - a < 1e-12:
             continue
-        if math.isfinite(deadline) and _now() >= deadline:
+        if _now() >= deadline:  # also with no budget: entering Python here lets Ctrl-C through
             outcome, msg, t_event = FAILED, 1, a
             break
         off, r, u_in = offs[k], rs[k], uins[k]
@@ -423,7 +426,7 @@ def _integrate(z0, edges, offs, rs, uins, t_out, sampled, rtol, atol, max_step, 
             h_abs = min(100 * h0, h1, b - a, max_step)
         rejected = False
         while t < b:
-            if math.isfinite(deadline) and steps % 32 == 0 and _now() >= deadline:
+            if steps % 32 == 0 and _now() >= deadline:  # _now() runs Python: a pending SIGINT is raised
                 outcome, msg, t_event = FAILED, 10, t
                 n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, t, z, u_held, held, k)
                 done = True
@@ -592,6 +595,20 @@ def pieces(loop, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return offs, rs, us
 
 
+@contextlib.contextmanager
+def _interruptible():
+    """A signal handler's exception raised inside the kernel (in :func:`_now`) leaves numba as a
+    ``SystemError`` ("returned a result with an exception set") whose context is the
+    ``KeyboardInterrupt``/``SystemExit``: the caller gets that exception itself."""
+    try:
+        yield
+    except SystemError as exc:
+        cause = exc.__cause__ or exc.__context__
+        if isinstance(cause, BaseException) and not isinstance(cause, Exception):
+            raise cause from None
+        raise
+
+
 def simulate_compiled(s):
     """:func:`pipeline.sim.simulate.simulate_scipy`'s run, integrated by the compiled engine."""
     from pipeline.sim.simulate import ClosedLoop, SimResult, frame
@@ -610,7 +627,7 @@ def simulate_compiled(s):
     rows_u, rows_p = np.zeros((cap, loop.s.plant.n_inputs)), np.zeros(cap, dtype=np.int64)
     res = np.zeros(6)
     wall = float(s.max_wall_s)
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"), _interruptible():
         _integrate(z0, edges, offs, rs, us, t_out, bool(s.controller.sample_time), float(s.rtol), float(s.atol),
                    float(s.max_step), float(s.fall_angle), bool(s.stop_on_fall), wall, M, rows_t, rows_z,
                    rows_u, rows_p, res)
