@@ -12,7 +12,7 @@ For each closed-loop thesis scenario (Figs 9-13) and each motor-actuator variant
   unlimited one and ``ok`` -- and 0 V (no drive) is the lower end; with ``lower`` (e.g.
   12 V, the supply the thesis proposes) that voltage is tried first: a run that falls there
   is the lower end (one that holds, the upper end). Every end but 0 V is a run that was made;
-- tolerance: bisect until the bracket is narrower than ``tol`` (default 0.05 V); the row
+- tolerance: bisect until the bracket is narrower than ``tol`` (default in conf/supply_voltage.yaml); the row
   gives both ends, ``v_min`` (smallest voltage found ``ok``) and ``v_fail`` (largest
   found failing). The rows are bisected together in rounds (one voltage per row and round,
   :func:`bisect`), so the runs of a round can go in parallel or through a cache (the report).
@@ -29,21 +29,18 @@ writes ``outputs/supply_voltage/min_supply_voltage.csv`` and ``.json``; extra
 from __future__ import annotations
 
 from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
 import pandas as pd
+from omegaconf import OmegaConf
 
 from pipeline.core.validation import ConfigError
-from pipeline.setup.config import compose
+from pipeline.setup.config import CONF_DIR, compose
 from pipeline.setup.scenario import run
 
+#: the command's defaults (scenarios, actuators, tol, lower, jobs, out): conf/supply_voltage.yaml
+DEFAULTS = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "supply_voltage.yaml"), resolve=True)
 #: the closed-loop thesis scenarios (Figs 9-13)
-CLOSED_LOOP = ("fig09_step_reference", "fig10_square_reference", "fig11_release_10deg",
-               "fig12_noise_x_square", "fig13_noise_x_theta_square")
-#: the published motor-LQR weightings
-ACTUATORS = ("dc_motor_lqr", "dc_motor_lqr_text")
-TOL = 0.05  # V
-OUT = Path("outputs/supply_voltage")
+CLOSED_LOOP = tuple(DEFAULTS["scenarios"])
 
 
 def overrides_for(scenario: str, actuator: str, overrides=(), v_max: float | None = None) -> list[str]:
@@ -129,8 +126,7 @@ def finish_row(row: dict, b: Bracket) -> dict:
     return row
 
 
-def min_supply_voltage(scenario: str, actuator: str = "dc_motor_lqr", overrides=(), tol: float = TOL,
-                       lower: float = 0.0) -> dict:
+def min_supply_voltage(scenario: str, actuator: str, overrides, tol: float, lower: float = 0.0) -> dict:
     """One table row: the unlimited run, then bisection on ``actuator.v_max`` (see module doc)."""
     return _table([(scenario, actuator)], tuple(overrides), tol, lower, None)[0]
 
@@ -168,8 +164,7 @@ def _table(tasks, overrides, tol, lower, pool) -> list[dict]:
     return rows
 
 
-def min_supply_voltage_table(scenarios=CLOSED_LOOP, actuators=ACTUATORS, overrides=(), tol: float = TOL,
-                             jobs: int = 1, lower: float = 0.0) -> pd.DataFrame:
+def min_supply_voltage_table(scenarios, actuators, overrides, tol: float, jobs: int, lower: float) -> pd.DataFrame:
     """The table (one row per scenario and actuator variant) as a DataFrame. The rows are
     bisected together, one voltage per row and round, the round's runs in ``jobs`` processes."""
     tasks = [(s, a) for a in actuators for s in scenarios]

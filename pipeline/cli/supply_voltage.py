@@ -10,7 +10,7 @@ import math
 import sys
 from pathlib import Path
 
-from pipeline.analysis.supply_voltage import ACTUATORS, CLOSED_LOOP, OUT, TOL, min_supply_voltage_table
+from pipeline.analysis.supply_voltage import DEFAULTS, min_supply_voltage_table
 from pipeline.core.io import writable_dir, write_atomic, write_json
 from pipeline.core.validation import ConfigError
 from pipeline.setup.config import CONF_DIR, scenario_names
@@ -29,13 +29,14 @@ def _check_names(scenarios, actuators) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pipeline.supply_voltage", description=__doc__.splitlines()[0])
-    ap.add_argument("--scenarios", nargs="+", default=list(CLOSED_LOOP))
-    ap.add_argument("--actuators", nargs="+", default=list(ACTUATORS))
-    ap.add_argument("--tol", type=float, default=TOL, help="bisection tolerance on v_max, V")
-    ap.add_argument("--lower", type=float, default=0.0,
+    d = DEFAULTS  # conf/supply_voltage.yaml
+    ap.add_argument("--scenarios", nargs="+", default=list(d["scenarios"]))
+    ap.add_argument("--actuators", nargs="+", default=list(d["actuators"]))
+    ap.add_argument("--tol", type=float, default=d["tol"], help="bisection tolerance on v_max, V (default %(default)s)")
+    ap.add_argument("--lower", type=float, default=d["lower"],
                     help="try this voltage first (e.g. 12): a run that falls there is the bracket's lower end")
-    ap.add_argument("--jobs", type=int, default=1, help="parallel processes")
-    ap.add_argument("--out", type=Path, default=OUT)
+    ap.add_argument("--jobs", type=int, default=d["jobs"], help="parallel processes (default %(default)s)")
+    ap.add_argument("--out", type=Path, default=Path(d["out"]))
     ap.add_argument("overrides", nargs="*", help="Hydra overrides applied to every run")
     a = ap.parse_args(argv)
     # `--scenarios a b key=value` puts the overrides into the greedy list: names never hold '='

@@ -34,6 +34,7 @@ from pipeline.report.registry import (
     section,
     table,
 )
+from pipeline.setup.config import report_settings
 
 CODE = ("actuator=dc_motor_lqr",)          # Appendix C's code weights Q = diag(1e8, 1e-5, 100)
 TEXT = ("actuator=dc_motor_lqr_text",)     # the text's (4.20) Q = diag(1e-8, 1e-5, 100)
@@ -151,13 +152,10 @@ table(TableItem(
     "linearizes the whole loop (cart + motor + (4.19), 6 states) at the origin. With the text's weights the torque "
     "integrator is practically dead and the loop is unstable."))
 
-#: The rows bisected at report time, and the tolerance there (the CLI's default is 0.05 V): all of
-#: them since the compiled engine integrates the noise runs of Figs 12-13 across their 400 held
-#: samples without restarting (docs/engines.md; their cost: docs/performance.md). A row left out
-#: here would keep the bracket of the runs the report makes anyway (12 V falls, the unlimited peak
-#: holds), and SUPPLY_REST_COMMAND would narrow it.
-REPORT_SUPPLY = (9, 10, 11, 12, 13)
-REPORT_TOL = 0.25
+#: The rows bisected at report time, and the tolerance there: conf/report/supply.yaml
+SUPPLY = report_settings("supply")
+REPORT_SUPPLY = tuple(SUPPLY["figures"])
+REPORT_TOL = float(SUPPLY["tol"])
 SUPPLY_REST = tuple(n for n in CLOSED if n not in REPORT_SUPPLY)
 SUPPLY_REST_COMMAND = ("python -m pipeline.supply_voltage --scenarios " + " ".join(FIG[n] for n in SUPPLY_REST)
                        + f" --actuators dc_motor_lqr --lower {SUPPLY_V:g} --tol {REPORT_TOL:g} --jobs 2")
