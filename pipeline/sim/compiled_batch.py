@@ -61,6 +61,12 @@ NZ, NP, NA, NC, NK_ROWS, NK_COLS = 7, 8, 9, 14, 2, 5
 K_PLANT, K_ACT, K_CTRL, K_NA, K_NC, K_M, K_REF, K_SPEED, K_ANGLE = range(9)
 #: with a progress label, a batch goes in this many slices of its runs, a line after each
 PROGRESS_CHUNKS = 10
+#: the one specialisation (:func:`_batch_cart`): the kind codes it fixes at compile time -- the
+#: cart-pendulum (its angle the third state), the ideal actuator (no state), a controller without a
+#: state; the entries -1 stay run-time values (the controller's kind, its inputs and reference state;
+#: the motor's speed state, which the ideal actuator does not read)
+CART_KINDS = (PLANT_CART, ACT_IDEAL, -1, 0, 0, -1, -1, -1, 2)
+FIXED_KINDS = tuple(k for k, v in enumerate(CART_KINDS) if v >= 0)
 
 
 # --- the closed loop on tuples -----------------------------------------------------------------
@@ -202,16 +208,46 @@ def _events(m0_fall, m0_sing, z1, off, kd, C, fall_angle):
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _batch(i0, i1, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
            fall_angle, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
-    """Runs ``i0 .. i1 - 1`` of a batch (see :func:`batch_compiled`), in parallel."""
+    """Runs ``i0 .. i1 - 1`` of a batch (see :func:`batch_compiled`), in parallel: every kind."""
     for i in numba.prange(i0, i1):
         _run(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
              n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
 
 
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def _batch_cart(i0, i1, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
+                fall_angle, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+    """:func:`_batch` for the kinds :data:`CART_KINDS` fixes (see :func:`_run_cart`)."""
+    for i in numba.prange(i0, i1):
+        _run_cart(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
+                  fall_angle, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
+
+
 @_jit
 def _run(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
          n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
-    """Run ``i`` of :func:`_batch` (a function of its own: the parallel loop's analysis stays out of it).
+    """Run ``i`` of :func:`_batch` (a function of its own: the parallel loop's analysis stays out of it)."""
+    _steps(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+           n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
+
+
+@_jit
+def _run_cart(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+              n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+    """:func:`_run` with the plant's and actuator's kind codes constants (:data:`CART_KINDS`), the
+    controller's still read at run time. LLVM then drops the other plants' and actuators' code from
+    the step, and the motor's and integral's derivatives are constant zeros: a shorter step with
+    fewer live values, the same operations on the values that remain (the same results, bit for bit)."""
+    kc = (CART_KINDS[K_PLANT], CART_KINDS[K_ACT], kd[K_CTRL], CART_KINDS[K_NA], CART_KINDS[K_NC], kd[K_M], kd[K_REF],
+          kd[K_SPEED], CART_KINDS[K_ANGLE])
+    _steps(i, z0, pp_runs, kc, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+           n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
+
+
+@_inline
+def _steps(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+           n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+    """The steps of run ``i`` (inlined into :func:`_run` and :func:`_run_cart`).
 
     One call site of the step (:func:`_rk4`, inlined): the run's loop either takes its next step
     (``lvl < 0``) or re-takes the step that had an event in ``n_sub`` sub-steps, the one holding
@@ -401,10 +437,11 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
     numba.set_num_threads(threads)
     pp_runs, ap, cpar = np.ascontiguousarray(pp_runs, dtype=float), _padded(ap, NA), _padded(cpar, NC)
     Kt = tuple(float(v) for v in Kp.ravel())
+    kernel = _batch_cart if all(kd[k] == CART_KINDS[k] for k in FIXED_KINDS) else _batch
     cuts = np.linspace(0, n_runs, (PROGRESS_CHUNKS if progress else 1) + 1).round().astype(int)
     for i0, i1 in zip(cuts[:-1], cuts[1:]):
         with np.errstate(all="ignore"):
-            _batch(int(i0), int(i1), z0, pp_runs, kd, ap, cpar, Kt, float(dt), n_steps, rs, us, noise_idx, noise_ts,
+            kernel(int(i0), int(i1), z0, pp_runs, kd, ap, cpar, Kt, float(dt), n_steps, rs, us, noise_idx, noise_ts,
                    noise, sample_every, float(s.fall_angle), int(substeps[0]), int(substeps[1]), rec_every, rec, code,
                    t_event, z_final, peak, steps)
         if progress:
