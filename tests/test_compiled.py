@@ -235,6 +235,25 @@ def test_batch_engines_agree_on_every_kind(name):
     assert c.run_steps == q.run_steps
 
 
+@pytest.mark.parametrize("name", ["noise", "params", "io_edge"])
+def test_cart_kernel_is_the_every_kind_kernel(name, monkeypatch):
+    """The cart-pendulum specialisation (compiled_batch._batch_cart: the plant's and actuator's
+    kind codes compile-time constants) gives what the every-kind kernel gives, bit for bit: it is
+    the same function compiled again, not a second copy of the step."""
+    from pipeline.sim import compiled_batch
+    from pipeline.sim.batch import simulate_batch
+
+    assert compiled_batch._run_cart.py_func.__code__ is compiled_batch._run.py_func.__code__
+    s, runs, dt = _kind_case(name)
+    assert all(compiled_batch.pack_kinds(s)[k] == compiled_batch.CART_KINDS[k] for k in compiled_batch.FIXED_KINDS)
+    c = simulate_batch(s, runs, dt, record=True, engine="compiled")
+    monkeypatch.setattr(compiled_batch, "_batch_cart", compiled_batch._batch)
+    g = simulate_batch(s, runs, dt, record=True, engine="compiled")
+    assert list(c.outcome) == list(g.outcome)
+    for a, b in ((c.z_final, g.z_final), (c.t_event, g.t_event), (c.peak_abs_angle, g.peak_abs_angle), (c.rec, g.rec)):
+        assert np.array_equal(a, b, equal_nan=True)
+
+
 def test_reference_kernel_integrates_the_same_runs():
     """make bench's yardstick (pipeline.sim.batch_reference) does the batch engine's work on ROA
     starts: the same run-steps, and no event exactly where the engine has none."""

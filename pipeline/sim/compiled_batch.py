@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+import types
 from dataclasses import replace
 
 import numba
@@ -67,6 +68,7 @@ PROGRESS_CHUNKS = 10
 #: the motor's speed state, which the ideal actuator does not read)
 CART_KINDS = (PLANT_CART, ACT_IDEAL, -1, 0, 0, -1, -1, -1, 2)
 FIXED_KINDS = tuple(k for k, v in enumerate(CART_KINDS) if v >= 0)
+FIXED = False  # see _run
 
 
 # --- the closed loop on tuples -----------------------------------------------------------------
@@ -226,34 +228,19 @@ def _batch_cart(i0, i1, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_id
 @_jit
 def _run(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
          n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
-    """Run ``i`` of :func:`_batch` (a function of its own: the parallel loop's analysis stays out of it)."""
-    _steps(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
-           n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
-
-
-@_jit
-def _run_cart(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
-              n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
-    """:func:`_run` with the plant's and actuator's kind codes constants (:data:`CART_KINDS`), the
-    controller's still read at run time. LLVM then drops the other plants' and actuators' code from
-    the step, and the motor's and integral's derivatives are constant zeros: a shorter step with
-    fewer live values, the same operations on the values that remain (the same results, bit for bit)."""
-    kc = (CART_KINDS[K_PLANT], CART_KINDS[K_ACT], kd[K_CTRL], CART_KINDS[K_NA], CART_KINDS[K_NC], kd[K_M], kd[K_REF],
-          kd[K_SPEED], CART_KINDS[K_ANGLE])
-    _steps(i, z0, pp_runs, kc, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
-           n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
-
-
-@_inline
-def _steps(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
-           n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
-    """The steps of run ``i`` (inlined into :func:`_run` and :func:`_run_cart`).
+    """Run ``i`` of :func:`_batch` (a function of its own: the parallel loop's analysis stays out of it).
 
     One call site of the step (:func:`_rk4`, inlined): the run's loop either takes its next step
     (``lvl < 0``) or re-takes the step that had an event in ``n_sub`` sub-steps, the one holding
     the first event again, ``depth`` levels (``lvl`` the level, ``j`` the sub-step), as
     pipeline.sim.batch._refine does -- so the step is compiled once.
+
+    :data:`FIXED` is a compile-time constant: False here, True in :func:`_run_cart`, the same
+    function compiled a second time with the kind codes :data:`CART_KINDS` fixes as constants.
     """
+    if FIXED:
+        kd = (CART_KINDS[K_PLANT], CART_KINDS[K_ACT], kd[K_CTRL], CART_KINDS[K_NA], CART_KINDS[K_NC], kd[K_M],
+              kd[K_REF], kd[K_SPEED], CART_KINDS[K_ANGLE])
     angle = kd[K_ANGLE]
     has_sing = kd[K_CTRL] == CTRL_IO or kd[K_CTRL] == CTRL_IO_LYAP
     nz = out_z.shape[1]
@@ -351,11 +338,34 @@ def _steps(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_t
         out_z[i, q] = z[q]
 
 
+def _compiled_copy(fn, name: str, **constants):
+    """``fn`` (a jitted function) compiled again as ``name``, with some of its globals other constants.
+
+    Numba freezes a global's value at compile time, so this is a specialisation without a second
+    copy of the source; the cache files are named after ``name``."""
+    py = fn.py_func
+    g = dict(py.__globals__, **constants)
+    f = types.FunctionType(py.__code__, g, name, py.__defaults__, py.__closure__)
+    f.__qualname__, f.__doc__ = name, f"{py.__qualname__} with {sorted(constants)} fixed"
+    return _jit(f)
+
+
+#: :func:`_run` with the kind codes :data:`CART_KINDS` fixes compile-time constants (see :func:`_batch_cart`)
+_run_cart = _compiled_copy(_run, "_run_cart", FIXED=True)
+
+
 def _padded(values, n: int) -> tuple:
     v = [float(x) for x in np.ravel(values)]
     if len(v) > n:
         raise cm.Unsupported(f"{len(v)} parameters (the batch kernel holds {n})")
     return tuple(v + [0.0] * (n - len(v)))
+
+
+def pack_kinds(setup, ints=None) -> tuple:
+    """The kernel's kind-code tuple (layout ``K_*``) of a setup (``ints``: its :func:`pipeline.sim.compiled.pack`)."""
+    ints = cm.pack(setup)[0] if ints is None else ints
+    return tuple(int(ints[i]) for i in (cm.I_PLANT, cm.I_ACT, cm.I_CTRL, cm.I_NA, cm.I_NC, cm.I_M, cm.I_REF,
+                                        cm.I_SPEED, cm.I_ANGLE))
 
 
 def batch_supports(setup, runs) -> str | None:
@@ -393,8 +403,7 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
             raise ValueError(f"batch dt = {dt:g} s does not divide the controller's sample time")
         sample_every = int(round(q))
     ints, pp, _, _, ap, cpar, K = cm.pack(setup)
-    kd = tuple(int(ints[i]) for i in (cm.I_PLANT, cm.I_ACT, cm.I_CTRL, cm.I_NA, cm.I_NC, cm.I_M, cm.I_REF,
-                                       cm.I_SPEED, cm.I_ANGLE))
+    kd = pack_kinds(setup, ints)
     Kp = np.zeros((NK_ROWS, NK_COLS))
     if ints[cm.I_CTRL] in (CTRL_LQR, CTRL_SERVO):
         Kp[:K.shape[0], :K.shape[1]] = K
