@@ -11,7 +11,9 @@ unpacked once per run into tuples (plant ``P``, actuator ``AP``, controller ``C`
 codes ``kd``), the closed-loop state is a ``NZ``-tuple, and every per-step function takes and
 returns only floats and tuples: nothing is counted, nothing allocated, and LLVM sees plain
 arithmetic. The kind codes stay runtime values (one compiled kernel for every plant x actuator x
-controller, cached on disk), branches the CPU predicts perfectly since they never change in a run.
+controller, cached on disk), with one specialisation: for the cart-pendulum with the ideal actuator,
+the same run function compiled again with the plant's and actuator's codes constants
+(:func:`_batch_cart`), since run-time codes keep every kind's code in the step (docs/engines.md).
 
 The equations are the model's own module-level functions, compiled by :mod:`pipeline.sim.compiled`
 (``compiled.COMPILED``): no second copy. Supported: the cart-pendulum and the two-wheeled pendulum
