@@ -11,7 +11,9 @@ unpacked once per run into tuples (plant ``P``, actuator ``AP``, controller ``C`
 codes ``kd``), the closed-loop state is a ``NZ``-tuple, and every per-step function takes and
 returns only floats and tuples: nothing is counted, nothing allocated, and LLVM sees plain
 arithmetic. The kind codes stay runtime values (one compiled kernel for every plant x actuator x
-controller, cached on disk), branches the CPU predicts perfectly since they never change in a run.
+controller, cached on disk), with one specialisation: for the cart-pendulum with the ideal actuator,
+the same run function compiled again with the plant's and actuator's codes constants
+(:func:`_batch_cart`), since run-time codes keep every kind's code in the step (docs/engines.md).
 
 The equations are the model's own module-level functions, compiled by :mod:`pipeline.sim.compiled`
 (``compiled.COMPILED``): no second copy. Supported: the cart-pendulum and the two-wheeled pendulum
@@ -24,6 +26,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+import types
 from dataclasses import replace
 
 import numba
@@ -61,6 +64,13 @@ NZ, NP, NA, NC, NK_ROWS, NK_COLS = 7, 8, 9, 14, 2, 5
 K_PLANT, K_ACT, K_CTRL, K_NA, K_NC, K_M, K_REF, K_SPEED, K_ANGLE = range(9)
 #: with a progress label, a batch goes in this many slices of its runs, a line after each
 PROGRESS_CHUNKS = 10
+#: the one specialisation (:func:`_batch_cart`): the kind codes it fixes at compile time -- the
+#: cart-pendulum (its angle the third state), the ideal actuator (no state), a controller without a
+#: state; the entries -1 stay run-time values (the controller's kind, its inputs and reference state;
+#: the motor's speed state, which the ideal actuator does not read)
+CART_KINDS = (PLANT_CART, ACT_IDEAL, -1, 0, 0, -1, -1, -1, 2)
+FIXED_KINDS = tuple(k for k, v in enumerate(CART_KINDS) if v >= 0)
+FIXED = False  # see _run
 
 
 # --- the closed loop on tuples -----------------------------------------------------------------
@@ -202,10 +212,19 @@ def _events(m0_fall, m0_sing, z1, off, kd, C, fall_angle):
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _batch(i0, i1, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
            fall_angle, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
-    """Runs ``i0 .. i1 - 1`` of a batch (see :func:`batch_compiled`), in parallel."""
+    """Runs ``i0 .. i1 - 1`` of a batch (see :func:`batch_compiled`), in parallel: every kind."""
     for i in numba.prange(i0, i1):
         _run(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
              n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def _batch_cart(i0, i1, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
+                fall_angle, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+    """:func:`_batch` for the kinds :data:`CART_KINDS` fixes (see :func:`_run_cart`)."""
+    for i in numba.prange(i0, i1):
+        _run_cart(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
+                  fall_angle, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
 
 
 @_jit
@@ -217,7 +236,13 @@ def _run(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts,
     (``lvl < 0``) or re-takes the step that had an event in ``n_sub`` sub-steps, the one holding
     the first event again, ``depth`` levels (``lvl`` the level, ``j`` the sub-step), as
     pipeline.sim.batch._refine does -- so the step is compiled once.
+
+    :data:`FIXED` is a compile-time constant: False here, True in :func:`_run_cart`, the same
+    function compiled a second time with the kind codes :data:`CART_KINDS` fixes as constants.
     """
+    if FIXED:
+        kd = (CART_KINDS[K_PLANT], CART_KINDS[K_ACT], kd[K_CTRL], CART_KINDS[K_NA], CART_KINDS[K_NC], kd[K_M],
+              kd[K_REF], kd[K_SPEED], CART_KINDS[K_ANGLE])
     angle = kd[K_ANGLE]
     has_sing = kd[K_CTRL] == CTRL_IO or kd[K_CTRL] == CTRL_IO_LYAP
     nz = out_z.shape[1]
@@ -315,11 +340,34 @@ def _run(i, z0, pp_runs, kd, AP, C, K, dt, n_steps, rs, us, noise_idx, noise_ts,
         out_z[i, q] = z[q]
 
 
+def _compiled_copy(fn, name: str, **constants):
+    """``fn`` (a jitted function) compiled again as ``name``, with some of its globals other constants.
+
+    Numba freezes a global's value at compile time, so this is a specialisation without a second
+    copy of the source; the cache files are named after ``name``."""
+    py = fn.py_func
+    g = dict(py.__globals__, **constants)
+    f = types.FunctionType(py.__code__, g, name, py.__defaults__, py.__closure__)
+    f.__qualname__, f.__doc__ = name, f"{py.__qualname__} with {sorted(constants)} fixed"
+    return _jit(f)
+
+
+#: :func:`_run` with the kind codes :data:`CART_KINDS` fixes compile-time constants (see :func:`_batch_cart`)
+_run_cart = _compiled_copy(_run, "_run_cart", FIXED=True)
+
+
 def _padded(values, n: int) -> tuple:
     v = [float(x) for x in np.ravel(values)]
     if len(v) > n:
         raise cm.Unsupported(f"{len(v)} parameters (the batch kernel holds {n})")
     return tuple(v + [0.0] * (n - len(v)))
+
+
+def pack_kinds(setup, ints=None) -> tuple:
+    """The kernel's kind-code tuple (layout ``K_*``) of a setup (``ints``: its :func:`pipeline.sim.compiled.pack`)."""
+    ints = cm.pack(setup)[0] if ints is None else ints
+    return tuple(int(ints[i]) for i in (cm.I_PLANT, cm.I_ACT, cm.I_CTRL, cm.I_NA, cm.I_NC, cm.I_M, cm.I_REF,
+                                        cm.I_SPEED, cm.I_ANGLE))
 
 
 def batch_supports(setup, runs) -> str | None:
@@ -357,8 +405,7 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
             raise ValueError(f"batch dt = {dt:g} s does not divide the controller's sample time")
         sample_every = int(round(q))
     ints, pp, _, _, ap, cpar, K = cm.pack(setup)
-    kd = tuple(int(ints[i]) for i in (cm.I_PLANT, cm.I_ACT, cm.I_CTRL, cm.I_NA, cm.I_NC, cm.I_M, cm.I_REF,
-                                       cm.I_SPEED, cm.I_ANGLE))
+    kd = pack_kinds(setup, ints)
     Kp = np.zeros((NK_ROWS, NK_COLS))
     if ints[cm.I_CTRL] in (CTRL_LQR, CTRL_SERVO):
         Kp[:K.shape[0], :K.shape[1]] = K
@@ -401,10 +448,11 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
     numba.set_num_threads(threads)
     pp_runs, ap, cpar = np.ascontiguousarray(pp_runs, dtype=float), _padded(ap, NA), _padded(cpar, NC)
     Kt = tuple(float(v) for v in Kp.ravel())
+    kernel = _batch_cart if all(kd[k] == CART_KINDS[k] for k in FIXED_KINDS) else _batch
     cuts = np.linspace(0, n_runs, (PROGRESS_CHUNKS if progress else 1) + 1).round().astype(int)
     for i0, i1 in zip(cuts[:-1], cuts[1:]):
         with np.errstate(all="ignore"):
-            _batch(int(i0), int(i1), z0, pp_runs, kd, ap, cpar, Kt, float(dt), n_steps, rs, us, noise_idx, noise_ts,
+            kernel(int(i0), int(i1), z0, pp_runs, kd, ap, cpar, Kt, float(dt), n_steps, rs, us, noise_idx, noise_ts,
                    noise, sample_every, float(s.fall_angle), int(substeps[0]), int(substeps[1]), rec_every, rec, code,
                    t_event, z_final, peak, steps)
         if progress:
