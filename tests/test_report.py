@@ -29,6 +29,56 @@ def test_compose_run_equals_hydra_compose(overrides):
     assert to_plain(compose_run(overrides)) == to_plain(compose(overrides))
 
 
+#: one composition per plant, actuator and config name the report composes
+SESSION_CASES = [("config", ["scenario=fig09_step_reference"]),
+                 ("config", ["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"]),
+                 ("config", ["scenario=tw_push"]),
+                 ("roa", ["plant=two_wheel", "actuator=pwm_driver", "controller=servo_lqr", "roa/grid=two_wheel_psi"]),
+                 ("robustness", ["scenario=fig09_step_reference", "robustness.n=30"])]
+
+
+def _composed(cases):
+    return [to_plain(compose(overrides, config_name=name)) for name, overrides in cases]
+
+
+def _error(overrides):
+    with pytest.raises(Exception) as info:
+        compose(overrides)
+    return type(info.value), str(info.value)
+
+
+def test_a_composition_session_composes_what_hydra_composes():
+    from hydra._internal.config_repository import ConfigRepository
+
+    from pipeline.setup.config import composition_session
+
+    hydra_load = ConfigRepository.load_config
+    alone = _composed(SESSION_CASES)
+    bad = ["scenario=no_such_scenario"]
+    error = _error(bad)
+    with composition_session():
+        assert ConfigRepository.load_config is not hydra_load  # the files are read once
+        first, again = _composed(SESSION_CASES), _composed(SESSION_CASES[::-1])[::-1]  # the second from memory
+        assert _error(bad) == error
+    assert first == again == alone
+    assert ConfigRepository.load_config is hydra_load
+
+
+def test_a_composition_session_without_hydras_internal_composes_as_hydra_does(monkeypatch):
+    import sys
+
+    from hydra._internal.config_repository import ConfigRepository
+
+    from pipeline.setup.config import composition_session
+
+    alone = _composed(SESSION_CASES[:2])
+    hydra_load = ConfigRepository.load_config
+    monkeypatch.setitem(sys.modules, "hydra._internal.config_repository", None)  # as if Hydra moved it
+    with composition_session():
+        assert ConfigRepository.load_config is hydra_load
+        assert _composed(SESSION_CASES[:2]) == alone
+
+
 @pytest.mark.parametrize("overrides", [["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"],
                                        ["scenario=tw_balance_tilt5_zoh"], ["scenario=fig04_impulse"]])
 def test_yaml_of_is_omegaconfs_yaml(overrides):
@@ -49,6 +99,29 @@ def test_compose_run_rejects_what_hydra_rejects(bad):
     with pytest.raises(Exception) as hydras:
         compose(bad)
     assert type(ours.value) is type(hydras.value)
+
+
+def test_a_worker_builds_the_compiled_engine_whose_lock_is_free(monkeypatch, tmp_path):
+    import fcntl
+
+    from pipeline.report import cache
+
+    done = []
+    monkeypatch.setattr(cache, "_warm_single", lambda: done.append("single"))
+    monkeypatch.setattr(cache, "_warm_batch", lambda: done.append("batch"))
+    monkeypatch.setattr("pipeline.sim.compiled.CACHE_DIR", tmp_path)
+    cache._compiled_once()  # not a pool worker: compiles on first use, as before
+    assert done == []
+    monkeypatch.setitem(cache._WARMED, "pending", True)
+    with open(tmp_path / "report-single.lock", "w") as other:  # another worker compiles the single-run engine
+        fcntl.flock(other, fcntl.LOCK_EX)
+        import threading
+
+        threading.Timer(0.5, fcntl.flock, (other, fcntl.LOCK_UN)).start()
+        cache._compiled_once()
+    assert done == ["batch", "single"]
+    cache._compiled_once()  # once per worker
+    assert done == ["batch", "single"]
 
 
 def test_cache_miss_then_hit_returns_the_same_trajectory(tmp_path):

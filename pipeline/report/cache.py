@@ -528,6 +528,81 @@ def load_entry(res: RunResult, cache_dir: Path) -> RunResult:
     return res
 
 
+#: what the warm-up runs through each compiled engine: one short run, and two starts of the batch kernel
+#: recorded and not (the report's runs, supply rows, regions and Monte Carlo need no other compilation)
+_WARM_RUN = ("scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled")
+_WARM_BATCH = ("scenario=fig05_release_5deg", "sim.t_end=0.1")
+
+
+def _warm_single() -> None:
+    from pipeline.setup.scenario import run
+
+    run(compose_run(_WARM_RUN))
+
+
+def _warm_batch() -> None:
+    from pipeline.setup.scenario import build_setup
+    from pipeline.sim.batch import Runs, simulate_batch
+
+    s = build_setup(compose_run(_WARM_BATCH)).setup
+    for record in (False, True):
+        simulate_batch(s, Runs(np.array([s.x0, s.x0])), record=record, engine="compiled")
+
+
+#: set in each pool worker (:func:`_worker_init`); the main process (``n_jobs=1``: tests) compiles on first use
+_WARMED = {"pending": False}
+
+
+def _lock_free(fh) -> bool:
+    import fcntl
+
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return True
+    except BlockingIOError:
+        return False
+
+
+def _compiled_once() -> None:
+    """Before a pool worker's first simulation or task: the compiled engine (pipeline/sim/compiled.py)
+    and the batch kernel (compiled_batch.py) loaded, each compiled by one worker only. numba's disk
+    cache helps only a process that starts after its files were written, so on a fresh clone the
+    report's workers would compile the same code at the same time (twice the CPU); here each engine's
+    compilation holds a lock in the numba cache directory, and a worker that finds one engine's lock
+    taken builds the other first. With the cache warm a worker only loads both, as its first run and
+    task would. Without ``fcntl`` (not POSIX) each compiles on first use as before."""
+    if not _WARMED["pending"]:
+        return
+    _WARMED["pending"] = False
+    try:
+        import fcntl
+
+        from pipeline.sim.compiled import CACHE_DIR as NUMBA_DIR
+    except ImportError:
+        return
+    todo = {"single": _warm_single, "batch": _warm_batch}
+    try:
+        NUMBA_DIR.mkdir(parents=True, exist_ok=True)
+        handles = {name: open(NUMBA_DIR / f"report-{name}.lock", "w") for name in todo}
+    except OSError:
+        return
+    try:
+        while todo:
+            name = next((n for n in todo if _lock_free(handles[n])), None)
+            if name is None:  # both taken: wait for the first
+                name = next(iter(todo))
+                fcntl.flock(handles[name], fcntl.LOCK_EX)
+            try:
+                todo.pop(name)()
+            finally:
+                fcntl.flock(handles[name], fcntl.LOCK_UN)
+    except Exception as exc:  # noqa: BLE001 - the job then compiles on its own, or reports what fails
+        warn(f"compiled engines not warmed: {error_line(exc)}")
+    finally:
+        for fh in handles.values():
+            fh.close()
+
+
 def _simulate_job(plain, key, cache_dir):
     if (Path(cache_dir) / key).is_dir():  # a task in another worker simulated it meanwhile
         try:
@@ -536,12 +611,14 @@ def _simulate_job(plain, key, cache_dir):
         except CorruptEntry as exc:
             warn(f"cache entry {key[:16]} {exc}; recomputed")
             discard_entry(Path(cache_dir), key)
+    _compiled_once()
     return simulate_entry(plain, key, Path(cache_dir))
 
 
 def _task_job(task: Task, cache_dir: str) -> tuple[str, float, float]:
     """``(progress line, wall seconds, CPU seconds)`` of one task in a worker."""
     t0, c0 = time.perf_counter(), time.process_time()
+    _compiled_once()  # counted in the task's seconds: its first use of an engine paid it before
     try:
         line = task.fn(cache_dir, *task.args)
     except Exception as exc:  # noqa: BLE001 - the item that needs it reports the failure when built
@@ -619,6 +696,7 @@ def _worker_init(parent: int, pdeathsig: bool) -> None:
             pass
     if os.getppid() != parent:  # the parent died before prctl took effect
         os._exit(1)
+    _WARMED["pending"] = True
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="watch-parent").start()
 
 

@@ -264,12 +264,20 @@ def build_ambiguity(ctx: Context, item: reg.AmbiguityItem) -> dict:
 
 def build(out: Path | str = OUT_DIR, cache_dir: Path | str = CACHE_DIR, n_jobs: int | None = None,
           progress=print) -> dict:
-    """Build the report; returns the summary written to ``report.json``."""
+    """Build the report; returns the summary written to ``report.json``. Its ~40 Hydra
+    compositions share one initialisation and one reading of ``conf/`` (and so do the pool's
+    workers, forked inside the session)."""
+    from pipeline.setup.config import composition_session
+
+    with composition_session():
+        return _build(Path(out), cache_dir, n_jobs, progress)
+
+
+def _build(out: Path, cache_dir: Path | str, n_jobs: int | None, progress) -> dict:
     from pipeline.report import provenance, render
 
     t0 = time.perf_counter()
     marks = _Marks()
-    out = Path(out)
     load_items()
     marks("items_loaded")
     with Runner(cache_dir, n_jobs=n_jobs, progress=progress) as runner:

@@ -8,6 +8,7 @@ as a sweeper's comma list, so a CLI sweep and the report share one grid.
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 from pathlib import Path
@@ -63,14 +64,75 @@ _register_resolvers()
 
 
 def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "config") -> DictConfig:
-    """The config ``python -m pipeline.run <overrides>`` would see (without ``hydra.*``)."""
+    """The config ``python -m pipeline.run <overrides>`` would see (without ``hydra.*``).
+
+    Inside :func:`composition_session` Hydra is initialised once and each config file is read once."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
+    if _SESSION["hydra"] is not None and GlobalHydra.instance().hydra is _SESSION["hydra"]:
+        return hydra_compose(config_name=config_name, overrides=list(overrides))
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return hydra_compose(config_name=config_name, overrides=list(overrides))
+
+
+#: the open :func:`composition_session`: its Hydra instance (None: none open)
+_SESSION: dict = {"hydra": None}
+
+
+def _memoized_loading():
+    """``(owner, saved)``: Hydra's ``ConfigRepository.load_config`` replaced by one that reads each
+    (search path, config) once and hands out deep copies -- what Hydra's own per-composition
+    ``CachingConfigRepository`` does, kept across compositions. ``(None, None)`` where that internal
+    (hydra-core pinned in constraints.txt) is missing: compositions then read their files as always."""
+    import copy
+
+    try:
+        from hydra._internal.config_repository import ConfigRepository as owner
+    except ImportError:  # another Hydra layout
+        return None, None
+    saved = owner.__dict__.get("load_config")
+    if saved is None:
+        return None, None
+    memo: dict = {}
+
+    def load_config(self, config_path):
+        # the sources are part of the key: a search path that differs reads its own files
+        key = (tuple((type(s).__name__, s.provider, s.path) for s in self.get_sources()), config_path)
+        if key not in memo:
+            memo[key] = saved(self, config_path)
+        return copy.deepcopy(memo[key])  # Hydra mutates what it loads (schema merge, defaults list)
+
+    owner.load_config = load_config
+    return owner, saved
+
+
+@contextlib.contextmanager
+def composition_session():
+    """Within the block, :func:`compose` uses one Hydra initialisation and reads every ``conf/``
+    file once (the report composes ~40 group sets; without the session each re-reads and
+    re-parses the same YAML files). The files must not change inside the block. The compositions
+    are Hydra's own and equal those outside a session (tests/test_report_cache.py). Re-entrant;
+    a process forked inside the block (the report's pool) inherits it."""
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    if _SESSION["hydra"] is not None:
+        yield
+        return
+    owner, saved = _memoized_loading()
+    GlobalHydra.instance().clear()
+    init = initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3")
+    _SESSION["hydra"] = GlobalHydra.instance().hydra
+    try:
+        yield
+    finally:
+        _SESSION["hydra"] = None
+        init.__exit__(None, None, None)
+        if owner is not None:
+            owner.load_config = saved
 
 
 def scenario_names() -> list[str]:
