@@ -337,3 +337,32 @@ def test_summary_comes_first_and_reads_the_built_results(tmp_path, monkeypatch):
     assert any(s.endswith("8 of 8") for s in r41["ideal"]) and any(s.endswith("0 of 8") for s in r41["ideal"])
     assert rows["c1 stability limit"]["error"].startswith("not built")   # its table is not in this build
     assert 'id="summary"' in (out / "report.md").read_text()
+
+
+def test_figures_without_svg_when_the_conf_leaves_it_out(tmp_path, monkeypatch):
+    rp.load_items()
+    figs = {f.id: f for f in reg.FIGURES}
+    monkeypatch.setattr(reg, "FIGURES", [figs["fig09"]])
+    for kind in ("CLAIMS", "TABLES", "AMBIGUITIES"):
+        monkeypatch.setattr(reg, kind, [])
+    monkeypatch.setattr(rp, "figure_formats", lambda: ("png",))
+    out = tmp_path / "report"
+    summary = rp.build(out, tmp_path / "cache", n_jobs=1, progress=lambda s: None)
+    assert (out / "figures" / "fig09.png").exists() and not (out / "figures" / "fig09.svg").exists()
+    assert summary["figures"]["fig09"]["svg"] is None
+    html = (out / "index.html").read_text()
+    assert '<a href="figures/fig09.png"><img src="figures/fig09.png"' in html and "fig09.svg" not in html
+
+
+@pytest.mark.parametrize("formats", [["svg"], ["png", "pdf"], "png", ["png", "png"]])
+def test_figure_formats_that_cannot_be_used_are_one_line_exit_2(tmp_path, monkeypatch, capsys, formats):
+    import pipeline.setup.config as config
+    from pipeline.report.__main__ import main
+
+    settings = config.report_settings
+    monkeypatch.setattr(config, "report_settings",
+                        lambda name: {"formats": formats} if name == "figures" else settings(name))
+    assert main(["--out", str(tmp_path / "report"), "--cache", str(tmp_path / "cache")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: conf/report/figures.yaml: formats") and "\n" not in err
+    assert not (tmp_path / "report").exists() and not (tmp_path / "cache").exists()

@@ -43,14 +43,14 @@ SAVE_KWARGS = {"png": {"metadata": {"Software": None}}, "svg": {"metadata": {"Da
 COLORS = ("C0", "C3", "C2", "C1", "C4")
 
 
-def save(fig, base: Path) -> dict[str, Path]:
-    """``base.png`` and ``base.svg``, each written to a unique temporary name beside it and renamed
-    into place (two reports saving the same figure at once both succeed); closes the figure."""
+def save(fig, base: Path, formats: tuple[str, ...] = ("png", "svg")) -> dict[str, Path]:
+    """``base.png`` and ``base.svg`` (``formats``), each written to a unique temporary name beside it
+    and renamed into place (two reports saving the same figure at once both succeed); closes the figure."""
     base.parent.mkdir(parents=True, exist_ok=True)
     out = {}
     try:
         with plt.style.context(STYLE, after_reset=True):
-            for ext in ("png", "svg"):
+            for ext in formats:
                 path = base.with_suffix(f".{ext}")
                 fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
                 try:

@@ -27,8 +27,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"report: {args.out / 'index.html'} is up to date (inputs and files match "
               f"{args.out / stamp.STAMP}); nothing rebuilt")
         return 0
-    from pipeline.report.report import build
+    from pipeline.core.validation import ConfigError
+    from pipeline.report.report import build, figure_formats
 
+    try:
+        figure_formats()
+    except ConfigError as exc:  # bad input: one line, exit 2, nothing written
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     stamp.clear(args.out)
     summary = build(args.out, args.cache, args.jobs)
     if summary["failures"]:

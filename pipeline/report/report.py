@@ -130,9 +130,25 @@ def collect_runs(ctx: Context, built: Built) -> list[Run]:
     return list(dict.fromkeys(runs))
 
 
+#: the files a static figure may be saved in; png is the one the pages embed
+FIGURE_FORMATS = ("png", "svg")
+
+
+def figure_formats() -> tuple[str, ...]:
+    """``conf/report/figures.yaml``'s ``formats``: png, and svg unless left out (ConfigError otherwise)."""
+    from pipeline.core.validation import ConfigError
+    from pipeline.setup.config import report_settings
+
+    formats = report_settings("figures").get("formats")
+    if (not isinstance(formats, list) or "png" not in formats or len(set(formats)) != len(formats)
+            or not set(formats) <= set(FIGURE_FORMATS)):
+        raise ConfigError(f"conf/report/figures.yaml: formats must list png and optionally svg, got {formats!r}")
+    return tuple(f for f in FIGURE_FORMATS if f in formats)
+
+
 def prepare_figure(ctx: Context, item: reg.FigureItem, out: Path) -> tuple[dict, tuple | None]:
     """The figure's entry and, unless its image is up to date, the drawing job
-    ``(item, trajectories, extra, base, key)`` for :func:`draw_figure`."""
+    ``(item, trajectories, extra, base, key, formats)`` for :func:`draw_figure`."""
     from pipeline.report.figures import thesis_title
 
     entry = {"id": item.id, "section": item.section, "title": item.title, "caption": item.caption,
@@ -153,16 +169,20 @@ def prepare_figure(ctx: Context, item: reg.FigureItem, out: Path) -> tuple[dict,
         shown = reg.FigureItem(**{**item.__dict__, "title": entry["title"], "data": None})
         extra = item.data(ctx) if item.data else {}
         base = out / ("animations" if item.media == "animation" else "figures") / item.id
-        files = [base.with_suffix(f".{ext}") for ext in (("gif",) if item.media == "animation" else ("png", "svg"))]
+        formats = ("gif",) if item.media == "animation" else figure_formats()
+        files = [base.with_suffix(f".{ext}") for ext in formats]
         stamp = base.with_suffix(".key")
         entry.update({p.suffix[1:]: p.relative_to(out).as_posix() for p in files})
+        if item.media != "animation":
+            entry.setdefault("svg", None)  # formats: [png]
         # the image is a function of the data, the title and the report code: re-draw only if one changed.
         # The runs enter by content (each entry's digest: the sha256 of its verified manifest, which holds
         # the sha256 of its trajectory), so an entry recomputed or changed re-draws its figure.
         key = data_hash({"title": entry["title"], "runs": [ctx.result(r).digest for r in item.runs.values()],
-                         "extra": extra, "code": report_version()})
+                         "extra": extra, "code": report_version(),
+                         **({"formats": list(formats)} if formats != FIGURE_FORMATS else {})})
         entry["cached"] = stamp.exists() and stamp.read_text() == key and all(p.exists() for p in files)
-        return entry, None if entry["cached"] else (shown, trajectories, extra, base, key)
+        return entry, None if entry["cached"] else (shown, trajectories, extra, base, key, formats)
     except Exception as exc:
         entry["error"] = error_line(exc)
         entry["traceback"] = traceback.format_exc(limit=4)
@@ -170,19 +190,19 @@ def prepare_figure(ctx: Context, item: reg.FigureItem, out: Path) -> tuple[dict,
 
 
 def draw_figure(job: tuple) -> str | None:
-    """Draw and save one figure (``png`` and ``svg``, or an animation's ``gif``, then the ``.key`` stamp);
-    an error message or None."""
+    """Draw and save one figure (``png`` and ``svg`` as ``conf/report/figures.yaml`` says, or an animation's
+    ``gif``, then the ``.key`` stamp); an error message or None."""
     from pipeline.plots.animation import save_gif
     from pipeline.plots.style import save
     from pipeline.report.figures import render
 
-    item, trajectories, extra, base, key = job
+    item, trajectories, extra, base, key, formats = job
     try:
         drawn = render(item, trajectories, extra)
         if item.media == "animation":
             save_gif(drawn, base.with_suffix(".gif"))
         else:
-            save(drawn, base)
+            save(drawn, base, formats)
         write_atomic(base.with_suffix(".key"), key)
         return None
     except Exception as exc:
