@@ -103,25 +103,37 @@ def test_compose_run_rejects_what_hydra_rejects(bad):
 
 def test_a_worker_builds_the_compiled_engine_whose_lock_is_free(monkeypatch, tmp_path):
     import fcntl
+    import threading
 
     from pipeline.report import cache
 
     done = []
-    monkeypatch.setattr(cache, "_warm_single", lambda: done.append("single"))
-    monkeypatch.setattr(cache, "_warm_batch", lambda: done.append("batch"))
+    monkeypatch.setitem(cache._WARMERS, "single", lambda: done.append("single"))
+    monkeypatch.setitem(cache._WARMERS, "batch", lambda: done.append("batch"))
     monkeypatch.setattr("pipeline.sim.compiled.CACHE_DIR", tmp_path)
-    cache._compiled_once()  # not a pool worker: compiles on first use, as before
+    cache._compiled_once(("single", "batch"))  # not a pool worker: compiles on first use, as before
     assert done == []
-    monkeypatch.setitem(cache._WARMED, "pending", True)
+    monkeypatch.setitem(cache._WARMED, "pending", {"single", "batch"})
     with open(tmp_path / "report-single.lock", "w") as other:  # another worker compiles the single-run engine
         fcntl.flock(other, fcntl.LOCK_EX)
-        import threading
-
         threading.Timer(0.5, fcntl.flock, (other, fcntl.LOCK_UN)).start()
-        cache._compiled_once()
+        cache._compiled_once(("single", "batch"))
     assert done == ["batch", "single"]
-    cache._compiled_once()  # once per worker
+    cache._compiled_once(("single", "batch"))  # once per worker
     assert done == ["batch", "single"]
+
+
+def test_a_worker_loads_the_batch_kernel_only_for_a_task(monkeypatch, tmp_path):
+    from pipeline.report import cache
+
+    done = []
+    monkeypatch.setitem(cache._WARMERS, "single", lambda: done.append("single"))
+    monkeypatch.setitem(cache._WARMERS, "batch", lambda: done.append("batch"))
+    monkeypatch.setattr("pipeline.sim.compiled.CACHE_DIR", tmp_path)
+    monkeypatch.setitem(cache._WARMED, "pending", {"single", "batch"})
+    cache._compiled_once(("single",))  # a run
+    cache._compiled_once(("single", "batch"))  # then a task
+    assert done == ["single", "batch"]
 
 
 def test_cache_miss_then_hit_returns_the_same_trajectory(tmp_path):
@@ -347,6 +359,8 @@ def test_figures_without_svg_when_the_conf_leaves_it_out(tmp_path, monkeypatch):
         monkeypatch.setattr(reg, kind, [])
     monkeypatch.setattr(rp, "figure_formats", lambda: ("png",))
     out = tmp_path / "report"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "fig09.svg").write_text("<svg/>")  # from a build with both formats
     summary = rp.build(out, tmp_path / "cache", n_jobs=1, progress=lambda s: None)
     assert (out / "figures" / "fig09.png").exists() and not (out / "figures" / "fig09.svg").exists()
     assert summary["figures"]["fig09"]["svg"] is None

@@ -549,8 +549,10 @@ def _warm_batch() -> None:
         simulate_batch(s, Runs(np.array([s.x0, s.x0])), record=record, engine="compiled")
 
 
-#: set in each pool worker (:func:`_worker_init`); the main process (``n_jobs=1``: tests) compiles on first use
-_WARMED = {"pending": False}
+#: the engines a pool worker has still to load (set by :func:`_worker_init`); the main process
+#: (``n_jobs=1``: tests) compiles on first use
+_WARMED: dict = {"pending": set()}
+_WARMERS = {"single": _warm_single, "batch": _warm_batch}
 
 
 def _lock_free(fh) -> bool:
@@ -563,24 +565,26 @@ def _lock_free(fh) -> bool:
         return False
 
 
-def _compiled_once() -> None:
-    """Before a pool worker's first simulation or task: the compiled engine (pipeline/sim/compiled.py)
-    and the batch kernel (compiled_batch.py) loaded, each compiled by one worker only. numba's disk
-    cache helps only a process that starts after its files were written, so on a fresh clone the
-    report's workers would compile the same code at the same time (twice the CPU); here each engine's
-    compilation holds a lock in the numba cache directory, and a worker that finds one engine's lock
-    taken builds the other first. With the cache warm a worker only loads both, as its first run and
-    task would. Without ``fcntl`` (not POSIX) each compiles on first use as before."""
-    if not _WARMED["pending"]:
+def _compiled_once(engines: tuple[str, ...]) -> None:
+    """Before a pool worker's first simulation (``single``) or task (``single``, ``batch``): the
+    compiled engine (pipeline/sim/compiled.py) and the batch kernel (compiled_batch.py) loaded, each
+    compiled by one worker only. numba's disk cache helps only a process that starts after its files
+    were written, so on a fresh clone the report's workers would compile the same code at the same
+    time (twice the CPU); here each engine's compilation holds a lock in the numba cache directory,
+    and a worker that finds one engine's lock taken builds the other first. With the cache warm a
+    worker only loads them, as its first run and task would. The batch kernel only before a task:
+    a plain run never starts numba's parallel threads, which a worker forked from a process that
+    already ran them must not (tests). Without ``fcntl`` (not POSIX) each compiles on first use."""
+    todo = [e for e in engines if e in _WARMED["pending"]]
+    if not todo:
         return
-    _WARMED["pending"] = False
+    _WARMED["pending"] -= set(todo)
     try:
         import fcntl
 
         from pipeline.sim.compiled import CACHE_DIR as NUMBA_DIR
     except ImportError:
         return
-    todo = {"single": _warm_single, "batch": _warm_batch}
     try:
         NUMBA_DIR.mkdir(parents=True, exist_ok=True)
         handles = {name: open(NUMBA_DIR / f"report-{name}.lock", "w") for name in todo}
@@ -589,11 +593,12 @@ def _compiled_once() -> None:
     try:
         while todo:
             name = next((n for n in todo if _lock_free(handles[n])), None)
-            if name is None:  # both taken: wait for the first
-                name = next(iter(todo))
+            if name is None:  # every one taken: wait for the first
+                name = todo[0]
                 fcntl.flock(handles[name], fcntl.LOCK_EX)
             try:
-                todo.pop(name)()
+                todo.remove(name)
+                _WARMERS[name]()
             finally:
                 fcntl.flock(handles[name], fcntl.LOCK_UN)
     except Exception as exc:  # noqa: BLE001 - the job then compiles on its own, or reports what fails
@@ -611,14 +616,14 @@ def _simulate_job(plain, key, cache_dir):
         except CorruptEntry as exc:
             warn(f"cache entry {key[:16]} {exc}; recomputed")
             discard_entry(Path(cache_dir), key)
-    _compiled_once()
+    _compiled_once(("single",))
     return simulate_entry(plain, key, Path(cache_dir))
 
 
 def _task_job(task: Task, cache_dir: str) -> tuple[str, float, float]:
     """``(progress line, wall seconds, CPU seconds)`` of one task in a worker."""
     t0, c0 = time.perf_counter(), time.process_time()
-    _compiled_once()  # counted in the task's seconds: its first use of an engine paid it before
+    _compiled_once(("single", "batch"))  # in the task's seconds: its first use of an engine paid it before
     try:
         line = task.fn(cache_dir, *task.args)
     except Exception as exc:  # noqa: BLE001 - the item that needs it reports the failure when built
@@ -696,7 +701,7 @@ def _worker_init(parent: int, pdeathsig: bool) -> None:
             pass
     if os.getppid() != parent:  # the parent died before prctl took effect
         os._exit(1)
-    _WARMED["pending"] = True
+    _WARMED["pending"] = set(_WARMERS)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="watch-parent").start()
 
 

@@ -203,6 +203,8 @@ def draw_figure(job: tuple) -> str | None:
             save_gif(drawn, base.with_suffix(".gif"))
         else:
             save(drawn, base, formats)
+            for ext in set(FIGURE_FORMATS) - set(formats):  # an SVG of a build before formats: [png]
+                base.with_suffix(f".{ext}").unlink(missing_ok=True)
         write_atomic(base.with_suffix(".key"), key)
         return None
     except Exception as exc:
