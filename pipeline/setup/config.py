@@ -114,7 +114,7 @@ def composition_session():
     """Within the block, :func:`compose` uses one Hydra initialisation and reads every ``conf/``
     file once (the report composes ~40 group sets; without the session each re-reads and
     re-parses the same YAML files). The files must not change inside the block. The compositions
-    are Hydra's own and equal those outside a session (tests/test_report_cache.py). Re-entrant;
+    are Hydra's own and equal those outside a session (tests/test_report.py). Re-entrant;
     a process forked inside the block (the report's pool) inherits it."""
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
@@ -122,11 +122,12 @@ def composition_session():
     if _SESSION["hydra"] is not None:
         yield
         return
-    owner, saved = _memoized_loading()
     GlobalHydra.instance().clear()
     init = initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3")
     _SESSION["hydra"] = GlobalHydra.instance().hydra
+    owner, saved = None, None
     try:
+        owner, saved = _memoized_loading()
         yield
     finally:
         _SESSION["hydra"] = None
