@@ -29,6 +29,56 @@ def test_compose_run_equals_hydra_compose(overrides):
     assert to_plain(compose_run(overrides)) == to_plain(compose(overrides))
 
 
+#: one composition per plant, actuator and config name the report composes
+SESSION_CASES = [("config", ["scenario=fig09_step_reference"]),
+                 ("config", ["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"]),
+                 ("config", ["scenario=tw_push"]),
+                 ("roa", ["plant=two_wheel", "actuator=pwm_driver", "controller=servo_lqr", "roa/grid=two_wheel_psi"]),
+                 ("robustness", ["scenario=fig09_step_reference", "robustness.n=30"])]
+
+
+def _composed(cases):
+    return [to_plain(compose(overrides, config_name=name)) for name, overrides in cases]
+
+
+def _error(overrides):
+    with pytest.raises(Exception) as info:
+        compose(overrides)
+    return type(info.value), str(info.value)
+
+
+def test_a_composition_session_composes_what_hydra_composes():
+    from hydra._internal.config_repository import ConfigRepository
+
+    from pipeline.setup.config import composition_session
+
+    hydra_load = ConfigRepository.load_config
+    alone = _composed(SESSION_CASES)
+    bad = ["scenario=no_such_scenario"]
+    error = _error(bad)
+    with composition_session():
+        assert ConfigRepository.load_config is not hydra_load  # the files are read once
+        first, again = _composed(SESSION_CASES), _composed(SESSION_CASES[::-1])[::-1]  # the second from memory
+        assert _error(bad) == error
+    assert first == again == alone
+    assert ConfigRepository.load_config is hydra_load
+
+
+def test_a_composition_session_without_hydras_internal_composes_as_hydra_does(monkeypatch):
+    import sys
+
+    from hydra._internal.config_repository import ConfigRepository
+
+    from pipeline.setup.config import composition_session
+
+    alone = _composed(SESSION_CASES[:2])
+    hydra_load = ConfigRepository.load_config
+    monkeypatch.setitem(sys.modules, "hydra._internal.config_repository", None)  # as if Hydra moved it
+    with composition_session():
+        assert ConfigRepository.load_config is hydra_load
+        assert _composed(SESSION_CASES[:2]) == alone
+
+
 @pytest.mark.parametrize("overrides", [["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"],
                                        ["scenario=tw_balance_tilt5_zoh"], ["scenario=fig04_impulse"]])
 def test_yaml_of_is_omegaconfs_yaml(overrides):
@@ -49,6 +99,41 @@ def test_compose_run_rejects_what_hydra_rejects(bad):
     with pytest.raises(Exception) as hydras:
         compose(bad)
     assert type(ours.value) is type(hydras.value)
+
+
+def test_a_worker_builds_the_compiled_engine_whose_lock_is_free(monkeypatch, tmp_path):
+    import fcntl
+    import threading
+
+    from pipeline.report import cache
+
+    done = []
+    monkeypatch.setitem(cache._WARMERS, "single", lambda: done.append("single"))
+    monkeypatch.setitem(cache._WARMERS, "batch", lambda: done.append("batch"))
+    monkeypatch.setattr("pipeline.sim.compiled.CACHE_DIR", tmp_path)
+    cache._compiled_once(("single", "batch"))  # not a pool worker: compiles on first use, as before
+    assert done == []
+    monkeypatch.setitem(cache._WARMED, "pending", {"single", "batch"})
+    with open(tmp_path / "report-single.lock", "w") as other:  # another worker compiles the single-run engine
+        fcntl.flock(other, fcntl.LOCK_EX)
+        threading.Timer(0.5, fcntl.flock, (other, fcntl.LOCK_UN)).start()
+        cache._compiled_once(("single", "batch"))
+    assert done == ["batch", "single"]
+    cache._compiled_once(("single", "batch"))  # once per worker
+    assert done == ["batch", "single"]
+
+
+def test_a_worker_loads_the_batch_kernel_only_for_a_task(monkeypatch, tmp_path):
+    from pipeline.report import cache
+
+    done = []
+    monkeypatch.setitem(cache._WARMERS, "single", lambda: done.append("single"))
+    monkeypatch.setitem(cache._WARMERS, "batch", lambda: done.append("batch"))
+    monkeypatch.setattr("pipeline.sim.compiled.CACHE_DIR", tmp_path)
+    monkeypatch.setitem(cache._WARMED, "pending", {"single", "batch"})
+    cache._compiled_once(("single",))  # a run
+    cache._compiled_once(("single", "batch"))  # then a task
+    assert done == ["single", "batch"]
 
 
 def test_cache_miss_then_hit_returns_the_same_trajectory(tmp_path):
@@ -264,3 +349,34 @@ def test_summary_comes_first_and_reads_the_built_results(tmp_path, monkeypatch):
     assert any(s.endswith("8 of 8") for s in r41["ideal"]) and any(s.endswith("0 of 8") for s in r41["ideal"])
     assert rows["c1 stability limit"]["error"].startswith("not built")   # its table is not in this build
     assert 'id="summary"' in (out / "report.md").read_text()
+
+
+def test_figures_without_svg_when_the_conf_leaves_it_out(tmp_path, monkeypatch):
+    rp.load_items()
+    figs = {f.id: f for f in reg.FIGURES}
+    monkeypatch.setattr(reg, "FIGURES", [figs["fig09"]])
+    for kind in ("CLAIMS", "TABLES", "AMBIGUITIES"):
+        monkeypatch.setattr(reg, kind, [])
+    monkeypatch.setattr(rp, "figure_formats", lambda: ("png",))
+    out = tmp_path / "report"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "fig09.svg").write_text("<svg/>")  # from a build with both formats
+    summary = rp.build(out, tmp_path / "cache", n_jobs=1, progress=lambda s: None)
+    assert (out / "figures" / "fig09.png").exists() and not (out / "figures" / "fig09.svg").exists()
+    assert summary["figures"]["fig09"]["svg"] is None
+    html = (out / "index.html").read_text()
+    assert '<a href="figures/fig09.png"><img src="figures/fig09.png"' in html and "fig09.svg" not in html
+
+
+@pytest.mark.parametrize("formats", [["svg"], ["png", "pdf"], "png", ["png", "png"]])
+def test_figure_formats_that_cannot_be_used_are_one_line_exit_2(tmp_path, monkeypatch, capsys, formats):
+    import pipeline.setup.config as config
+    from pipeline.report.__main__ import main
+
+    settings = config.report_settings
+    monkeypatch.setattr(config, "report_settings",
+                        lambda name: {"formats": formats} if name == "figures" else settings(name))
+    assert main(["--out", str(tmp_path / "report"), "--cache", str(tmp_path / "cache")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: conf/report/figures.yaml: formats") and "\n" not in err
+    assert not (tmp_path / "report").exists() and not (tmp_path / "cache").exists()
