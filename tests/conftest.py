@@ -71,12 +71,17 @@ def in_process(module: str, *args: str) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="session", autouse=True)
 def _compiled_engine_built_once():
     """Under pytest-xdist, before a worker's first test: the compiled engine's single-run code
-    (pipeline/sim/compiled.py) and batch kernel (pipeline/sim/compiled_batch.py) are compiled by
-    the first worker to take the lock and loaded from ``.cache/numba`` by the others. Without it,
-    on a fresh clone every worker (and every CLI subprocess started meanwhile) compiles the same
-    code at once, since numba's disk cache only helps a process that starts after the files were
-    written. One process: nothing to share, so the first run compiles as usual."""
-    if not os.environ.get("PYTEST_XDIST_WORKER"):
+    (pipeline/sim/compiled.py) and batch kernel (pipeline/sim/compiled_batch.py) are each compiled
+    by one worker and loaded from ``.cache/numba`` by the others. Without it, on a fresh clone every
+    worker (and every CLI subprocess started meanwhile) compiles the same code at once, since numba's
+    disk cache only helps a process that starts after the files were written.
+
+    One file lock per build, taken one at a time (never two held: no deadlock), worker ``gwN``
+    starting with build ``N mod 2``: on two workers the two compilations run side by side, then
+    each worker takes the other lock, which is free once the other worker's build is written, and
+    loads it. One process: nothing to share, so the first run compiles as usual."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    if not worker:
         yield
         return
     import fcntl
@@ -84,11 +89,19 @@ def _compiled_engine_built_once():
     from pipeline.sim import compiled
 
     compiled.CACHE_DIR.mkdir(parents=True, exist_ok=True)
-    with open(compiled.CACHE_DIR / "xdist-build.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, also if the run raises
-        run(compose(["scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled"]))
-        _build_compiled_batch()
+    builds = [("single", _build_compiled_single), ("batch", _build_compiled_batch)]
+    index = worker.removeprefix("gw")
+    first = int(index) % len(builds) if index.isdigit() else 0
+    for name, build in builds[first:] + builds[:first]:
+        with open(compiled.CACHE_DIR / f"xdist-build-{name}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, also if the build raises
+            build()
     yield
+
+
+def _build_compiled_single() -> None:
+    """One short run through the compiled single-run engine."""
+    run(compose(["scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled"]))
 
 
 def _build_compiled_batch() -> None:

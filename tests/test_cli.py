@@ -2,9 +2,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -15,17 +12,11 @@ from pipeline.setup.config import compose
 from pipeline.setup.scenario import build_setup
 from tests.conftest import in_process
 
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def cli(module: str, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", module, *args], cwd=ROOT, capture_output=True, text=True,
-                          timeout=120)
-
 
 def test_run_writes_trajectory_metrics_and_config(tmp_path):
     out = tmp_path / "fig09"
-    proc = cli("pipeline.cli.run", "scenario=fig09_step_reference", "sim.t_end=5", f"hydra.run.dir={out}")
+    # what the command writes, in this process (the real `python -m pipeline.cli.run`: tests/test_runs.py)
+    proc = in_process("pipeline.cli.run", "scenario=fig09_step_reference", "sim.t_end=5", f"hydra.run.dir={out}")
     assert proc.returncode == 0, proc.stderr
     traj = pd.read_csv(out / "trajectory.csv")
     assert list(traj.columns) == ["t", "x", "x_dot", "theta", "theta_dot", "F", "x_ref"]
@@ -114,7 +105,9 @@ def test_signal_overrides_are_independent():
 
 def test_linearize_writes_matrices_gain_and_poles(tmp_path):
     out = tmp_path / "lin"
-    proc = cli("pipeline.cli.linearize", "controller=lqr", "plant=cart_pendulum_table1", f"hydra.run.dir={out}")
+    # in this process (a real `python -m pipeline.cli.linearize`: tests/test_bad_input.py)
+    proc = in_process("pipeline.cli.linearize", "controller=lqr", "plant=cart_pendulum_table1",
+                      f"hydra.run.dir={out}")
     assert proc.returncode == 0, proc.stderr
     d = json.loads((out / "linearization.json").read_text())
     A, B = np.array(d["A"]), np.array(d["B"])

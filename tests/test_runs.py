@@ -143,15 +143,17 @@ def test_a_crash_after_config_yaml_leaves_no_file_and_a_users_dir_in_place(tmp_p
     assert mine.is_dir() and not any(mine.iterdir())  # no config.yaml / overrides.yaml without trajectory
 
 
-def test_internal_error_with_the_trace_asked_for_removes_only_the_dirs_it_made(tmp_path):
+def test_internal_error_with_the_trace_asked_for_removes_only_the_dirs_it_made(tmp_path, monkeypatch):
+    import pipeline.cli.run as r
+
+    def run_record(cfg):  # an unforeseen failure inside the task
+        raise ZeroDivisionError("float division by zero")
+
+    # in this process, as the crash above: the trace and the clean-up are the command's, not the interpreter's
+    monkeypatch.setattr(r, "run_record", run_record)
+    monkeypatch.setenv("PENDULUM_TRACEBACK", "1")
     out = tmp_path / "new" / "a" / "b"
-    body = """
-        import sys, pipeline.cli.run as r
-        def run_record(cfg):
-            raise ZeroDivisionError("float division by zero")
-        r.run_record = run_record
-        """
-    proc = crashing(tmp_path, body, f"hydra.run.dir={out}", env={"PENDULUM_TRACEBACK": "1"})
+    proc = in_process("pipeline.cli.run", f"hydra.run.dir={out}")
     assert proc.returncode == 2
     assert "Traceback" in proc.stderr and "ZeroDivisionError" in proc.stderr
     assert proc.stderr.strip().splitlines()[-1].startswith("error: internal: ZeroDivisionError: float division")

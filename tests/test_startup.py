@@ -19,29 +19,7 @@ ROOT = Path(__file__).resolve().parent.parent
 NOT_IN_A_RUN = ("control", "matplotlib", "matplotlib.pyplot", "scipy.signal", "scipy.integrate", "pipeline.sim.batch", "joblib",
                 "pipeline.analysis", "pipeline.plots", "pipeline.report", "jinja2")
 
-CHECK = f"""
-import sys
-from pipeline.cli import run
-from pipeline.setup.config import compose
-from pipeline.setup.scenario import run_record
-record = run_record(compose(["scenario=fig09_step_reference", "sim.t_end=1"]))
-heavy = sorted(m for m in {NOT_IN_A_RUN!r} if m in sys.modules)
-print(",".join(heavy) or "none")
-from pipeline.model.controllers.lqr import design_lqr
-import numpy as np
-K, P, poles = design_lqr(np.array([[0.0, 1.0], [2.0, 0.0]]), np.array([[0.0], [1.0]]), np.eye(2), 1.0, "controller.Q")
-print("control" in sys.modules, bool(np.all(np.real(poles) < 0)))
-"""
-
-
-def test_a_run_without_lqr_design_does_not_import_control_or_matplotlib():
-    done = subprocess.run([sys.executable, "-c", CHECK], cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr[-2000:]
-    lines = done.stdout.split()
-    assert lines[0] == "none", lines[0]
-    assert lines[1:] == ["True", "True"]  # a design imports it on use, and works
-
-
+#: a CLI run in a fresh interpreter, Hydra's composition counted; then, when asked, an LQR design
 COUNT = """
 import sys
 from hydra._internal.hydra import Hydra
@@ -56,16 +34,47 @@ sys.argv = ["run", *sys.argv[1:]]
 code = run.main()
 print("compositions", len(calls), code)
 print("loaded", ",".join(sorted(m for m in MODULES if m in sys.modules)) or "none")
+if DESIGN:
+    from pipeline.model.controllers.lqr import design_lqr
+    import numpy as np
+    K, P, poles = design_lqr(np.array([[0.0, 1.0], [2.0, 0.0]]), np.array([[0.0], [1.0]]), np.eye(2), 1.0,
+                             "controller.Q")
+    print("design", "control" in sys.modules, bool(np.all(np.real(poles) < 0)))
 """
+#: one process per case below; the plain run's process is shared by the two tests that read it
+pytestmark = pytest.mark.xdist_group("startup")
+
+
+def _counted_run(out: Path, extra: list[str], design: bool = False) -> subprocess.CompletedProcess:
+    args = ["scenario=fig09_step_reference", "sim.t_end=1", *extra,
+            f"hydra.{'sweep' if extra else 'run'}.dir={out}"]
+    script = COUNT.replace("MODULES", repr(NOT_IN_A_RUN)).replace("DESIGN", repr(design))
+    return subprocess.run([sys.executable, "-c", script, *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=120)
+
+
+@pytest.fixture(scope="module")
+def plain_run(tmp_path_factory):
+    """``(run dir, process)`` of a plain CLI run of Fig. 9 (1 s), followed by an LQR design."""
+    out = tmp_path_factory.mktemp("plain") / "run"
+    return out, _counted_run(out, [], design=True)
+
+
+def test_a_run_without_lqr_design_does_not_import_control_or_matplotlib(plain_run):
+    _, done = plain_run
+    assert done.returncode == 0, done.stderr[-2000:]
+    lines = done.stdout.strip().splitlines()
+    assert "loaded none" in lines  # the whole run, Hydra's composition and the files written included
+    assert "design True True" in lines  # a design imports it on use, and works
 
 
 @pytest.mark.parametrize("extra, n", [([], 1), (["hydra.mode=MULTIRUN"], 2)])
-def test_a_plain_cli_run_composes_its_config_once(tmp_path, extra, n):
-    out = tmp_path / "run"
-    args = ["scenario=fig09_step_reference", "sim.t_end=1", *extra,
-            f"hydra.{'sweep' if extra else 'run'}.dir={out}"]
-    done = subprocess.run([sys.executable, "-c", COUNT.replace("MODULES", repr(NOT_IN_A_RUN)), *args], cwd=ROOT,
-                          capture_output=True, text=True, timeout=120)
+def test_a_plain_cli_run_composes_its_config_once(tmp_path, extra, n, request):
+    if extra:
+        out = tmp_path / "run"
+        done = _counted_run(out, extra)
+    else:  # the plain run's process, shared with the import check above
+        out, done = request.getfixturevalue("plain_run")
     assert done.returncode == 0, done.stderr[-2000:]
     lines = done.stdout.strip().splitlines()
     assert f"compositions {n} 0" in lines  # Hydra's own path when the mode is set on the command line

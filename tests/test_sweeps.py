@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import io
-import subprocess
 import sys
 from pathlib import Path
 
@@ -13,8 +12,6 @@ from omegaconf import OmegaConf
 from pipeline.analysis.sweep import collect
 from pipeline.setup.config import CONF_DIR
 from tests.conftest import in_process
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def _compose(overrides, name="config"):
@@ -105,10 +102,10 @@ def test_analyses_compose_with_submitit_launchers(name, launcher):
 
 def test_roa_multirun_runs_with_submitit_local(tmp_path):
     out = tmp_path / "mr"
-    cmd = [sys.executable, "-m", "pipeline.roa", "-m", "hydra/launcher=submitit_local", "controller=lqr,io_lyapunov",
-           "sim.t_end=1", "roa.grid.theta.n=5", "roa.grid.theta_dot.n=5", "roa.line.step=${deg:10}",
-           "roa.progress=false", f"hydra.sweep.dir={out}"]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    # the sweep's parent in this process; submitit_local starts each job's own process, which runs the task
+    done = in_process("pipeline.roa", "-m", "hydra/launcher=submitit_local", "controller=lqr,io_lyapunov",
+                      "sim.t_end=1", "roa.grid.theta.n=5", "roa.grid.theta_dot.n=5", "roa.line.step=${deg:10}",
+                      "roa.progress=false", f"hydra.sweep.dir={out}")
     assert done.returncode == 0, done.stderr[-2000:]
     import pandas as pd
 
