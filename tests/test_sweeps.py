@@ -154,10 +154,12 @@ def test_sharded_roa_multirun_merges_into_one_case(tmp_path):
 
 def test_sharded_robustness_multirun_merges_into_one_case(tmp_path):
     out = tmp_path / "mr"
-    # the sweep's parent in this process; its default launcher (joblib) runs the shards in real processes
+    # the sweep in this process: its default launcher (joblib) with one job at a time runs the shards here, as
+    # the ROA test above; joblib's worker processes are tested by test_joblib_multirun_and_collect and
+    # tests/test_runs.py (the merge is the callback's, in the parent either way)
     done = in_process("pipeline.robustness", "-m", "scenario=fig09_step_reference", "controller=lqr",
                       "robustness.shards=2", "robustness.shard=range(2)", "robustness.n=4", "sim.t_end=2",
-                      "robustness.progress=false", f"hydra.sweep.dir={out}")
+                      "robustness.progress=false", "hydra.launcher.n_jobs=1", f"hydra.sweep.dir={out}")
     assert done.returncode == 0, done.stderr[-2000:]
     import pandas as pd
 
