@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import io
-import subprocess
 import sys
 from pathlib import Path
 
@@ -13,8 +12,6 @@ from omegaconf import OmegaConf
 from pipeline.analysis.sweep import collect
 from pipeline.setup.config import CONF_DIR
 from tests.conftest import in_process
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def _compose(overrides, name="config"):
@@ -105,10 +102,10 @@ def test_analyses_compose_with_submitit_launchers(name, launcher):
 
 def test_roa_multirun_runs_with_submitit_local(tmp_path):
     out = tmp_path / "mr"
-    cmd = [sys.executable, "-m", "pipeline.roa", "-m", "hydra/launcher=submitit_local", "controller=lqr,io_lyapunov",
-           "sim.t_end=1", "roa.grid.theta.n=5", "roa.grid.theta_dot.n=5", "roa.line.step=${deg:10}",
-           "roa.progress=false", f"hydra.sweep.dir={out}"]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    # the sweep's parent in this process; submitit_local starts each job's own process, which runs the task
+    done = in_process("pipeline.roa", "-m", "hydra/launcher=submitit_local", "controller=lqr,io_lyapunov",
+                      "sim.t_end=1", "roa.grid.theta.n=5", "roa.grid.theta_dot.n=5", "roa.line.step=${deg:10}",
+                      "roa.progress=false", f"hydra.sweep.dir={out}")
     assert done.returncode == 0, done.stderr[-2000:]
     import pandas as pd
 
@@ -157,10 +154,12 @@ def test_sharded_roa_multirun_merges_into_one_case(tmp_path):
 
 def test_sharded_robustness_multirun_merges_into_one_case(tmp_path):
     out = tmp_path / "mr"
-    # the sweep's parent in this process; its default launcher (joblib) runs the shards in real processes
+    # the sweep in this process: its default launcher (joblib) with one job at a time runs the shards here, as
+    # the ROA test above; joblib's worker processes are tested by test_joblib_multirun_and_collect and
+    # tests/test_runs.py (the merge is the callback's, in the parent either way)
     done = in_process("pipeline.robustness", "-m", "scenario=fig09_step_reference", "controller=lqr",
                       "robustness.shards=2", "robustness.shard=range(2)", "robustness.n=4", "sim.t_end=2",
-                      "robustness.progress=false", f"hydra.sweep.dir={out}")
+                      "robustness.progress=false", "hydra.launcher.n_jobs=1", f"hydra.sweep.dir={out}")
     assert done.returncode == 0, done.stderr[-2000:]
     import pandas as pd
 
