@@ -137,10 +137,11 @@ def test_tolerance_rule():
 TWO_PERCENT = "plant.params.Beq=5.3"
 
 
-@pytest.mark.parametrize("fig_id", ["fig09", "motor_fig09"])
+@pytest.mark.parametrize("fig_id", ["fig09", "motor_fig09", "motor_fig12"])
 def test_two_percent_parameter_change_fails(fig_id, simulated):
     """The data check still bites: a 2 % change of Beq is far outside the measured tolerances, in
-    the thesis figure and in the DC motor's run (``motor_fig09``'s ideal run is ``fig09``'s)."""
+    the thesis figure and in the DC motor's run (``motor_fig09``'s ideal run is ``fig09``'s), also
+    with measurement noise and a square reference (``motor_fig12``)."""
     stored = json.loads((golden.GOLDEN_DIR / f"{fig_id}.json").read_text())
     new = golden.entry(ITEMS[fig_id], lambda run: simulated(run.with_overrides(TWO_PERCENT)))
     diffs = golden.compare_entry(new, stored)

@@ -57,9 +57,10 @@ METRICS = ("outcome", "peak_abs_theta_deg", "final_theta_deg", "settling_time_th
            "peak_abs_Va", "peak_abs_ia",
            "peak_abs_psi_deg", "settling_time_psi", "overshoot_theta", "peak_abs_v_l", "peak_abs_v_l_applied")
 SEGMENT_KEYS = ("t_start", "reference", "peak_abs_theta_deg", "peak_abs_psi_deg")
-#: the motor and two-wheel figures under regression (the motor Figs 12-13 are left out: 11 s of
-#: stiff noise runs for the test suite; their ideal-actuator runs are covered by fig12/fig13)
-EXTRA = ("motor_fig09", "motor_fig10", "motor_fig11", "tw_open_loop", "tw_balance", "tw_wheel_reference", "tw_push")
+#: the motor and two-wheel figures under regression (the motor Figs 12-13 too, since the compiled
+#: engine integrates their 400 held noise samples without restarting: docs/engines.md)
+EXTRA = ("motor_fig09", "motor_fig10", "motor_fig11", "motor_fig12", "motor_fig13",
+         "tw_open_loop", "tw_balance", "tw_wheel_reference", "tw_push")
 
 # ---------------------------------------------------------------------------- tolerance rule
 
