@@ -21,6 +21,13 @@ BAD = [
     ("+sim.method=LSODA", ("sim.method", "++sim.method=LSODA")),
     ("sim.no_such_key=1", ("sim.no_such_key",)),
     ("sim.t_end=[", ("override 'sim.t_end=['",)),
+    # a group set to a number: Hydra's ValueError used to print its whole traceback
+    ("sim=5", ("sim=5:", "Config group override must be a string", "option names")),
+    ("controller=true", ("controller=true:", "option names")),
+    # the metrics section is checked while the run is built (was: an internal TypeError after the run)
+    ("metrics=4", ("metrics must be a mapping",)),
+    ("+metrics.foo=1", ("metrics has unknown key(s): foo",)),
+    ("metrics.ref_band_rel=-1", ("metrics.ref_band_rel must be >= 0",)),
 ]
 
 

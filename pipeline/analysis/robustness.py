@@ -51,7 +51,7 @@ from pipeline.core.validation import ConfigError, checked, choice, flag, integer
 from pipeline.model.plants import perturbation_keys, perturbed_params
 from pipeline.setup.scenario import build_setup, check_batch_work, check_runs, limits
 from pipeline.sim.batch import Runs, broadcasts, simulate_batch
-from pipeline.sim.metrics import DEFAULTS as METRIC_DEFAULTS
+from pipeline.sim.metrics import settings as metric_settings
 from pipeline.sim.metrics import settling_time
 
 QUANTILES = (0.05, 0.5, 0.95)
@@ -117,9 +117,9 @@ def monte_carlo_runs(built, opt: dict) -> tuple[Runs, pd.DataFrame]:
         pd.DataFrame(drawn)
 
 
-def run_metrics(setup, result, metrics_cfg: Mapping[str, Any] | None = None) -> pd.DataFrame:
+def run_metrics(setup, result, metrics_cfg: Mapping[str, Any]) -> pd.DataFrame:
     """Peak angle and settling times of every run of a recorded batch (see module docstring)."""
-    cfg = {**METRIC_DEFAULTS, **(metrics_cfg or {})}
+    cfg = metric_settings(metrics_cfg)
     plant = setup.plant
     t = result.t_rec
     ia = plant.index(plant.angle_state)

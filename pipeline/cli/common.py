@@ -534,6 +534,22 @@ def _abandon_sweep() -> None:
     release(root)  # only if this process made it, and it is empty
 
 
+def _overrides_of(args, kwargs) -> list[str]:
+    """The override strings of a ``compose_config`` / ``load_sweep_config`` call."""
+    found = kwargs.get("overrides")
+    if found is None:
+        found = next((a for a in args if isinstance(a, list) and all(isinstance(x, str) for x in a)), [])
+    return [str(o) for o in found]
+
+
+def _group_value_not_a_name(override: str) -> bool:
+    """``sim=5``: a top-level key (a config group) set to a number or boolean, not an option name."""
+    key, sep, value = override.partition("=")
+    if not sep or "." in key or key.startswith(("hydra", "+", "~")):
+        return False
+    return value.strip().lower() in ("true", "false", "null") or value.replace(".", "", 1).lstrip("-").isdigit()
+
+
 @contextlib.contextmanager
 def _composition_errors_in_one_line():
     """Within the block, a config that does not compose ends the command with one line, exit 2.
@@ -558,10 +574,16 @@ def _composition_errors_in_one_line():
         def wrapped(*args, **kwargs):
             try:
                 return fn(*args, **kwargs)
-            except (HydraException, OmegaConfBaseException) as exc:
+            # ValueError: Hydra's own check of a group override's value (`sim=5`: "Config group
+            # override must be a string or a list"); composing runs no task, so nothing else raises it
+            except (HydraException, OmegaConfBaseException, ValueError) as exc:
                 if in_sweep:
                     _abandon_sweep()
-                print(f"error: {composition_line(exc)}", file=sys.stderr)
+                line = composition_line(exc)
+                if type(exc) is ValueError:  # Hydra's message names no override: name the groups given a non-name
+                    groups = [o for o in _overrides_of(args, kwargs) if _group_value_not_a_name(o)]
+                    line = f"{', '.join(groups) or 'a config group'}: {line} (a group takes one of its option names)"
+                print(f"error: {line}", file=sys.stderr)
                 sys.exit(2)
         return wrapped
 

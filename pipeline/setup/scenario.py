@@ -21,6 +21,7 @@ from pipeline.model.plants import build_model, build_sim_plant
 from pipeline.model.signals import Signal, noise_from_config, signal_from_config
 from pipeline.setup import config as _config  # noqa: F401  (registers the ${deg:} resolver)
 from pipeline.sim.metrics import compute_metrics
+from pipeline.sim.metrics import settings as metric_settings
 from pipeline.sim.simulate import BATCH_ENGINES, ENGINES, Setup, SimResult, simulate
 
 METHODS = ("auto", "RK45", "DOP853", "Radau", "BDF", "LSODA", "RK23")
@@ -214,6 +215,7 @@ def build_setup(cfg) -> Built:
         engine=choice("sim.engine", sim.get("engine", "compiled"), ENGINES),
         batch_engine=choice("sim.batch_engine", sim.get("batch_engine", "compiled"), BATCH_ENGINES),
     )
+    metric_settings(c.get("metrics"))  # refused now, not after the simulation
     notes = _size_notes(t_end, dt_out, {f"signals.{k}": v for k, v in signals.items()}, noise_ts,
                         controller.sample_time)
     return Built(setup, model, c, notes)

@@ -13,7 +13,20 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-DEFAULTS = {"ref_band_rel": 0.02, "ref_band_abs": 0.005, "angle_band_deg": 0.5}
+from pipeline.core.validation import ConfigError, checked, mapping
+
+#: the settling bands' settings (their defaults: conf/config.yaml, ``metrics:``)
+KEYS = ("ref_band_rel", "ref_band_abs", "angle_band_deg")
+
+
+def settings(cfg: Mapping[str, Any] | None) -> dict[str, float]:
+    """``metrics.*`` checked: a mapping of :data:`KEYS`, each set (conf/config.yaml holds the
+    defaults; no second copy here) and a number >= 0."""
+    cfg = mapping("metrics", cfg, KEYS)
+    for k in KEYS:
+        if cfg.get(k) is None:
+            raise ConfigError(f"metrics.{k} is missing (conf/config.yaml sets the defaults)")
+    return {k: checked(f"metrics.{k}", cfg[k], "nonnegative") for k in KEYS}
 
 
 def settling_time(t: np.ndarray, s: np.ndarray, target: float, band: float) -> float | None:
@@ -57,9 +70,9 @@ def _segments(traj: pd.DataFrame, ref_col: str, ref_state: str, angle: str, cfg)
     return out
 
 
-def compute_metrics(result, setup, cfg: Mapping[str, Any] | None = None) -> dict:
+def compute_metrics(result, setup, cfg: Mapping[str, Any]) -> dict:
     """``metrics.json``: outcome, final state, peaks, overshoot, settling, effort."""
-    cfg = {**DEFAULTS, **(cfg or {})}
+    cfg = settings(cfg)
     traj, plant = result.trajectory, setup.plant
     m: dict[str, Any] = {"outcome": result.outcome, "t_event": result.t_event, "message": result.message,
                          "t_final": float(traj["t"].iloc[-1]) if len(traj) else 0.0,
