@@ -87,11 +87,11 @@ def _compiled_engine_built_once():
         return
     import fcntl
 
+    from pipeline.setup.warmup import WARMUPS
     from pipeline.sim import compiled
 
     compiled.CACHE_DIR.mkdir(parents=True, exist_ok=True)
-    builds = [("single", _build_compiled_single), ("batch", _build_compiled_batch),
-              ("batch-generic", _build_compiled_batch_generic)]
+    builds = list(WARMUPS.items())
     index = worker.removeprefix("gw")
     first = int(index) % len(builds) if index.isdigit() else 0
     for name, build in builds[first:] + builds[:first]:
@@ -99,37 +99,6 @@ def _compiled_engine_built_once():
             fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, also if the build raises
             build()
     yield
-
-
-def _build_compiled_single() -> None:
-    """One short run through the compiled single-run engine."""
-    run(compose(["scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled"]))
-
-
-def _build_compiled_batch() -> None:
-    """Two starts through the compiled batch kernel (the default batch engine), recorded and not."""
-    import numpy as np
-
-    from pipeline.setup.scenario import build_setup
-    from pipeline.sim.batch import Runs, simulate_batch
-
-    s = build_setup(compose(["scenario=fig05_release_5deg", "sim.t_end=0.1"])).setup
-    for record in (False, True):
-        simulate_batch(s, Runs(np.array([s.x0, s.x0])), record=record, engine="compiled")
-
-
-def _build_compiled_batch_generic() -> None:
-    """The same through the every-kind batch kernel (a two-wheel loop: not the cart specialisation)."""
-    import numpy as np
-
-    from pipeline.setup.scenario import build_setup
-    from pipeline.sim import compiled_batch
-    from pipeline.sim.batch import Runs, simulate_batch
-
-    s = build_setup(compose(["scenario=tw_balance_tilt5", "sim.t_end=0.1"])).setup
-    assert compiled_batch.batch_supports(s, Runs(np.array([s.x0]))) is None
-    for record in (False, True):
-        simulate_batch(s, Runs(np.array([s.x0, s.x0])), record=record, engine="compiled")
 
 
 @pytest.fixture(scope="session")

@@ -69,7 +69,7 @@ def grid_axes(grid_cfg: Mapping[str, Any], plant, max_runs: float = math.inf) ->
         if n != int(n) or hi < lo:
             raise ConfigError(f"roa.grid.{name}: needs an integer n and min <= max")
         specs[name], total = (lo, hi, int(n)), total * n
-    check_runs(total, "roa.grid", {"runs": max_runs}, f"{' x '.join(str(n) for *_, n in specs.values())} =")
+    check_runs(total, "roa.grid", max_runs, f"{' x '.join(str(n) for *_, n in specs.values())} =")
     return {name: np.linspace(lo, hi, n) for name, (lo, hi, n) in specs.items()}
 
 
@@ -87,7 +87,7 @@ def line_starts(line_cfg: Mapping[str, Any], plant, max_runs: float = math.inf) 
     line_cfg = mapping("roa.line", line_cfg, ("max", "step"))
     hi = checked("roa.line.max", line_cfg.get("max"), "positive")
     step = checked("roa.line.step", line_cfg.get("step"), "positive")
-    check_runs(2 * (hi / step) + 1, "roa.line.step", {"runs": max_runs}, "roa.line.max / step asks for")
+    check_runs(2 * (hi / step) + 1, "roa.line.step", max_runs, "roa.line.max / step asks for")
     n = int(round(hi / step))
     x0 = np.zeros((2 * n + 1, plant.n_states))
     x0[:, plant.index(plant.angle_state)] = np.arange(-n, n + 1) * step

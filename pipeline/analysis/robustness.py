@@ -47,7 +47,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.analysis.roa import apply_rule, cart_reference, rule_settings, shard_slice
-from pipeline.core.validation import ConfigError, checked, choice, flag, integer, n_jobs, number, setting
+from pipeline.core.validation import ConfigError, checked, choice, flag, integer, n_jobs, setting
 from pipeline.model.plants import perturbation_keys, perturbed_params
 from pipeline.setup.scenario import build_setup, check_batch_work, check_runs, limits
 from pipeline.sim.batch import Runs, broadcasts, simulate_batch
@@ -76,9 +76,8 @@ def settings(cfg: Mapping[str, Any]) -> dict:
         **rule_settings(get, "robustness"),
         "progress": flag("robustness.progress", get("progress")),
     }
-    lim = limits(cfg.get("sim") or {})
-    check_runs(opt["n"], "robustness.n", lim, "a study of")
-    check_batch_work(number("sim.t_end", (cfg.get("sim") or {}).get("t_end")), opt["dt"], "robustness.dt", lim)
+    opt["limits"] = limits(cfg.get("sim") or {})
+    check_runs(opt["n"], "robustness.n", opt["limits"]["runs"], "a study of")
     shards = integer("robustness.shards", get("shards"), 1)
     shard = integer("robustness.shard", get("shard"), 0)
     if shard >= shards:
@@ -151,6 +150,7 @@ def study(cfg, label: str | None = None) -> tuple[pd.DataFrame, dict]:
     built = build_setup(cfg)
     c, s = built.cfg, built.setup
     opt = settings(c)
+    check_batch_work(s.t_end, opt["dt"], "robustness.dt", opt["limits"])
     if s.plant.angle_state is None:
         raise ConfigError(f"robustness needs a plant with an angle state; {s.plant.name} has none")
     runs, drawn = monte_carlo_runs(built, opt)

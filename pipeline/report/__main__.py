@@ -10,16 +10,19 @@ from pipeline.report.paths import CACHE_DIR, OUT_DIR
 
 
 def _refused(args) -> int:
-    """2 (after one line on stderr) when ``--jobs`` or a directory cannot be used, before anything
-    is built or written; else 0. Not on the up-to-date path, which writes nothing."""
+    """2 (after one line on stderr) when ``--jobs``, a directory or ``conf/report/figures.yaml``'s
+    formats cannot be used, before anything is built or written; else 0. Not on the up-to-date
+    path, which writes nothing."""
     from pipeline.core.io import writable_dir
     from pipeline.core.validation import ConfigError
+    from pipeline.report.report import figure_formats
 
     try:
         if args.jobs is not None and args.jobs < 1:
             raise ConfigError(f"--jobs must be >= 1 (or left out: all cores), got {args.jobs}")
         for key, path in (("--out", args.out), ("--cache", args.cache)):
             writable_dir(path, key)
+        figure_formats()
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -46,14 +49,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if _refused(args):
         return 2
-    from pipeline.core.validation import ConfigError
-    from pipeline.report.report import build, figure_formats
+    from pipeline.report.report import build
 
-    try:
-        figure_formats()
-    except ConfigError as exc:  # bad input: one line, exit 2, nothing written
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
     stamp.clear(args.out)
     summary = build(args.out, args.cache, args.jobs)
     if summary["failures"]:

@@ -528,31 +528,18 @@ def load_entry(res: RunResult, cache_dir: Path) -> RunResult:
     return res
 
 
-#: what the warm-up runs through each compiled engine: one short run, and two starts of the batch kernel
-#: recorded and not (the report's runs, supply rows, regions and Monte Carlo need no other compilation)
-_WARM_RUN = ("scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled")
-_WARM_BATCH = ("scenario=fig05_release_5deg", "sim.t_end=0.1")
-
-
-def _warm_single() -> None:
-    from pipeline.setup.scenario import run
-
-    run(compose_run(_WARM_RUN))
-
-
-def _warm_batch() -> None:
-    from pipeline.setup.scenario import build_setup
-    from pipeline.sim.batch import Runs, simulate_batch
-
-    s = build_setup(compose_run(_WARM_BATCH)).setup
-    for record in (False, True):
-        simulate_batch(s, Runs(np.array([s.x0, s.x0])), record=record, engine="compiled")
-
-
 #: the engines a pool worker has still to load (set by :func:`_worker_init`); the main process
 #: (``n_jobs=1``: tests) compiles on first use
 _WARMED: dict = {"pending": set()}
-_WARMERS = {"single": _warm_single, "batch": _warm_batch}
+def _warm(name: str) -> None:
+    from pipeline.setup.warmup import WARMUPS  # numba and the models: only in a worker that warms
+
+    WARMUPS[name]()
+
+
+#: the warm-ups a worker runs (pipeline/setup/warmup.py): the report's runs, supply rows, cart regions and
+#: Monte Carlo need no other compilation (its one two-wheel region compiles that kernel in its task)
+_WARMERS = {name: functools.partial(_warm, name) for name in ("single", "batch")}
 
 
 def _lock_free(fh) -> bool:

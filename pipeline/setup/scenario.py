@@ -115,11 +115,11 @@ def check_batch_work(t_end: float, dt: float | None, dt_key: str, lim: dict[str,
                           f"largest <= 5 ms that fits the signals)")
 
 
-def check_runs(n: float, key: str, lim: dict[str, float], what: str) -> None:
-    """Refuse ``n`` runs in one batch beyond ``sim.limits.runs``, naming ``key``, before their
-    starts are allocated."""
-    if n > lim["runs"]:
-        raise ConfigError(f"{key}: {what} {n:.3g} runs, more than sim.limits.runs={lim['runs']:g}; "
+def check_runs(n: float, key: str, max_runs: float, what: str) -> None:
+    """Refuse ``n`` runs in one batch beyond ``max_runs`` (``sim.limits.runs``), naming ``key``,
+    before their starts are allocated."""
+    if n > max_runs:
+        raise ConfigError(f"{key}: {what} {n:.3g} runs, more than sim.limits.runs={max_runs:g}; "
                           f"ask for fewer, or raise sim.limits.runs")
 
 

@@ -1,0 +1,46 @@
+"""The numba engines compiled (or loaded from ``.cache/numba``) ahead of their first real use:
+one small run through each. numba's disk cache only helps a process that starts after its files
+were written, so processes that start together (the report's pool workers, pytest-xdist workers)
+run these under a lock each, one process per engine, before their work (pipeline/report/cache.py,
+tests/conftest.py)."""
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.setup.config import compose
+from pipeline.setup.scenario import build_setup, run
+from pipeline.sim.batch import Runs, simulate_batch
+
+
+def single() -> None:
+    """One short run through the compiled single-run engine (pipeline/sim/compiled.py)."""
+    run(compose(["scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled"]))
+
+
+def _batch(scenario: str, cart: bool) -> None:
+    """Two starts of ``scenario`` through the compiled batch kernel, recorded and not (two
+    specialisations); ``cart``: the loop the cart kernel takes (``compiled_batch.CART_KINDS``)."""
+    from pipeline.sim import compiled_batch  # numba: only when a warm-up runs
+
+    s = build_setup(compose([f"scenario={scenario}", "sim.t_end=0.1"])).setup
+    runs = Runs(np.array([s.x0, s.x0]))
+    kd = compiled_batch.pack_kinds(s)
+    if compiled_batch.batch_supports(s, runs) is not None or cart != all(
+            kd[k] == compiled_batch.CART_KINDS[k] for k in compiled_batch.FIXED_KINDS):
+        raise RuntimeError(f"warm-up {scenario} no longer reaches the kernel it stands for")
+    for record in (False, True):
+        simulate_batch(s, runs, record=record, engine="compiled")
+
+
+def batch() -> None:
+    """The cart-pendulum's batch kernel (``compiled_batch._batch_cart``: every cart ROA and Monte Carlo)."""
+    _batch("fig05_release_5deg", cart=True)
+
+
+def batch_generic() -> None:
+    """The every-kind batch kernel (``compiled_batch._batch``: the two-wheel loops and the rest)."""
+    _batch("tw_balance_tilt5", cart=False)
+
+
+#: name -> warm-up (each compiles what the others do not)
+WARMUPS = {"single": single, "batch": batch, "batch-generic": batch_generic}
