@@ -13,10 +13,11 @@ from pipeline.setup.config import CONF_DIR
 
 ROOT = Path(__file__).resolve().parent.parent
 
-#: imported by nothing a single run does: design tools, the scipy reference integrator, plotting, the batch engine and its
-#: process pool, the report (numba is not among them: a run's default engine is the compiled one,
-#: sim.engine=compiled, docs/engines.md)
-NOT_IN_A_RUN = ("control", "matplotlib", "matplotlib.pyplot", "scipy.signal", "scipy.integrate", "pipeline.sim.batch", "joblib",
+#: imported by nothing a single run does: design tools, the scipy reference integrator, plotting, pandas (the
+#: trajectory is numpy columns until someone asks for its DataFrame), the batch engine and its process pool, the
+#: report (numba is not among them: a run's default engine is the compiled one, sim.engine=compiled, docs/engines.md)
+NOT_IN_A_RUN = ("control", "matplotlib", "matplotlib.pyplot", "pandas", "scipy.signal", "scipy.integrate",
+                "pipeline.sim.batch", "joblib",
                 "pipeline.analysis", "pipeline.plots", "pipeline.report", "jinja2")
 
 #: a CLI run in a fresh interpreter, Hydra's composition counted; then, when asked, an LQR design

@@ -22,7 +22,7 @@ def task(cfg: DictConfig, out: Path, overrides: list[str]) -> dict:
     record = run_record(cfg)  # validates before anything is written
     metrics = record.metrics
     write_config(out, cfg, overrides)
-    write_atomic(out / "trajectory.csv", record.trajectory.to_csv(index=False, float_format="%.10g"))
+    write_atomic(out / "trajectory.csv", record.columns.csv())
     write_json(out / "metrics.json", metrics)
     print(f"{metrics['scenario']}: {metrics['outcome']}"
           + (f" at t = {metrics['t_event']:.3f} s" if metrics.get("t_event") is not None else "")

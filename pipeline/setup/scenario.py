@@ -23,6 +23,7 @@ from pipeline.setup import config as _config  # noqa: F401  (registers the ${deg
 from pipeline.sim.metrics import compute_metrics
 from pipeline.sim.metrics import settings as metric_settings
 from pipeline.sim.simulate import BATCH_ENGINES, ENGINES, Setup, SimResult, simulate
+from pipeline.sim.trajectory import Trajectory
 
 METHODS = ("auto", "RK45", "DOP853", "Radau", "BDF", "LSODA", "RK23")
 
@@ -232,12 +233,17 @@ def run(cfg) -> tuple[SimResult, dict, Built]:
 
 @dataclass
 class RunRecord:
-    """One run as ``python -m pipeline.run`` writes it: ``trajectory`` (the columns of
-    ``trajectory.csv``), ``metrics`` (``metrics.json``) and the resolved ``config``."""
+    """One run as ``python -m pipeline.run`` writes it: ``columns`` (``trajectory.csv``;
+    :attr:`trajectory` is their DataFrame), ``metrics`` (``metrics.json``) and the resolved ``config``."""
 
-    trajectory: Any
+    columns: Trajectory
     metrics: dict
     config: dict
+
+    @property
+    def trajectory(self):
+        """The trajectory as a pandas DataFrame (built on first use)."""
+        return self.columns.frame()
 
 
 def run_record(cfg) -> RunRecord:
@@ -246,7 +252,7 @@ def run_record(cfg) -> RunRecord:
     result, metrics, built = run(cfg)
     metrics = {"scenario": built.cfg["scenario"]["name"], **metrics,
                "controller": built.setup.controller.describe(), "actuator": built.setup.actuator.describe()}
-    return RunRecord(result.trajectory, metrics, built.cfg)
+    return RunRecord(result.columns, metrics, built.cfg)
 
 
 def linearization_report(cfg) -> dict:

@@ -11,7 +11,6 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from pipeline.core.validation import ConfigError, checked, mapping
 
@@ -47,9 +46,14 @@ def overshoot(s: np.ndarray, start: float, target: float) -> float:
     return max(0.0, float(np.max(direction * (s - target))))
 
 
-def _segments(traj: pd.DataFrame, ref_col: str, ref_state: str, angle: str, cfg) -> list[dict]:
+def _column(traj, name: str) -> np.ndarray:
+    """One column of a trajectory (its :class:`~pipeline.sim.trajectory.Trajectory` or a DataFrame) as an array."""
+    return np.asarray(traj[name], dtype=float)
+
+
+def _segments(traj, ref_col: str, ref_state: str, angle: str, cfg) -> list[dict]:
     """One entry per constant piece of the reference (square waves, steps)."""
-    t, r = traj["t"].to_numpy(), traj[ref_col].to_numpy()
+    t, r = _column(traj, "t"), _column(traj, ref_col)
     starts = [0] + [i for i in range(1, r.size) if r[i] != r[i - 1]]
     out = []
     for k, i0 in enumerate(starts):
@@ -57,13 +61,13 @@ def _segments(traj: pd.DataFrame, ref_col: str, ref_state: str, angle: str, cfg)
         if i1 - i0 < 2:  # a change on the very last sample has no response to measure
             continue
         seg = slice(i0, i1)
-        s = traj[ref_state].to_numpy()[seg]
+        s = _column(traj, ref_state)[seg]
         start, target = float(s[0]), float(r[i0])
         band = max(cfg["ref_band_rel"] * abs(target - start), cfg["ref_band_abs"])
         st = settling_time(t[seg], s, target, band)
         out.append({
             "t_start": float(t[i0]), "t_stop": float(t[i1 - 1]), "reference": target, "start": start,
-            f"peak_abs_{angle}_deg": float(np.degrees(np.max(np.abs(traj[angle].to_numpy()[seg])))),
+            f"peak_abs_{angle}_deg": float(np.degrees(np.max(np.abs(_column(traj, angle)[seg])))),
             f"overshoot_{ref_state}": overshoot(s, start, target),
             f"settling_time_{ref_state}": None if st is None else st - float(t[i0]),
         })
@@ -73,53 +77,52 @@ def _segments(traj: pd.DataFrame, ref_col: str, ref_state: str, angle: str, cfg)
 def compute_metrics(result, setup, cfg: Mapping[str, Any]) -> dict:
     """``metrics.json``: outcome, final state, peaks, overshoot, settling, effort."""
     cfg = settings(cfg)
-    traj, plant = result.trajectory, setup.plant
+    traj, plant = result.columns, setup.plant
+    t = _column(traj, "t")
     m: dict[str, Any] = {"outcome": result.outcome, "t_event": result.t_event, "message": result.message,
-                         "t_final": float(traj["t"].iloc[-1]) if len(traj) else 0.0,
+                         "t_final": float(t[-1]) if t.size else 0.0,
                          "engine": getattr(result, "engine", "scipy")}
     if getattr(result, "notes", None):
         m["notes"] = list(result.notes)
-    if not len(traj):
+    if not t.size:
         return m
-    t = traj["t"].to_numpy()
-    last = traj.iloc[-1]
-    m["final_state"] = {k: float(last[k]) for k in plant.state_names}
+    m["final_state"] = {k: float(_column(traj, k)[-1]) for k in plant.state_names}
     angle, ref = plant.angle_state, plant.reference_state
     if angle:
-        a = traj[angle].to_numpy()
+        a = _column(traj, angle)
         m[f"peak_abs_{angle}_deg"] = float(np.degrees(np.max(np.abs(a))))
         m[f"final_{angle}_deg"] = float(np.degrees(a[-1]))
         m[f"settling_time_{angle}"] = settling_time(t, a, 0.0, math.radians(cfg["angle_band_deg"]))
     if ref:
-        s = traj[ref].to_numpy()
-        target = float(traj[f"{ref}_ref"].iloc[-1])
+        s = _column(traj, ref)
+        target = float(_column(traj, f"{ref}_ref")[-1])
         band = max(cfg["ref_band_rel"] * abs(target - s[0]), cfg["ref_band_abs"])
         m[f"overshoot_{ref}"] = overshoot(s, float(s[0]), target)
         m[f"max_excursion_{ref}"] = float(np.max(np.abs(s - target)))
         m[f"settling_time_{ref}"] = settling_time(t, s, target, band)
         m["segments"] = _segments(traj, f"{ref}_ref", ref, angle, cfg) if angle else []
     for name in plant.input_names:
-        u = traj[name].to_numpy()
+        u = _column(traj, name)
         m[f"peak_abs_{name}"] = float(np.max(np.abs(u)))
         m[f"effort_{name}"] = float(np.trapezoid(u ** 2, t)) if t.size > 1 else 0.0
     for name in setup.actuator.output_names:
-        m[f"peak_abs_{name}"] = float(np.max(np.abs(traj[name].to_numpy())))
+        m[f"peak_abs_{name}"] = float(np.max(np.abs(_column(traj, name))))
     return m
 
 
-def parting_time(a: pd.DataFrame, b: pd.DataFrame, column: str, tol: float) -> float | None:
+def parting_time(a, b, column: str, tol: float) -> float | None:
     """First time two runs' ``column`` differ by more than ``tol`` (None: never, over their common span).
 
     ``b`` is interpolated onto ``a``'s sample times, so the runs may stop at different
     instants (e.g. a nonlinear and a linear model falling at different times).
     """
-    t = a["t"].to_numpy()
-    t = t[t <= b["t"].iloc[-1]]
-    diff = np.abs(a[column].to_numpy()[:t.size] - np.interp(t, b["t"].to_numpy(), b[column].to_numpy()))
+    t, tb = _column(a, "t"), _column(b, "t")
+    t = t[t <= tb[-1]]
+    diff = np.abs(_column(a, column)[:t.size] - np.interp(t, tb, _column(b, column)))
     over = np.flatnonzero(diff > tol)
     return float(t[over[0]]) if over.size else None
 
 
-def partings(a: pd.DataFrame, b: pd.DataFrame, spec) -> list[tuple[str, float | None]]:
+def partings(a, b, spec) -> list[tuple[str, float | None]]:
     """:func:`parting_time` for each ``(column, tol, words)`` of ``spec``: ``[(words, time or None)]``."""
     return [(words, parting_time(a, b, col, tol)) for col, tol, words in spec]

@@ -16,12 +16,12 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import pandas as pd
 
 from pipeline.model.actuators import Actuator
 from pipeline.model.controllers.base import Controller
 from pipeline.model.plants.base import Plant
 from pipeline.model.signals import BandLimitedWhiteNoise, Signal
+from pipeline.sim.trajectory import Trajectory
 
 OUTCOMES = ("ok", "fallen", "singular", "solver_failed")
 #: a state this large means the integration has blown up
@@ -65,7 +65,8 @@ class Setup:
 
 @dataclass
 class SimResult:
-    trajectory: pd.DataFrame
+    #: the sampled columns (``trajectory.csv``); :attr:`trajectory` is their DataFrame
+    columns: Trajectory
     outcome: str
     t_event: float | None = None
     message: str = ""
@@ -73,6 +74,11 @@ class SimResult:
     notes: list[str] = field(default_factory=list)
     #: the engine that integrated the run: ``compiled`` or ``scipy``
     engine: str = "scipy"
+
+    @property
+    def trajectory(self):
+        """The trajectory as a pandas DataFrame (built on first use)."""
+        return self.columns.frame()
 
 
 class ClosedLoop:
@@ -442,13 +448,13 @@ def _sample_signals(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> tup
     return one_by_one(range(n))
 
 
-def _trajectory(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> pd.DataFrame:
+def _trajectory(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> Trajectory:
     """The trajectory table: states, inputs, reference, measurements, actuator signals."""
     return frame(loop, t, z, *_sample_signals(loop, t, z, held))
 
 
-def frame(loop: ClosedLoop, t, z, y, r, u_cmd, extra) -> pd.DataFrame:
-    """The trajectory table from the samples (``z`` a row per sample) and their signals
+def frame(loop: ClosedLoop, t, z, y, r, u_cmd, extra) -> Trajectory:
+    """The trajectory's columns from the samples (``z`` a row per sample) and their signals
     (``y``, ``r``, ``u_cmd``, ``extra``: a row per quantity, a column per sample)."""
     s = loop.s
     cols: dict[str, list] = {"t": t}
@@ -464,4 +470,4 @@ def frame(loop: ClosedLoop, t, z, y, r, u_cmd, extra) -> pd.DataFrame:
         cols[name] = extra[j]
     for j, name in enumerate(getattr(s.controller, "state_names", ())):
         cols[name] = z[:, loop.np_ + loop.na + j]
-    return pd.DataFrame(cols)
+    return Trajectory(cols)

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 
 from pipeline.core.validation import ConfigError
 from pipeline.model.controllers.base import Controller
@@ -32,6 +31,8 @@ def diagnose(A, B, Q, discrete: bool = False) -> str | None:
         return "the design model (A, B) is not finite"
     if not np.any(B):
         return "not stabilisable: the input has no effect on the design model (B = 0)"
+    import scipy.linalg  # here: a run that designs no LQR never imports it
+
     n = A.shape[0]
     Ab, (t, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
     Bb = B / t[:, None]
