@@ -2,7 +2,9 @@
 kernel reads the clock through the interpreter every 32 steps (``pipeline.sim.compiled._now``), where
 the pending handler runs, and the handler's exception comes out of ``simulate`` as itself (numba
 wraps it in a ``SystemError``). With ``sim.max_wall_s=null`` the kernel used to read no clock, so a
-Ctrl-C waited for the end of the integration. The command's side (exit 130, nothing written) is
+Ctrl-C waited for the end of the integration. A compiled batch goes in slices of bounded work
+(``compiled_batch.SLICE_RUN_STEPS``), and the handler runs between two; without progress it used to
+be one call, so a Ctrl-C waited for the whole grid. The command's side (exit 130, nothing written) is
 tests/test_runs.py's killed-run test."""
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ import signal
 import subprocess
 import time
 
+import numpy as np
 import pytest
 
 from pipeline.setup.config import compose
@@ -30,6 +33,23 @@ def _stop(signum, frame):
     raise Stop
 
 
+def _interrupted(call):
+    """Seconds from a SIGINT, sent 0.5 s after ``call()`` starts, to its handler; ``call`` must end
+    in the handler's exception."""
+    old = signal.signal(signal.SIGINT, _stop)
+    HANDLED.clear()
+    try:
+        # from another process, as a Ctrl-C comes: a thread of this one would need the GIL the kernel holds
+        killer = subprocess.Popen(["sh", "-c", f"sleep 0.5; kill -INT {os.getpid()}"])
+        t0 = time.monotonic()
+        with pytest.raises(Stop):
+            call()
+        killer.wait()
+        return HANDLED[0] - t0 - 0.5
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 @pytest.mark.parametrize("budget", ["600", "null"])
 def test_sigint_stops_a_long_compiled_run(budget):
     warm = build_setup(compose(["scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled"])).setup
@@ -38,15 +58,47 @@ def test_sigint_stops_a_long_compiled_run(budget):
     # of integration inside the kernel, which a handler run only when the kernel returns would wait for
     s = build_setup(compose(["scenario=fig09_step_reference", "sim.t_end=1000", "sim.max_step=1e-4", "sim.dt_out=1",
                              f"sim.max_wall_s={budget}", "sim.engine=compiled"])).setup
-    old = signal.signal(signal.SIGINT, _stop)
-    HANDLED.clear()
-    try:
-        # from another process, as a Ctrl-C comes: a thread of this one would need the GIL the kernel holds
-        killer = subprocess.Popen(["sh", "-c", f"sleep 0.5; kill -INT {os.getpid()}"])
-        t0 = time.monotonic()
-        with pytest.raises(Stop):
-            simulate(s)
-        killer.wait()
-        assert HANDLED[0] - t0 < 0.5 + 2.0  # within 32 steps of the signal, not at the integration's end
-    finally:
-        signal.signal(signal.SIGINT, old)
+    assert _interrupted(lambda: simulate(s)) < 2.0  # within 32 steps of the signal, not at the integration's end
+
+
+def _release(t_end: float):
+    return build_setup(compose(["scenario=fig11_release_10deg", f"sim.t_end={t_end}"])).setup
+
+
+def test_sigint_stops_a_large_compiled_batch_without_progress():
+    from pipeline.sim.batch import Runs, simulate_batch
+
+    s = _release(100)
+    simulate_batch(_release(0.1), Runs(np.array([s.x0] * 4)), engine="compiled")  # the kernel loaded
+    # 20,000 starts that stay up, 20,000 steps each: 4e8 run-steps, about a minute of kernel time,
+    # as the report and `make bench` call it (no progress)
+    x0 = np.array([s.x0 * f for f in np.linspace(0.0, 1.0, 20_000)])
+    assert _interrupted(lambda: simulate_batch(s, Runs(x0), engine="compiled", n_jobs=-1)) < 5.0
+
+
+@pytest.mark.parametrize("progress", [False, True])
+def test_slicing_a_compiled_batch_changes_nothing(monkeypatch, progress):
+    """However many slices a batch goes in, each run is integrated alone: the same result bit for bit."""
+    from pipeline.sim import compiled_batch
+    from pipeline.sim.batch import Runs, simulate_batch
+
+    s = _release(2)
+    x0 = np.array([s.x0 * f for f in np.linspace(0.0, 9.0, 23)])  # up to 90 deg: some fall
+    whole = simulate_batch(s, Runs(x0), record=True, engine="compiled")
+    monkeypatch.setattr(compiled_batch, "SLICE_RUN_STEPS", 400)  # one run of 400 steps a slice
+    assert compiled_batch.slices(len(x0), 400, 1, progress) == 23
+    sliced = simulate_batch(s, Runs(x0), record=True, engine="compiled", n_jobs=1, progress=progress)
+    assert len(set(whole.outcome)) > 1 and list(sliced.outcome) == list(whole.outcome)
+    for a, b in ((sliced.z_final, whole.z_final), (sliced.t_event, whole.t_event), (sliced.rec, whole.rec)):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_slice_counts():
+    from pipeline.sim.compiled_batch import PROGRESS_CHUNKS, SLICE_RUN_STEPS, slices
+
+    assert slices(10, 100, 2, False) == 1  # a small batch is one call
+    assert slices(10, 100, 2, True) == PROGRESS_CHUNKS
+    n_runs = 1_000_000  # the issue's 10^6-start grid, 4000 steps each
+    k = slices(n_runs, 4000, 2, False)
+    assert n_runs * 4000 / k <= SLICE_RUN_STEPS < n_runs * 4000 / (k - 1)
+    assert slices(3, 10**9, 2, False) == 1  # never fewer runs in a slice than threads

@@ -62,8 +62,12 @@ CTRL_NONE, CTRL_LQR, CTRL_SERVO, CTRL_IO, CTRL_IO_LYAP = (cm.CTRL_NONE, cm.CTRL_
 NZ, NP, NA, NC, NK_ROWS, NK_COLS = 7, 8, 9, 14, 2, 5
 # kind-code tuple layout
 K_PLANT, K_ACT, K_CTRL, K_NA, K_NC, K_M, K_REF, K_SPEED, K_ANGLE = range(9)
-#: with a progress label, a batch goes in this many slices of its runs, a line after each
+#: with a progress label, a batch goes in at least this many slices of its runs, a line after each
 PROGRESS_CHUNKS = 10
+#: a batch goes in slices of its runs of at most about this many run-steps, with or without progress:
+#: the kernel holds the interpreter, so a signal's handler (Ctrl-C) runs only between two slices, and
+#: a slice of this size takes a fraction of a second (docs/performance.md: wall µs per run-step)
+SLICE_RUN_STEPS = 2_000_000
 #: the one specialisation (:func:`_batch_cart`): the kind codes it fixes at compile time -- the
 #: cart-pendulum (its angle the third state), the ideal actuator (no state), a controller without a
 #: state; the entries -1 stay run-time values (the controller's kind, its inputs and reference state;
@@ -383,10 +387,19 @@ def batch_supports(setup, runs) -> str | None:
     return None
 
 
+def slices(n_runs: int, n_steps: int, threads: int, progress: bool) -> int:
+    """How many slices :func:`batch_compiled` cuts ``n_runs`` runs of ``n_steps`` steps into: enough for
+    at most :data:`SLICE_RUN_STEPS` run-steps each, but not so many that a slice has fewer runs than
+    threads; with progress at least :data:`PROGRESS_CHUNKS`."""
+    by_work = min(-(-n_runs * max(n_steps, 1) // SLICE_RUN_STEPS), n_runs // max(threads, 1))
+    return max(by_work, PROGRESS_CHUNKS if progress else 1, 1)
+
+
 def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, int], n_jobs: int,
                    progress: str | None = None):
     """:func:`pipeline.sim.batch.simulate_batch`'s fixed-step RK4 batch, compiled and parallel over runs
-    (``n_jobs`` threads; -1: every core). With a ``progress`` label the runs go in
+    (``n_jobs`` threads; -1: every core). The runs go in slices of at most :data:`SLICE_RUN_STEPS`
+    run-steps, so that a signal is handled within a slice; with a ``progress`` label in at least
     :data:`PROGRESS_CHUNKS` slices, a line on stderr after each (the kernel cannot print)."""
     from pipeline.sim.batch import EVENTS, BatchNoise, BatchResult, batch_steps, breakpoints_on_grid, record_buffer
     from pipeline.sim.simulate import ClosedLoop
@@ -449,7 +462,7 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
     pp_runs, ap, cpar = np.ascontiguousarray(pp_runs, dtype=float), _padded(ap, NA), _padded(cpar, NC)
     Kt = tuple(float(v) for v in Kp.ravel())
     kernel = _batch_cart if all(kd[k] == CART_KINDS[k] for k in FIXED_KINDS) else _batch
-    cuts = np.linspace(0, n_runs, (PROGRESS_CHUNKS if progress else 1) + 1).round().astype(int)
+    cuts = np.linspace(0, n_runs, slices(n_runs, n_steps, threads, bool(progress)) + 1).round().astype(int)
     for i0, i1 in zip(cuts[:-1], cuts[1:]):
         with np.errstate(all="ignore"):
             kernel(int(i0), int(i1), z0, pp_runs, kd, ap, cpar, Kt, float(dt), n_steps, rs, us, noise_idx, noise_ts,
