@@ -266,9 +266,12 @@ def _timed(cmd: list[str]) -> tuple[float, float, int, str]:
     return wall, cpu, proc.returncode, (proc.stdout + proc.stderr).strip().splitlines()[-1:]
 
 
-#: what every compiled run must load before its first line of pipeline code: the floor under
-#: :func:`cli_run`'s whole-process time (numba's first call adds its registries and the cache load)
-CLI_FLOOR = "import numpy, pandas, omegaconf, hydra, numba"
+#: what every compiled run must pay outside the pipeline's own code: the imports (a run needs no
+#: pandas: pipeline.sim.trajectory) and numba's first-use set-up of its typing and target registries
+#: (which imports scipy.linalg for its BLAS check), the floor under :func:`cli_run`'s whole-process
+#: time; beyond it a run adds Hydra's composition, the engine's cache load and the run itself
+CLI_FLOOR = ("import numpy, omegaconf, hydra, numba; from numba.core.registry import cpu_target; "
+             "cpu_target.typing_context.refresh(); cpu_target.target_context.refresh()")
 
 
 def cli_run(scenario: str = "fig09_step_reference", repeat: int = 3) -> dict:
@@ -360,7 +363,8 @@ REPORTED = (
     ("single_run_max_abs_diff", "largest difference, default engine vs python-control", ""),
     ("cli_run_seconds", "one CLI run of Fig. 9, whole process (`python -m pipeline.run`), best of 3", "s"),
     ("cli_run_cpu_seconds", "the same, CPU time", "s"),
-    ("cli_import_floor_seconds", "the imports every compiled run needs (numpy, pandas, omegaconf, hydra, numba)", "s"),
+    ("cli_import_floor_seconds", "what every compiled run pays before its own code: the imports (numpy, omegaconf, "
+     "hydra, numba) and numba's registries", "s"),
     ("cli_import_floor_cpu_seconds", "the same, CPU time", "s"),
     ("cli_bare_interpreter_seconds", "a bare `python -c pass`", "s"),
     ("fig12_motor_compiled_seconds", "Fig. 12 with the DC motor (400 noise pieces), compiled", "s"),
