@@ -39,6 +39,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline.core.io import write_atomic, write_json
+from pipeline.core.patching import replaced
 from pipeline.core.validation import ConfigError
 
 MARKER = "run.json"                 # written last: the run's files are all there
@@ -483,21 +484,11 @@ def _composed_once(argv: list[str]):
     ``Hydra.get_mode`` is Hydra's internal API (hydra-core pinned in constraints.txt); where it
     is missing, Hydra composes as it always does.
     """
-    owner = None
-    if composes_once(argv):
-        try:
-            from hydra._internal.hydra import Hydra as owner
-        except ImportError:  # pragma: no cover - another Hydra layout
-            owner = None
-    saved = owner.__dict__.get("get_mode") if owner is not None else None
-    if saved is None:
+    if not composes_once(argv):
         yield
         return
-    owner.get_mode = lambda hydra, config_name, overrides: None
-    try:
+    with replaced("hydra._internal.hydra", "Hydra", "get_mode", lambda _: lambda hydra, config_name, overrides: None):
         yield
-    finally:
-        owner.get_mode = saved
 
 
 def composition_line(exc: BaseException) -> str:
@@ -560,40 +551,32 @@ def _composition_errors_in_one_line():
     reports as it always does.
     """
     try:
-        from hydra._internal.config_loader_impl import ConfigLoaderImpl
-        from hydra._internal.hydra import Hydra
         from hydra.errors import HydraException
         from omegaconf.errors import OmegaConfBaseException
     except ImportError:  # pragma: no cover - another Hydra layout
         yield
         return
-    saved = [(owner, name, owner.__dict__.get(name)) for owner, name in
-             ((Hydra, "compose_config"), (ConfigLoaderImpl, "load_sweep_config"))]
 
-    def one_line(fn, in_sweep: bool):
-        def wrapped(*args, **kwargs):
-            try:
-                return fn(*args, **kwargs)
-            # ValueError: Hydra's own check of a group override's value (`sim=5`: "Config group
-            # override must be a string or a list"); composing runs no task, so nothing else raises it
-            except (HydraException, OmegaConfBaseException, ValueError) as exc:
-                if in_sweep:
-                    _abandon_sweep()
-                line = composition_line(exc)
-                if type(exc) is ValueError:  # Hydra's message names no override: name the groups given a non-name
-                    groups = [o for o in _overrides_of(args, kwargs) if _group_value_not_a_name(o)]
-                    line = f"{', '.join(groups) or 'a config group'}: {line} (a group takes one of its option names)"
-                print(f"error: {line}", file=sys.stderr)
-                sys.exit(2)
-        return wrapped
+    def one_line(in_sweep: bool):
+        def make(fn):
+            def wrapped(*args, **kwargs):
+                try:
+                    return fn(*args, **kwargs)
+                # ValueError: Hydra's own check of a group override's value (`sim=5`: "Config group
+                # override must be a string or a list"); composing runs no task, so nothing else raises it
+                except (HydraException, OmegaConfBaseException, ValueError) as exc:
+                    if in_sweep:
+                        _abandon_sweep()
+                    line = composition_line(exc)
+                    if type(exc) is ValueError:  # Hydra's message names no override: name the groups given a non-name
+                        groups = [o for o in _overrides_of(args, kwargs) if _group_value_not_a_name(o)]
+                        line = f"{', '.join(groups) or 'a config group'}: {line} (a group takes one of its option names)"
+                    print(f"error: {line}", file=sys.stderr)
+                    sys.exit(2)
+            return wrapped
+        return make
 
-    for owner, name, fn in saved:
-        if fn is not None:
-            setattr(owner, name, one_line(fn, name == "load_sweep_config"))
-    try:
+    with replaced("hydra._internal.hydra", "Hydra", "compose_config", one_line(False)), \
+            replaced("hydra._internal.config_loader_impl", "ConfigLoaderImpl", "load_sweep_config", one_line(True)):
         yield
-    finally:
-        for owner, name, fn in saved:
-            if fn is not None:
-                setattr(owner, name, fn)
 

@@ -15,6 +15,8 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
+from pipeline.core.patching import replaced
+
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
 
@@ -82,31 +84,22 @@ def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "con
 _SESSION: dict = {"hydra": None}
 
 
-def _memoized_loading():
-    """``(owner, saved)``: Hydra's ``ConfigRepository.load_config`` replaced by one that reads each
-    (search path, config) once and hands out deep copies -- what Hydra's own per-composition
-    ``CachingConfigRepository`` does, kept across compositions. ``(None, None)`` where that internal
-    (hydra-core pinned in constraints.txt) is missing: compositions then read their files as always."""
+def _memoized(load):
+    """Hydra's ``ConfigRepository.load_config`` ``load`` as one that reads each (search path, config)
+    once and hands out deep copies -- what Hydra's own per-composition ``CachingConfigRepository``
+    does, kept across compositions."""
     import copy
 
-    try:
-        from hydra._internal.config_repository import ConfigRepository as owner
-    except ImportError:  # another Hydra layout
-        return None, None
-    saved = owner.__dict__.get("load_config")
-    if saved is None:
-        return None, None
     memo: dict = {}
 
     def load_config(self, config_path):
         # the sources are part of the key: a search path that differs reads its own files
         key = (tuple((type(s).__name__, s.provider, s.path) for s in self.get_sources()), config_path)
         if key not in memo:
-            memo[key] = saved(self, config_path)
+            memo[key] = load(self, config_path)
         return copy.deepcopy(memo[key])  # Hydra mutates what it loads (schema merge, defaults list)
 
-    owner.load_config = load_config
-    return owner, saved
+    return load_config
 
 
 @contextlib.contextmanager
@@ -125,15 +118,13 @@ def composition_session():
     GlobalHydra.instance().clear()
     init = initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3")
     _SESSION["hydra"] = GlobalHydra.instance().hydra
-    owner, saved = None, None
     try:
-        owner, saved = _memoized_loading()
-        yield
+        # a Hydra internal (hydra-core pinned); where it is missing, compositions read their files as always
+        with replaced("hydra._internal.config_repository", "ConfigRepository", "load_config", _memoized):
+            yield
     finally:
         _SESSION["hydra"] = None
         init.__exit__(None, None, None)
-        if owner is not None:
-            owner.load_config = saved
 
 
 def scenario_names() -> list[str]:

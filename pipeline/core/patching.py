@@ -1,0 +1,34 @@
+"""A library's internal replaced for the length of a block, with a fallback where it is missing.
+
+The pipeline reaches into a few internals of the pinned hydra-core (constraints.txt) where Hydra's
+public API cannot do what a command needs: skip a second composition, print a composition error in
+one line, read each config file once per report. Each goes through :func:`replaced`, which
+restores the original on the way out and, where another version of the library has moved or
+renamed the internal, runs the block with nothing replaced -- the library then behaves as it
+always does.
+"""
+from __future__ import annotations
+
+import contextlib
+import importlib
+from collections.abc import Callable, Iterator
+
+
+@contextlib.contextmanager
+def replaced(module: str, owner: str, name: str, make: Callable) -> Iterator[bool]:
+    """Within the block ``<module>.<owner>.<name>`` is ``make(original)``; yields whether it was
+    replaced (False: the internal is missing, nothing was touched)."""
+    try:
+        cls = getattr(importlib.import_module(module), owner)
+    except (ImportError, AttributeError):
+        yield False
+        return
+    original = cls.__dict__.get(name)
+    if original is None:
+        yield False
+        return
+    setattr(cls, name, make(original))
+    try:
+        yield True
+    finally:
+        setattr(cls, name, original)
