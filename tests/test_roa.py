@@ -28,8 +28,9 @@ def test_largest_recoverable_is_the_contiguous_interval_around_zero():
 def test_region_is_point_symmetric_and_checked_against_scipy():
     """(x, theta) -> (-x, -theta) maps the cart-pendulum and these laws onto themselves (reference 0)."""
     for controller in ("lqr", "io_lyapunov"):
-        grid, line, summ = roa.region_of_attraction(
-            compose([f"controller={controller}", "roa.verify=all", *SMALL], config_name="roa"))
+        grid, line, summ = roa.region_of_attraction(  # verify re-runs through sim.engine: here scipy's
+            compose([f"controller={controller}", "roa.verify=all", "sim.engine=scipy", *SMALL], config_name="roa"))
+        assert summ["verify"]["engine"] == "scipy"
         assert summ["n_starts"] == 45 and summ["verify"]["outcome_agree"] == 45
         assert summ["verify"]["recovered_agree"] == 45
         m = grid.pivot(index="theta0", columns="theta_dot0", values="recovered").to_numpy()
@@ -139,3 +140,22 @@ def test_a_missing_shard_leaves_the_case_out(tmp_path, capsys):
     roa_cli.task(compose([*args, "roa.shards=2", "roa.shard=1"], config_name="roa"), case / "shard-1-of-2", args)
     assert not len(roa_cli.write_summary(tmp_path))
     assert "shards [0] of 2 missing" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("engine, ran", [("single", "compiled"), ("scipy", "scipy")])
+def test_one_at_a_time_engines_name_the_engine_that_ran_and_agree_with_the_batch(engine, ran):
+    batch = roa.region_of_attraction(compose(["controller=lqr", *SMALL], config_name="roa"))
+    grid, line, summ = roa.region_of_attraction(
+        compose(["controller=lqr", f"roa.engine={engine}", *SMALL], config_name="roa"))
+    assert batch[2]["engine"] == "batch" and summ["engine"] == f"single ({ran})"
+    assert list(grid.outcome) == list(batch[0].outcome) and list(grid.recovered) == list(batch[0].recovered)
+    assert summ["fraction_recovered"] == batch[2]["fraction_recovered"]
+
+
+def test_a_stiff_actuator_falls_back_to_one_at_a_time_and_says_with_which_engine(capsys):
+    # the DC motor's electrical pole is past the batch RK4's stability limit: auto runs it one start at a time
+    cfg = compose(["controller=io_lyapunov", "actuator=dc_motor_lqr", *SMALL], config_name="roa")
+    _, _, summ = roa.region_of_attraction(cfg)
+    said = capsys.readouterr().out
+    assert "is stiff" in said and "one at a time (sim.engine=compiled)" in said and "scipy" not in said
+    assert summ["engine"] == "single (compiled)" and summ["n_starts"] == 45

@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -42,7 +43,10 @@ from pipeline.core.validation import ConfigError, checked, choice, flag, integer
 from pipeline.setup.scenario import build_setup, check_batch_work, check_runs, limits
 from pipeline.sim.batch import Runs, auto_dt, broadcasts, simulate_batch, simulate_each
 
-ENGINES = ("auto", "batch", "scipy")
+#: ``roa.engine``: ``batch`` (pipeline.sim.batch), ``single`` (one start at a time through
+#: pipeline.sim.simulate, with ``sim.engine``: compiled by default), ``scipy`` (one at a time by the scipy
+#: reference engine), ``auto`` (batch if the loop broadcasts over runs, else single)
+ENGINES = ("auto", "batch", "single", "scipy")
 #: heatmap colours per class of start ("ok, not settled": no event, but the pendulum is not upright or the cart not at rest)
 CLASSES = ("recovered", "ok, not settled (pendulum or cart)", "fallen", "singular", "solver_failed")
 
@@ -163,19 +167,23 @@ def largest_recoverable(frame: pd.DataFrame, angle: str) -> float:
 
 
 def run_starts(setup, runs: Runs, engine: str, dt: float, n_jobs: int, progress) -> tuple[pd.DataFrame, str]:
-    """Simulate ``runs`` with the batch engine, or one by one with scipy (``engine``)."""
+    """Simulate ``runs`` with the batch engine or one by one (``engine``, :data:`ENGINES`); also the
+    engine as the summary names it: ``batch``, or ``single (<the single-run engine that ran>)``."""
     if engine == "auto":
         reason = broadcasts(setup)
-        engine = "batch" if reason is None else "scipy"
+        engine = "batch" if reason is None else "single"
         if reason is not None:
-            print(f"roa: the closed loop does not broadcast over runs ({reason}); "
-                  f"simulating {len(runs)} starts one by one with scipy", flush=True)
+            print(f"roa: the closed loop does not broadcast over runs ({reason}); simulating {len(runs)} starts "
+                  f"one at a time (sim.engine={setup.engine})", flush=True)
     if engine == "batch":
         try:
             return simulate_batch(setup, runs, dt, n_jobs=n_jobs, progress=progress).frame(), engine
         except ValueError as exc:  # a step that does not fit the signals' breakpoints
             raise ConfigError(f"roa.dt: {exc}") from None
-    return simulate_each(setup, runs, n_jobs=n_jobs, progress=bool(progress)), engine
+    if engine == "scipy":
+        setup = replace(setup, engine="scipy")
+    frame = simulate_each(setup, runs, n_jobs=n_jobs, progress=bool(progress))
+    return frame, f"single ({frame.attrs['engine']})"
 
 
 def settings(cfg: Mapping[str, Any]) -> dict:
@@ -314,12 +322,14 @@ def merge_shards(parts: list[tuple[pd.DataFrame, pd.DataFrame, dict]]) -> tuple[
     ver = [p[2]["verify"] for p in parts if p[2].get("verify")]
     if ver:
         summary["verify"] = {k: sum(v[k] for v in ver) for k in ("n", "outcome_agree", "recovered_agree", "seconds")}
+        summary["verify"]["engine"] = "+".join(sorted({v.get("engine", "?") for v in ver}))
         summary["verify"]["mismatches"] = [m for v in ver for m in v["mismatches"]][:20]
     return grid, line, summarize(summary, grid, line)
 
 
 def verify(setup, grid: pd.DataFrame, runs: Runs, opt: dict, seed: int = 0) -> dict:
-    """Re-run grid starts through :func:`pipeline.sim.simulate.simulate` and count agreements."""
+    """Re-run grid starts through :func:`pipeline.sim.simulate.simulate` (``sim.engine``) and count
+    agreements; ``engine`` names the single-run engine that ran."""
     n = len(grid)
     idx = np.arange(n) if opt["verify"] == "all" else np.sort(
         np.random.default_rng(seed).choice(n, min(int(opt["verify"]), n), replace=False))
@@ -333,9 +343,9 @@ def verify(setup, grid: pd.DataFrame, runs: Runs, opt: dict, seed: int = 0) -> d
     bad = np.flatnonzero(~(same_outcome & same_rec))
     starts = [f"{k}0" for k in setup.plant.state_names]
     return {"n": int(idx.size), "outcome_agree": int(same_outcome.sum()), "recovered_agree": int(same_rec.sum()),
-            "seconds": time.perf_counter() - t0,
+            "engine": ref.attrs["engine"], "seconds": time.perf_counter() - t0,
             "mismatches": [{**{k: float(mine.loc[i, k]) for k in starts}, "batch": mine.loc[i, "outcome"],
-                            "scipy": ref.loc[i, "outcome"]} for i in bad[:20]]}
+                            "single": ref.loc[i, "outcome"]} for i in bad[:20]]}
 
 
 # -- figures and tables (functions of saved data) -------------------------------------------

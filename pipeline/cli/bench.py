@@ -199,11 +199,12 @@ def batch_grid(controller: str = "io_lyapunov", n_jobs: int = 2, dt: float = DT,
         t0 = time.perf_counter()
         ref = simulate_each(replace(s, dt_out=s.t_end / 20), runs.subset(idx), n_jobs=n_jobs, progress=True)
         agree = res.outcome[idx] == ref["outcome"].to_numpy()
-        out.update({"verify_runs": int(idx.size), "verify_outcomes_agree": int(agree.sum()),
+        out.update({"verify_runs": int(idx.size), "verify_engine": ref.attrs["engine"],
+                    "verify_outcomes_agree": int(agree.sum()),
                     "verify_seconds": time.perf_counter() - t0,
                     "verify_mismatches": [{"theta0_deg": float(np.degrees(runs.x0[i, 2])),
                                            "theta_dot0": float(runs.x0[i, 3]), "batch": res.outcome[i],
-                                           "scipy": ref["outcome"].iloc[j]}
+                                           "single": ref["outcome"].iloc[j]}
                                           for j, i in enumerate(idx) if not agree[j]][:20]})
     return out
 
@@ -433,7 +434,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=OUT)
     ap.add_argument("--repeat", type=int, default=5, help="repeats of the single run (best is kept)")
     ap.add_argument("--n-jobs", type=int, default=2)
-    ap.add_argument("--verify", default="0", help="'all' or a number of grid starts re-run with scipy")
+    ap.add_argument("--verify", default="0", help="'all' or a number of grid starts re-run one at a time "
+                    "through simulate (sim.engine, compiled by default)")
     ap.add_argument("--skip-report", action="store_true", help="leave out the cold/warm report")
     ap.add_argument("--report-only", action="store_true", help="only the cold/warm report (make bench-report)")
     ap.add_argument("--no-doc", action="store_true", help="do not update docs/performance.md")

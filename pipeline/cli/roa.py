@@ -150,7 +150,8 @@ def task(cfg: DictConfig, out: Path, overrides: list[str]) -> dict:
     print(f"roa {summary['label']}: {100 * summary['fraction_recovered']:.1f} % of {summary['n_starts']} starts "
           f"recovered, |angle0| <= {summary['largest_recoverable_abs_angle_deg']:.1f} deg at rest; "
           f"{summary['n_simulated']} runs ({summary['engine']}) in {summary['seconds']:.1f} s"
-          + (f"; scipy agrees on {ver['outcome_agree']}/{ver['n']}" if ver else "") + f" -> {shown(out)}", flush=True)
+          + (f"; the single-run engine ({ver['engine']}) agrees on {ver['outcome_agree']}/{ver['n']}" if ver else "")
+          + f" -> {shown(out)}", flush=True)
     return summary
 
 

@@ -471,7 +471,7 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
                        cpu_seconds=time.process_time() - t_cpu, t_rec=t_rec, rec=rec)
 
 
-def _one(setup: Setup) -> tuple[str, float, np.ndarray, float]:
+def _one(setup: Setup) -> tuple[str, float, np.ndarray, float, str]:
     res = simulate(setup)
     states = res.trajectory[list(setup.plant.state_names)].to_numpy()
     if not len(states):  # ended at t = 0 (a start at the singularity): the start is the end
@@ -479,16 +479,18 @@ def _one(setup: Setup) -> tuple[str, float, np.ndarray, float]:
     xf = states[-1]
     angle = setup.plant.angle_state
     peak = float(np.max(np.abs(states[:, setup.plant.index(angle)]))) if angle else 0.0
-    return res.outcome, (math.nan if res.t_event is None else res.t_event), xf, peak
+    return res.outcome, (math.nan if res.t_event is None else res.t_event), xf, peak, res.engine
 
 
 def simulate_each(setup: Setup, runs: Runs, n_jobs: int = 1, progress: bool = False,
                   dt_out: float | None = None) -> pd.DataFrame:
-    """The same runs one by one through :func:`pipeline.sim.simulate.simulate` (scipy ``solve_ivp``).
+    """The same runs one by one through :func:`pipeline.sim.simulate.simulate`, with the setup's
+    ``sim.engine`` (the compiled adaptive engine by default, ``scipy`` the reference).
 
     The reference the batch engine is checked against, and the fallback for a
     plant, controller or actuator whose code does not broadcast over runs.
-    Returns the columns of :meth:`BatchResult.frame`. ``dt_out`` coarsens the
+    Returns the columns of :meth:`BatchResult.frame`, with ``attrs["engine"]`` the
+    single-run engine(s) that integrated them (``+``-joined). ``dt_out`` coarsens the
     trajectory each run keeps (the outcome and final state do not depend on it;
     the peak angle is then read off fewer samples).
     """
@@ -508,7 +510,9 @@ def simulate_each(setup: Setup, runs: Runs, n_jobs: int = 1, progress: bool = Fa
     for i, k in enumerate(setup.plant.state_names):
         cols[f"{k}_final"] = xf[:, i]
     cols["peak_abs_angle_deg"] = np.degrees([o[3] for o in out])
-    return pd.DataFrame(cols)
+    frame = pd.DataFrame(cols)
+    frame.attrs["engine"] = "+".join(sorted({o[4] for o in out})) or setup.engine
+    return frame
 
 
 def broadcasts(setup: Setup, n: int = 3, seed: int = 0) -> str | None:
@@ -521,7 +525,8 @@ def broadcasts(setup: Setup, n: int = 3, seed: int = 0) -> str | None:
     if getattr(setup.actuator, "stiff", False):
         # a fast internal loop (the motor's electrical pole, ~ -2.9e3 rad/s) is far past the fixed-step
         # RK4's stability limit at the batch step (|lambda| dt <= 2.8): it needs the implicit solver
-        return f"actuator {setup.actuator.name} is stiff: integrated one run at a time by LSODA"
+        return (f"actuator {setup.actuator.name} is stiff: its fast pole is past the fixed-step RK4's "
+                "stability limit at a batch step")
     loop = ClosedLoop(setup)
     nz = loop.np_ + loop.na + loop.nc
     rng = np.random.default_rng(seed)
