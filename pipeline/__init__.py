@@ -5,6 +5,7 @@ For notebooks and scripts, from any folder::
     import pipeline
     r = pipeline.run("fig09_step_reference", "controller.c1=12")
     r.trajectory      # pandas DataFrame: the columns of trajectory.csv
+    r.columns         # the same columns as numpy arrays (no pandas needed)
     r.metrics         # dict, as metrics.json
     r.config          # the resolved config, as a dict
     lin = pipeline.linearize("fig06_lqr_linear_theta5", "controller=lqr")   # as linearization.json

@@ -11,7 +11,9 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -102,3 +104,24 @@ def test_slice_counts():
     k = slices(n_runs, 4000, 2, False)
     assert n_runs * 4000 / k <= SLICE_RUN_STEPS < n_runs * 4000 / (k - 1)
     assert slices(3, 10**9, 2, False) == 1  # never fewer runs in a slice than threads
+
+
+INTERRUPTED_IN_EXEC = """
+from pipeline.cli import common
+try:  # what a Ctrl-C inside a lazy import's generated code (dataclasses, namedtuple, numpy) does
+    exec("common._interrupt(2, None)")
+except KeyboardInterrupt:
+    common._interrupted()
+"""
+
+
+def test_a_ctrl_c_inside_exec_generated_code_still_exits_130(tmp_path):
+    # CPython remembers a KeyboardInterrupt (the exact type) that escapes exec'd code and, under
+    # `python -m`, kills the process by SIGINT after sys.exit(130): exit -2. The run's handler raises
+    # its own subclass (pipeline.cli.common.Interrupted). A signal landing there made
+    # test_runs.py's SIGINT case fail one time in two once a run imported scipy lazily.
+    (tmp_path / "ctrl_c_in_exec.py").write_text(INTERRUPTED_IN_EXEC)
+    root = Path(__file__).resolve().parent.parent
+    done = subprocess.run([sys.executable, "-m", "ctrl_c_in_exec"], cwd=tmp_path, capture_output=True, text=True,
+                          env={**os.environ, "PYTHONPATH": str(root)}, timeout=120)
+    assert done.returncode == 130 and done.stderr.strip() == "error: interrupted; nothing written", done.stderr

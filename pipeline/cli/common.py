@@ -269,9 +269,16 @@ def _terminate(signum, frame):  # SIGTERM: unwind like Ctrl-C, so staging and cr
     raise SystemExit(128 + signum)
 
 
-def _interrupt(signum, frame):  # SIGINT: Python's own KeyboardInterrupt, remembered
+class Interrupted(KeyboardInterrupt):
+    """What SIGINT raises in a run: a ``KeyboardInterrupt`` (caught as one), of its own type because
+    CPython remembers a plain ``KeyboardInterrupt`` that escapes code run by ``exec`` of a string
+    (``dataclasses``, ``namedtuple`` and numpy generate code so, e.g. inside a lazy import) and, under
+    ``python -m``, ends the process by SIGINT after our ``sys.exit(130)`` -- it compares the type exactly."""
+
+
+def _interrupt(signum, frame):  # SIGINT: a KeyboardInterrupt, remembered
     _SIGNALLED.append(signum)
-    raise KeyboardInterrupt
+    raise Interrupted
 
 
 def _interrupted() -> None:
