@@ -220,6 +220,46 @@ def test_bisection_rounds_bracket_a_threshold():
     assert brackets["c"].lo < 12.0  # the probe held, so the bracket became [0, 12]
 
 
+def test_a_guessed_bracket_gives_the_bisection_s_answer():
+    """A first bracket (conf/report/supply.yaml first_bracket): where it is the plain bisection's own
+    answer the row ends on the very same two voltages in 2 runs; a wrong guess (both ends hold, both
+    fall, reversed around the threshold) still ends straddling the threshold within tol."""
+    from pipeline.analysis.supply_voltage import Bracket, bisect
+
+    threshold, tol = 15.4, 0.25
+    tried = []
+
+    def evaluate(todo):
+        tried.extend(v for _, v in todo)
+        return [{"outcome": "ok" if v >= threshold else "fallen", "v": v} for _, v in todo]
+
+    plain = {0: Bracket(19.06, {"outcome": "ok", "v": 19.06}, lower=12.0)}
+    bisect(plain, evaluate, tol)
+    n_plain, answer = len(tried), (plain[0].lo, plain[0].hi)
+    guesses = {"right": answer, "both hold": (16.0, 17.0), "both fall": (13.0, 14.0), "wide": (14.0, 18.5),
+               "just right": (15.3, 15.45)}
+    for name, guess in guesses.items():
+        tried.clear()
+        b = Bracket(19.06, {"outcome": "ok", "v": 19.06}, lower=12.0, guess=guess)
+        bisect({0: b}, evaluate, tol)
+        assert b.lo < threshold <= b.hi and b.hi - b.lo <= tol, name
+        assert b.at_hi["v"] == b.hi and b.runs == len(tried), name
+        if name == "right":
+            assert (b.lo, b.hi) == answer and tried == [answer[1], answer[0]] and n_plain > 2
+        if name == "just right":
+            assert tried == [15.45, 15.3]
+
+
+def test_a_malformed_first_bracket_names_its_key():
+    from pipeline.report.motor import supply_guesses
+
+    assert supply_guesses({"first_bracket": {9: [15.0, 15.5]}}) == {("fig09_step_reference", "dc_motor_lqr"):
+                                                                       (15.0, 15.5)}
+    for bad in ({9: [15.5, 15.0]}, {9: [15.0]}, {9: "15"}, {7: [1.0, 2.0]}):
+        with pytest.raises(ConfigError, match="first_bracket"):
+            supply_guesses({"first_bracket": bad})
+
+
 def test_the_motor_lag_leaves_a_lightly_damped_pair():
     """Why Figs 12-13 peak near ±15° only with the motor: its loop's slowest pole (≈ −1.9 1/s) is
     slow against the pendulum loop (√k3 ≈ 9.5 rad/s), and the loop's least-damped pair drops from
