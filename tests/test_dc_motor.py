@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
+from pipeline.analysis import supply_voltage as sv
 from pipeline.analysis.supply_voltage import CLOSED_LOOP, min_supply_voltage
 from pipeline.cli.linearize import linearization_report
 from pipeline.core.validation import ConfigError
@@ -248,6 +249,26 @@ def test_a_guessed_bracket_gives_the_bisection_s_answer():
             assert (b.lo, b.hi) == answer and tried == [answer[1], answer[0]] and n_plain > 2
         if name == "just right":
             assert tried == [15.45, 15.3]
+
+
+def test_the_report_s_first_bracket_is_the_plain_bisection_s_answer(tmp_path):
+    """Fig. 11's row of the report's min_supply_voltage (the cheapest: its clipped runs end at 10 s) bisected
+    from [12 V, unlimited peak] and from conf/report/supply.yaml's first bracket: the same two ends and the
+    same run at the holding one, in 3 runs instead of 8. A failure here means the guess went stale (the
+    table then still holds to tol, in more runs): put the plain bisection's ends in first_bracket."""
+    from pipeline.report import motor
+    from pipeline.report.cache import Run, Runner
+    from pipeline.setup.config import composition_session
+
+    task = [(motor.FIG[11], "dc_motor_lqr")]
+    runner = Runner(tmp_path, n_jobs=1, progress=None)
+    with composition_session():  # the runs share one composition of their group set, as in the report
+        guessed = motor.supply_rows(runner, task, {motor.FIG[11]})[0]
+        plain = sv.table_rows(task, lambda todo: [runner.get(Run(tuple(sv.overrides_for(s, a, (), v)), s)).metrics
+                                                  for s, a, v in todo], motor.REPORT_TOL, motor.SUPPLY_V)[0]
+    keys = ("v_min", "v_fail", "peak_ia_at_v_min", "x_settles_at_v_min", "note")
+    assert {k: guessed[k] for k in keys} == {k: plain[k] for k in keys}
+    assert guessed["v_min"] - guessed["v_fail"] <= motor.REPORT_TOL and guessed["runs"] == 3 < plain["runs"]
 
 
 def test_a_malformed_first_bracket_names_its_key():
