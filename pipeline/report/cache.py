@@ -335,7 +335,7 @@ class Task:
     """A computation that fills the cache with runs of its own (e.g. a bisection, whose next run
     depends on the last): executed in the same process pool as the runs, ``fn(cache_dir, *args)``
     (a picklable module-level function returning one line for the progress). ``cost`` is its
-    rough CPU seconds (see :func:`expected_seconds`), used only to start long jobs first."""
+    rough CPU seconds, used only to start long tasks first."""
 
     label: str
     cost: float
@@ -619,20 +619,6 @@ def _task_job(task: Task, cache_dir: str) -> tuple[str, float, float]:
     return f"{line} ({wall:.2f} s)", wall, time.process_time() - c0
 
 
-def expected_seconds(plain: dict) -> float:
-    """Rough CPU seconds of one run on this project's 2-core reference machine, only to start
-    the long runs first (so the last job to finish is a short one): ~7 ms per simulated second
-    (RK45), ~33 ms with a stiff actuator (LSODA), plus every restart at a held sample (noise,
-    a sampled controller): ~2 ms each, ~11 ms with the stiff actuator."""
-    sim = plain.get("sim") or {}
-    t_end = float(sim.get("t_end") or 1.0)
-    stiff = (plain.get("actuator") or {}).get("name") == "dc_motor_lqr"
-    holds = [float(n.get("sample_time") or 0) for n in ((plain.get("signals") or {}).get("noise") or {}).values()]
-    holds.append(float((plain.get("controller") or {}).get("sample_time") or 0))
-    pieces = max((t_end / h for h in holds if h > 0), default=0.0)
-    return t_end * (0.033 if stiff else 0.007) + pieces * (0.011 if stiff else 0.002)
-
-
 Progress = Callable[[str], None]
 
 
@@ -780,34 +766,35 @@ class Runner:
         self.progress(f"[{self._count:3d}/{total}] {state} {label:34s} {' '.join(res.run.overrides[1:])}{tail}")
 
     def run_all(self, runs: Iterable[Run], tasks: Iterable[Task] = ()) -> dict[Run, RunResult]:
-        """Execute every run not yet done: cache hits are loaded, misses simulated in the pool
-        (longest first), and wait for them and for every started task (``tasks`` are started
-        here if they were not yet)."""
+        """Execute every run not yet done: cache hits are loaded, misses simulated in the pool,
+        and wait for them and for every started task (``tasks`` are started here if they were not
+        yet). Each miss is submitted as soon as its config is composed, so the pool simulates
+        while the rest are composed here (a cold report's compositions take longer than its tasks)."""
         self.start(tasks)
         runs = list(runs)
         todo = [r for r in dict.fromkeys(runs) if r not in self.results]
-        prepared = [self._prepare(r) for r in todo]
-        _PLAIN.flush()
-        total = self._count + len(prepared)
-        misses = []
-        for res in prepared:
-            self.results[res.run] = res
+        total = self._count + len(todo)
+        # several runs may share one config (same key): simulate each key once
+        by_key: dict[str, list[RunResult]] = {}
+        futures: dict[Future, str] = {}
+        for run in todo:
+            res = self._prepare(run)
+            self.results[run] = res
             if res.error:
                 self._report(res, total)
+            elif res.key in by_key:
+                by_key[res.key].append(res)
             elif (self.cache_dir / res.key).is_dir() and self._load(res):
                 res.cached = True
                 self._report(res, total)
             else:
-                misses.append(res)
-        # several runs may share one config (same key): simulate each key once
-        by_key: dict[str, list[RunResult]] = {}
-        for res in misses:
-            by_key.setdefault(res.key, []).append(res)
-        order = sorted(by_key, key=lambda k: expected_seconds(by_key[k][0].config), reverse=True)
-        if len(prepared) >= 10:  # composing a cold report's runs takes a while: say where it stands
-            self.progress(f"[runs] {len(prepared)} composed: {len(order)} to simulate, "
-                          f"{sum(r.cached for r in prepared)} cached, {len(self._tasks)} task(s) not yet reported")
-        futures = {self.submit(_simulate_job, by_key[k][0].config, k, str(self.cache_dir)): k for k in order}
+                by_key[res.key] = [res]
+                futures[self.submit(_simulate_job, res.config, res.key, str(self.cache_dir))] = res.key
+        _PLAIN.flush()
+        if len(todo) >= 10:  # composing a cold report's runs takes a while: say where it stands
+            self.progress(f"[runs] {len(todo)} composed: {len(by_key)} to simulate, "
+                          f"{sum(self.results[r].cached for r in todo)} cached, {len(self._tasks)} task(s) not yet "
+                          f"reported")
         for fut in as_completed(list(futures) + list(self._tasks)):
             if fut in self._tasks:
                 task = self._tasks.pop(fut)
