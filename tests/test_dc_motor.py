@@ -276,7 +276,7 @@ def test_a_malformed_first_bracket_names_its_key():
 
     assert supply_guesses({"first_bracket": {9: [15.0, 15.5]}}) == {("fig09_step_reference", "dc_motor_lqr"):
                                                                        (15.0, 15.5)}
-    for bad in ({9: [15.5, 15.0]}, {9: [15.0]}, {9: "15"}, {7: [1.0, 2.0]}):
+    for bad in ({9: [15.5, 15.0]}, {9: [15.0]}, {9: "15"}, {7: [1.0, 2.0]}, {9: [True, 2.0]}, {9: [-1.0, 2.0]}):
         with pytest.raises(ConfigError, match="first_bracket"):
             supply_guesses({"first_bracket": bad})
 

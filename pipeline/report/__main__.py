@@ -10,11 +10,12 @@ from pipeline.report.paths import CACHE_DIR, OUT_DIR
 
 
 def _refused(args) -> int:
-    """2 (after one line on stderr) when ``--jobs``, a directory or ``conf/report/figures.yaml``'s
-    formats cannot be used, before anything is built or written; else 0. Not on the up-to-date
-    path, which writes nothing."""
+    """2 (after one line on stderr) when ``--jobs``, a directory, ``conf/report/figures.yaml``'s
+    formats or ``conf/report/supply.yaml``'s first bracket cannot be used, before anything is built
+    or written; else 0. Not on the up-to-date path, which writes nothing."""
     from pipeline.core.io import writable_dir
     from pipeline.core.validation import ConfigError
+    from pipeline.report.motor import supply_guesses
     from pipeline.report.report import figure_formats
 
     try:
@@ -23,6 +24,7 @@ def _refused(args) -> int:
         for key, path in (("--out", args.out), ("--cache", args.cache)):
             writable_dir(path, key)
         figure_formats()
+        supply_guesses()
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -157,11 +157,14 @@ SUPPLY = report_settings("supply")
 REPORT_SUPPLY = tuple(SUPPLY["figures"])
 REPORT_TOL = float(SUPPLY["tol"])
 SUPPLY_REST = tuple(n for n in CLOSED if n not in REPORT_SUPPLY)
+SUPPLY_REST_COMMAND = ("python -m pipeline.supply_voltage --scenarios " + " ".join(FIG[n] for n in SUPPLY_REST)
+                       + f" --actuators dc_motor_lqr --lower {SUPPLY_V:g} --tol {REPORT_TOL:g} --jobs 2")
 
 
 def supply_guesses(settings: dict = SUPPLY) -> dict[tuple[str, str], tuple[float, float]]:
     """``first_bracket`` of conf/report/supply.yaml as :func:`~pipeline.analysis.supply_voltage.table_rows`'s
-    ``guesses`` (code weights); a malformed entry is a ConfigError naming it."""
+    ``guesses`` (code weights); a malformed entry is a ConfigError naming it (``python -m pipeline.report``
+    checks it before building: exit 2)."""
     from pipeline.core.validation import ConfigError
 
     out = {}
@@ -169,13 +172,12 @@ def supply_guesses(settings: dict = SUPPLY) -> dict[tuple[str, str], tuple[float
         key = f"conf/report/supply.yaml: first_bracket.{n}"
         if n not in CLOSED:
             raise ConfigError(f"{key}: no closed-loop figure {n} (figures {', '.join(map(str, CLOSED))})")
-        if (not isinstance(pair, list) or len(pair) != 2 or not all(isinstance(v, (int, float)) for v in pair)
-                or not 0 < pair[0] < pair[1]):
+        numbers = isinstance(pair, list) and len(pair) == 2 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in pair)
+        if not numbers or not 0 < pair[0] < pair[1]:
             raise ConfigError(f"{key} must be [falls, holds] with 0 < falls < holds (V), got {pair!r}")
         out[(FIG[n], "dc_motor_lqr")] = (float(pair[0]), float(pair[1]))
     return out
-SUPPLY_REST_COMMAND = ("python -m pipeline.supply_voltage --scenarios " + " ".join(FIG[n] for n in SUPPLY_REST)
-                       + f" --actuators dc_motor_lqr --lower {SUPPLY_V:g} --tol {REPORT_TOL:g} --jobs 2")
 
 
 def supply_runs(ctx=None) -> tuple[Run, ...]:
