@@ -13,7 +13,7 @@ tol: 0.25   # V: bisect each row until its bracket [falls, holds] is narrower th
 # A first bracket [falls, holds] per figure (V), tried before the bisection, the holding end first: where
 # both runs behave as guessed (and the two are within tol) the row is done in 2 runs instead of 6-9 (the
 # unlimited run aside); where one does not, the bisection goes on from what the runs showed, so a wrong or
-# stale guess costs runs, never the answer (the row's `runs` column counts them). Values: the ends the
+# stale guess costs runs, never the tolerance of the answer (the row's `runs` column counts them). Values: the ends the
 # plain bisection from [12 V falls, unlimited peak holds] found on this code (the table's "falls at" and
 # "holds at", full precision, so the table reads the same); `first_bracket: {}` bisects from scratch.
 first_bracket:

@@ -15,7 +15,7 @@ For each closed-loop thesis scenario (Figs 9-13) and each motor-actuator variant
   ``(falls, holds)``, e.g. the ends a previous bisection found: conf/report/supply.yaml) its two
   voltages are tried before anything else, the holding end first; where both hold as guessed the
   row is done in two runs, and where one does not the bisection goes on from what the runs showed
-  (a wrong guess costs runs, never the answer). Every end but 0 V is a run that was made;
+  (a wrong guess costs runs; the row still ends within ``tol``). Every end but 0 V is a run that was made;
 - tolerance: bisect until the bracket is narrower than ``tol`` (default in conf/supply_voltage.yaml); the row
   gives both ends, ``v_min`` (smallest voltage found ``ok``) and ``v_fail`` (largest
   found failing). The rows are bisected together in rounds (one voltage per row and round,

@@ -257,7 +257,7 @@ table(TableItem(
     f"there the clip never acts) and a first probe at {SUPPLY_V:g} V (the thesis's supply), which falls in every "
     f"scenario, so every bracket end is a run that was made. Tried before those: a guessed bracket per figure "
     f"(conf/report/supply.yaml first_bracket, the ends this bisection found), one run at each end, kept only "
-    f"where both runs agree with it (a wrong guess costs runs, not the answer; 'runs' counts every run of the "
+    f"where both runs agree with it (a wrong guess costs runs; the row still ends within the tolerance; 'runs' counts every run of the "
     f"row). Bisected at report time to {REPORT_TOL:g} V: "
     f"{', '.join(f'Fig. {n}' for n in REPORT_SUPPLY)} (each run cached, so a warm report re-runs none)"
     + (f"; Figs {', '.join(str(n) for n in SUPPLY_REST)} keep the bracket of the runs made anyway, "
