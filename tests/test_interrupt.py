@@ -107,21 +107,64 @@ def test_slice_counts():
 
 
 INTERRUPTED_IN_EXEC = """
-from pipeline.cli import common
+from pipeline.core import interrupt
 try:  # what a Ctrl-C inside a lazy import's generated code (dataclasses, namedtuple, numpy) does
-    exec("common._interrupt(2, None)")
+    exec("interrupt.raise_interrupted(2, None)")
 except KeyboardInterrupt:
-    common._interrupted()
+    interrupt.exit_interrupted("nothing written")
 """
 
 
 def test_a_ctrl_c_inside_exec_generated_code_still_exits_130(tmp_path):
     # CPython remembers a KeyboardInterrupt (the exact type) that escapes exec'd code and, under
     # `python -m`, kills the process by SIGINT after sys.exit(130): exit -2. The run's handler raises
-    # its own subclass (pipeline.cli.common.Interrupted). A signal landing there made
+    # its own subclass (pipeline.core.interrupt.Interrupted). A signal landing there made
     # test_runs.py's SIGINT case fail one time in two once a run imported scipy lazily.
     (tmp_path / "ctrl_c_in_exec.py").write_text(INTERRUPTED_IN_EXEC)
     root = Path(__file__).resolve().parent.parent
     done = subprocess.run([sys.executable, "-m", "ctrl_c_in_exec"], cwd=tmp_path, capture_output=True, text=True,
                           env={**os.environ, "PYTHONPATH": str(root)}, timeout=120)
     assert done.returncode == 130 and done.stderr.strip() == "error: interrupted; nothing written", done.stderr
+
+
+def test_one_line_turns_an_interrupt_into_exit_130_and_lets_other_errors_pass(capsys):
+    from pipeline.core import interrupt
+
+    before = signal.getsignal(signal.SIGINT)
+    for raised in (KeyboardInterrupt, interrupt.Interrupted):
+        with pytest.raises(SystemExit) as info:
+            with interrupt.one_line("what is left"):
+                assert signal.getsignal(signal.SIGINT) is interrupt.raise_interrupted
+                raise raised
+        assert info.value.code == 130
+        assert capsys.readouterr().err == "error: interrupted; what is left\n"
+    with pytest.raises(SystemExit) as info:  # the signal came out of an extension's init as an ImportError
+        with interrupt.one_line("x"):
+            interrupt.SIGNALLED.append(signal.SIGINT)
+            raise ImportError("interrupted import")
+    assert info.value.code == 130
+    with pytest.raises(ValueError):  # no signal: an error is itself
+        with interrupt.one_line("x"):
+            raise ValueError("bad")
+    assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_ctrl_c_on_the_report_is_one_line_and_exit_130(tmp_path):
+    # as a terminal's Ctrl-C: the whole process group, the report's pool workers too
+    root = Path(__file__).resolve().parent.parent
+    proc = subprocess.Popen([sys.executable, "-m", "pipeline.report", "--out", str(tmp_path / "out"), "--cache",
+                             str(tmp_path / "cache")], cwd=root, text=True, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (tmp_path / "cache").exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.1)  # the build has started
+        time.sleep(1.0)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, err[-2000:]
+    assert err.strip().splitlines()[-1].startswith("error: interrupted; ") and "Traceback" not in err, err[-2000:]
+    assert not (tmp_path / "out" / "index.html").exists()

@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.analysis.roa import grid_axes, grid_starts
+from pipeline.core import interrupt
 from pipeline.core.io import write_atomic, write_json
 from pipeline.setup.config import compose
 from pipeline.setup.scenario import build_setup
@@ -429,6 +430,7 @@ def _fmt(v) -> str:
     return str(v)
 
 
+@interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pipeline.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=OUT)

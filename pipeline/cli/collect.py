@@ -20,6 +20,7 @@ import sys
 from pathlib import Path
 
 from pipeline.cli.common import MARKER
+from pipeline.core import interrupt
 
 #: the command a job's run.json names -> the app whose summary is rebuilt
 APPS = {"pipeline.cli.run": "run", "pipeline.cli.roa": "roa", "pipeline.cli.robustness": "robustness"}
@@ -87,6 +88,7 @@ def collect(root: Path) -> tuple[str, int]:
     return app, len(table)
 
 
+@interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
     import argparse
 

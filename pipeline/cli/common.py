@@ -38,6 +38,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from pipeline.core import interrupt
 from pipeline.core.io import write_atomic, write_json
 from pipeline.core.patching import replaced
 from pipeline.core.validation import ConfigError
@@ -259,31 +260,13 @@ def into_run_dir(task: Callable[[DictConfig, Path, list[str]], Any], cfg: DictCo
 
 # -- the wrapper around every Hydra task -------------------------------------------------
 
-#: the signals a single run received; a signal that lands inside an import or C code can reach the
-#: task as another exception (a KeyboardInterrupt in an extension's init becomes an ImportError)
-_SIGNALLED: list[int] = []
-
-
 def _terminate(signum, frame):  # SIGTERM: unwind like Ctrl-C, so staging and created dirs go
-    _SIGNALLED.append(signum)
+    interrupt.SIGNALLED.append(signum)
     raise SystemExit(128 + signum)
 
 
-class Interrupted(KeyboardInterrupt):
-    """What SIGINT raises in a run: a ``KeyboardInterrupt`` (caught as one), of its own type because
-    CPython remembers a plain ``KeyboardInterrupt`` that escapes code run by ``exec`` of a string
-    (``dataclasses``, ``namedtuple`` and numpy generate code so, e.g. inside a lazy import) and, under
-    ``python -m``, ends the process by SIGINT after our ``sys.exit(130)`` -- it compares the type exactly."""
-
-
-def _interrupt(signum, frame):  # SIGINT: a KeyboardInterrupt, remembered
-    _SIGNALLED.append(signum)
-    raise Interrupted
-
-
 def _interrupted() -> None:
-    print("error: interrupted; nothing written", file=sys.stderr)
-    sys.exit(130)
+    interrupt.exit_interrupted("nothing written")
 
 
 def guarded(task: Callable[[DictConfig, Path, list[str]], object]) -> Callable[[DictConfig], None]:
@@ -298,10 +281,10 @@ def guarded(task: Callable[[DictConfig, Path, list[str]], object]) -> Callable[[
         multirun = is_multirun()
         saved = {}
         if not multirun and threading.current_thread() is threading.main_thread():
-            _SIGNALLED.clear()
+            interrupt.SIGNALLED.clear()
             saved[signal.SIGTERM] = signal.signal(signal.SIGTERM, _terminate)
-            if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when SIGINT is ignored
-                saved[signal.SIGINT] = signal.signal(signal.SIGINT, _interrupt)
+            if interrupt.ours_to_set():  # not when SIGINT is ignored
+                saved[signal.SIGINT] = signal.signal(signal.SIGINT, interrupt.raise_interrupted)
         ok = False
         try:
             result = into_run_dir(task, cfg, out, task_overrides(),
@@ -309,10 +292,10 @@ def guarded(task: Callable[[DictConfig, Path, list[str]], object]) -> Callable[[
             ok = True
             return result
         except Exception as exc:  # noqa: BLE001 - every failure becomes one line
-            if _SIGNALLED:  # the signal, turned into another exception on its way
-                if _SIGNALLED[-1] == signal.SIGINT:
+            if interrupt.SIGNALLED:  # the signal, turned into another exception on its way
+                if interrupt.SIGNALLED[-1] == signal.SIGINT:
                     _interrupted()
-                sys.exit(128 + _SIGNALLED[-1])
+                sys.exit(128 + interrupt.SIGNALLED[-1])
             line = failure_line(exc)
         except KeyboardInterrupt:
             if multirun:
@@ -465,7 +448,11 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
 
     def main() -> int:
         _STATUS["code"] = 0  # a main() called again in one process starts clean
-        with _composed_once(sys.argv[1:]), _composition_errors_in_one_line():
+        # a single run's interrupt is guarded's; this line is for a multirun's and for one before the task
+        multirun = any(a in ("-m", "--multirun") for a in sys.argv[1:])
+        with interrupt.one_line("the jobs that finished are kept, the one interrupted removed" if multirun
+                                else "nothing written"), \
+                _composed_once(sys.argv[1:]), _composition_errors_in_one_line():
             app()
         return exit_status()
 

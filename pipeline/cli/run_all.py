@@ -13,11 +13,13 @@ from pathlib import Path
 
 from pipeline.cli.common import failure_line, into_run_dir
 from pipeline.cli.run import task
+from pipeline.core import interrupt
 from pipeline.setup.config import compose, scenario_names
 
 OUT = Path("outputs/runs")
 
 
+@interrupt.command(f"the scenarios that finished are in {OUT}/, the one interrupted is left as it was")
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
@@ -37,6 +39,8 @@ def main(argv: list[str] | None = None) -> int:
             (OUT / name).mkdir(parents=True, exist_ok=True)
             into_run_dir(task, compose([f"scenario={name}"]), OUT / name, [f"scenario={name}"], overwrite=True)
         except Exception as exc:  # noqa: BLE001 - one scenario's failure must not stop the others
+            if interrupt.SIGNALLED:  # Ctrl-C, turned into another exception on its way
+                raise
             failed.append(name)
             print(f"{name}: FAILED ({failure_line(exc)})")
         print(f"      {time.perf_counter() - t0:.2f} s")

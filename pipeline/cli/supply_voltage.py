@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from pipeline.analysis.supply_voltage import DEFAULTS, min_supply_voltage_table
+from pipeline.core import interrupt
 from pipeline.core.io import writable_dir, write_atomic, write_json
 from pipeline.core.validation import ConfigError
 from pipeline.setup.config import CONF_DIR, scenario_names
@@ -27,6 +28,7 @@ def _check_names(scenarios, actuators) -> None:
             raise ConfigError(f"--actuators: unknown actuator {a!r}; options are {', '.join(options)}")
 
 
+@interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pipeline.supply_voltage", description=__doc__.splitlines()[0])
     d = DEFAULTS  # conf/supply_voltage.yaml
@@ -58,6 +60,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except Exception as exc:  # a malformed override: Hydra's own error, in one line
+        if interrupt.SIGNALLED:  # Ctrl-C, turned into another exception on its way
+            raise
         print(f"error: {type(exc).__name__}: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
     write_atomic(a.out / "min_supply_voltage.csv", table.to_csv(index=False, float_format="%.6g"))

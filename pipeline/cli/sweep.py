@@ -6,9 +6,11 @@ import sys
 from pathlib import Path
 
 from pipeline.analysis.sweep import collect
+from pipeline.core import interrupt
 from pipeline.core.io import write_atomic
 
 
+@interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
     import argparse
 

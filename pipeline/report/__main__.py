@@ -5,6 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from pipeline.core import interrupt
 from pipeline.report import stamp
 from pipeline.report.paths import CACHE_DIR, OUT_DIR
 
@@ -31,6 +32,7 @@ def _refused(args) -> int:
     return 0
 
 
+@interrupt.command("the runs finished so far stay in the cache; the report is rebuilt in full by the next build")
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m pipeline.report", description=__doc__)
     p.add_argument("--out", type=Path, default=OUT_DIR, help="report directory (default %(default)s)")
