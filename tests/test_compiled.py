@@ -151,12 +151,23 @@ def test_compiled_batch_progress_prints_by_tenths_and_changes_nothing(capsys):
 
 # both cases on one xdist worker: the first compiles the parallel batch kernel (the longest
 # compilation of the engine on a fresh clone), the second loads it instead of compiling it again
+#: random starts of the ROA grid in the test below, besides its two edge rows
+ROA_SAMPLE = 100
+
+
+# both cases on one xdist worker: the first compiles the parallel batch kernel (the longest
+# compilation of the engine on a fresh clone), the second loads it instead of compiling it again
 @pytest.mark.xdist_group("compiled_batch")
 @pytest.mark.parametrize("controller", ["io_lyapunov", "lqr", "io_linearization"])
 def test_batch_engines_agree_on_roa_starts(controller):
     """A sample of the ROA grid's starts (conf/roa/grid/cart_theta): the compiled batch gives the
     numpy batch's outcomes run by run (the same RK4, step and event rules) and their final states to
-    rounding; a few starts also through the single-run engines."""
+    rounding; a few starts also through the single-run engines.
+
+    The sample has every outcome the whole grid has (docs/testing.md): ``ok`` and the law's way of
+    failing, ``singular`` for (4.7)/(4.19) (|cos theta| under the guard: the rows theta0 = +-90 deg,
+    taken every 10th rate, where a random sample may have none: 262 of io_linearization's 10,201
+    starts), ``fallen`` for the LQR; the random starts alone straddle the other two laws' boundary."""
     from dataclasses import replace
 
     from pipeline.analysis.roa import grid_axes, grid_starts
@@ -164,19 +175,25 @@ def test_batch_engines_agree_on_roa_starts(controller):
 
     cfg = hydra_compose([f"controller={controller}"], config_name="roa")
     s = build_setup(cfg).setup
-    starts = grid_starts(grid_axes(cfg.roa.grid, s.plant), s.plant, s.x0)
-    idx = np.sort(np.random.default_rng(1).choice(len(starts), 300, replace=False))
+    axes = grid_axes(cfg.roa.grid, s.plant)
+    starts = grid_starts(axes, s.plant, s.x0)
+    assert list(axes) == ["theta", "theta_dot"] and np.degrees(axes["theta"][[0, -1]]).tolist() == [-90, 90]
+    n_rate = len(axes["theta_dot"])  # theta the slowest axis: its first and last rows
+    edges = np.r_[0:n_rate:10, len(starts) - n_rate:len(starts):10]
+    idx = np.union1d(np.random.default_rng(1).choice(len(starts), ROA_SAMPLE, replace=False), edges)
     runs = Runs(starts[idx])
     c = simulate_batch(s, runs)  # the default (sim.batch_engine)
     q = simulate_batch(s, runs, engine="numpy")
     assert (c.engine, q.engine) == ("compiled", "numpy")
     assert list(c.outcome) == list(q.outcome)
-    assert len(set(c.outcome)) > 1  # the sample straddles the region's boundary
+    assert set(c.outcome) == {"ok", "fallen" if controller == "lqr" else "singular"}
+    if controller != "io_linearization":  # its only failures are at the guard: the random starts straddle too
+        assert set(c.outcome[np.isin(idx, edges, invert=True)]) == set(c.outcome)
     assert np.allclose(c.z_final, q.z_final, rtol=1e-9, atol=1e-9, equal_nan=True)
     assert np.allclose(c.t_event, q.t_event, rtol=1e-9, atol=1e-12, equal_nan=True)
-    few = Runs(starts[idx[::30]])
+    few = Runs(starts[idx[::12]])
     each = simulate_each(replace(s, dt_out=1.0), few)
-    assert list(each["outcome"]) == list(c.outcome[::30])
+    assert list(each["outcome"]) == list(c.outcome[::12])
 
 
 def _kind_case(name):

@@ -21,7 +21,7 @@ from pipeline.core.io import write_atomic
 from tests.conftest import in_process
 
 ROOT = Path(__file__).resolve().parent.parent
-# (4.19), no LQR design: a run process that does not import python-control (eight of them below)
+# (4.19), no LQR design: a run process that does not import python-control (CONCURRENT of them below)
 FAST = ["scenario=fig09_step_reference", "sim.t_end=0.5"]
 RUN_FILES = {"config.yaml", "overrides.yaml", "trajectory.csv", "metrics.json", MARKER}
 
@@ -75,14 +75,20 @@ def test_default_directories_use_the_unique_stamp():
         assert "${now:" not in path.read_text(), path.name
 
 
-def test_eight_concurrent_runs_get_eight_complete_directories(tmp_path):
+#: concurrent runs in the test below: two per core of a 2-core machine, so both cores run a run at every moment
+#: and each run overlaps the others' start-up (6 pairs); any colliding pair fails it (the old ``${now:}`` stamp,
+#: to the second, gave two of four the same directory: docs/testing.md). Eight cost twice the CPU for the same race.
+CONCURRENT = 4
+
+
+def test_concurrent_runs_get_a_complete_directory_each(tmp_path):
     procs = [subprocess.Popen([sys.executable, "-m", "pipeline.cli.run", *FAST], cwd=tmp_path, text=True,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=_umask(0o022))
-             for _ in range(8)]
+             for _ in range(CONCURRENT)]
     outs = [p.communicate(timeout=400) for p in procs]
-    assert [p.returncode for p in procs] == [0] * 8, [e[-500:] for _, e in outs]
+    assert [p.returncode for p in procs] == [0] * CONCURRENT, [e[-500:] for _, e in outs]
     dirs = sorted((tmp_path / "outputs" / "runs" / "fig09_step_reference").iterdir())
-    assert len(dirs) == 8
+    assert len(dirs) == CONCURRENT
     printed = {line.rsplit("-> ", 1)[1] for o, _ in outs for line in o.splitlines() if "-> " in line}
     assert printed == {str(d) for d in dirs}
     for d in dirs:
