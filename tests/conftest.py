@@ -101,6 +101,30 @@ def _compiled_engine_built_once():
     yield
 
 
+#: the robustness study that tests/test_robustness.py and tests/test_collect.py both merge from two shards
+ROBUSTNESS_SHARDS = ["robustness.n=5", "sim.t_end=4", "robustness.progress=false", "controller=io_lyapunov"]
+ROBUSTNESS_CASE = ("parameters", "fig09_step_reference", "cart_pendulum", "ideal", "io_lyapunov")
+
+
+@pytest.fixture(scope="session")
+def robustness_shards(tmp_path_factory):
+    """``(whole, sweep)``: the study of ROBUSTNESS_SHARDS run whole into ``whole``, and as shards 0 and 1
+    of 2 under ``sweep/<ROBUSTNESS_CASE>/``, not merged; each as the command writes a job (run.json last).
+    Computed once: a test merges a copy (the callback's write_summary, or the collect command). Its users
+    are one xdist group (``robustness_shards``)."""
+    from pipeline.cli import robustness as rob_cli
+    from pipeline.cli.common import into_run_dir
+
+    root = tmp_path_factory.mktemp("robustness_shards")
+    jobs = [(root / "whole", ROBUSTNESS_SHARDS)]
+    jobs += [(root.joinpath("sweep", *ROBUSTNESS_CASE, f"shard-{k}-of-2"),
+              [*ROBUSTNESS_SHARDS, "robustness.shards=2", f"robustness.shard={k}"]) for k in range(2)]
+    for out, over in jobs:
+        out.mkdir(parents=True)
+        into_run_dir(rob_cli.task, compose(over, config_name="robustness"), out, over, overwrite=False)
+    return root / "whole", root / "sweep"
+
+
 @pytest.fixture(scope="session")
 def appendix_a():
     return build_model(compose([])["plant"])

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import pandas as pd
 import pytest
@@ -11,6 +12,7 @@ from pipeline.cli import robustness as rob_cli
 from pipeline.cli.common import into_run_dir
 from pipeline.cli.main import main as repro
 from pipeline.setup.config import compose
+from tests.conftest import ROBUSTNESS_CASE
 
 SMALL = ["robustness.n=4", "sim.t_end=3", "robustness.progress=false", "controller=io_lyapunov"]
 CASE = ("parameters", "fig09_step_reference", "cart_pendulum", "ideal", "io_lyapunov")
@@ -21,20 +23,20 @@ def _job(out, task, overrides, config_name):
     return into_run_dir(task, compose(overrides, config_name=config_name), out, overrides, overwrite=False)
 
 
-def test_collect_merges_robustness_shards_like_the_callback(tmp_path, capsys):
+@pytest.mark.xdist_group("robustness_shards")
+def test_collect_merges_robustness_shards_like_the_callback(tmp_path, capsys, robustness_shards):
+    whole_dir, shards = robustness_shards  # the study whole and as two shards (tests/conftest.py), merged here
+    whole = json.loads((whole_dir / "summary.json").read_text())
     sweep = tmp_path / "sweep"
-    whole = _job(tmp_path / "whole", rob_cli.task, SMALL, "robustness")
-    for k in range(2):
-        over = [*SMALL, "robustness.shards=2", f"robustness.shard={k}"]
-        _job(sweep.joinpath(*CASE, f"shard-{k}-of-2"), rob_cli.task, over, "robustness")
+    shutil.copytree(shards, sweep)
     assert not (sweep / "summary.csv").exists()
     assert repro(["collect", str(sweep)]) == 0
     assert "pipeline.robustness, 1 row(s)" in capsys.readouterr().out
     table = pd.read_csv(sweep / "summary.csv")
-    assert list(table.case) == ["/".join(CASE)] and list(table.n) == [4]
+    assert list(table.case) == ["/".join(ROBUSTNESS_CASE)] and list(table.n) == [whole["n"]] == [5]
     assert table.success_rate[0] == pytest.approx(whole["success_rate"], abs=1e-6)
     assert (sweep / "robustness.png").is_file()
-    merged = json.loads(sweep.joinpath(*CASE, "summary.json").read_text())
+    merged = json.loads(sweep.joinpath(*ROBUSTNESS_CASE, "summary.json").read_text())
     assert merged["outcomes"] == whole["outcomes"] and merged["merged_from"] == 2
     # the merged case's run.json names the robustness command too: collecting again is the same
     assert collect_cli.detect(sweep) == "robustness"

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import numpy as np
 import pandas as pd
@@ -12,6 +13,7 @@ from pipeline.cli import robustness as rob_cli
 from pipeline.core.validation import ConfigError
 from pipeline.setup.config import compose
 from pipeline.setup.scenario import run
+from tests.conftest import ROBUSTNESS_CASE, ROBUSTNESS_SHARDS
 
 
 def test_metrics_of_run_i_equal_the_configured_single_run():
@@ -52,14 +54,14 @@ def test_noise_study_needs_noise():
 SMALL = ["robustness.n=5", "sim.t_end=4", "robustness.progress=false", "controller=io_lyapunov"]
 
 
-def test_two_shards_merged_equal_one_study(tmp_path):
-    whole = tmp_path / "whole"
-    rob_cli.task(compose(SMALL, config_name="robustness"), whole, SMALL)
-    case = tmp_path / "sweep" / "parameters" / "fig09_step_reference" / "cart_pendulum" / "ideal" / "io_lyapunov"
+@pytest.mark.xdist_group("robustness_shards")
+def test_two_shards_merged_equal_one_study(tmp_path, robustness_shards):
+    whole, shards = robustness_shards  # the study whole and as two shards (tests/conftest.py), merged here
+    assert ROBUSTNESS_SHARDS == SMALL
+    shutil.copytree(shards, tmp_path / "sweep")
+    case = tmp_path.joinpath("sweep", *ROBUSTNESS_CASE)
     for k in range(2):
         part = case / f"shard-{k}-of-2"
-        rob_cli.task(compose([*SMALL, "robustness.shards=2", f"robustness.shard={k}"], config_name="robustness"),
-                     part, SMALL)
         # run i keeps the seed of run i in the unsharded study: runs 0..1 and 2..4 (the slice's table as
         # the task wrote it, so each shard is simulated once)
         table = pd.read_csv(part / "runs.csv")

@@ -1,6 +1,7 @@
 """A run imports what it needs when it needs it, and Hydra composes its config once."""
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -20,9 +21,10 @@ NOT_IN_A_RUN = ("control", "matplotlib", "matplotlib.pyplot", "pandas", "scipy.s
                 "pipeline.sim.batch", "joblib",
                 "pipeline.analysis", "pipeline.plots", "pipeline.report", "jinja2")
 
-#: a CLI run in a fresh interpreter, Hydra's composition counted; then, when asked, an LQR design
+#: CLI runs, one after the other in a fresh interpreter, Hydra's compositions counted and the modules loaded
+#: listed after each; then an LQR design
 COUNT = """
-import sys
+import json, sys
 from hydra._internal.hydra import Hydra
 calls = []
 compose = Hydra.compose_config
@@ -31,55 +33,56 @@ def counted(self, *a, **k):
     return compose(self, *a, **k)
 Hydra.compose_config = counted
 from pipeline.cli import run
-sys.argv = ["run", *sys.argv[1:]]
-code = run.main()
-print("compositions", len(calls), code)
-print("loaded", ",".join(sorted(m for m in MODULES if m in sys.modules)) or "none")
-if DESIGN:
-    from pipeline.model.controllers.lqr import design_lqr
-    import numpy as np
-    K, P, poles = design_lqr(np.array([[0.0, 1.0], [2.0, 0.0]]), np.array([[0.0], [1.0]]), np.eye(2), 1.0,
-                             "controller.Q")
-    print("design", "control" in sys.modules, bool(np.all(np.real(poles) < 0)))
+for label, args in json.loads(sys.argv[1]):
+    calls.clear()
+    sys.argv = ["run", *args]
+    code = run.main()
+    print(label, "compositions", len(calls), code)
+    print(label, "loaded", ",".join(sorted(m for m in MODULES if m in sys.modules)) or "none")
+from pipeline.model.controllers.lqr import design_lqr
+import numpy as np
+K, P, poles = design_lqr(np.array([[0.0, 1.0], [2.0, 0.0]]), np.array([[0.0], [1.0]]), np.eye(2), 1.0,
+                         "controller.Q")
+print("design", "control" in sys.modules, bool(np.all(np.real(poles) < 0)))
 """
-#: one process per case below; the plain run's process is shared by the two tests that read it
+#: one process for every case below (an interpreter's start-up costs more than a run of Fig. 9)
 pytestmark = pytest.mark.xdist_group("startup")
 
-
-def _counted_run(out: Path, extra: list[str], design: bool = False) -> subprocess.CompletedProcess:
-    args = ["scenario=fig09_step_reference", "sim.t_end=1", *extra,
-            f"hydra.{'sweep' if extra else 'run'}.dir={out}"]
-    script = COUNT.replace("MODULES", repr(NOT_IN_A_RUN)).replace("DESIGN", repr(design))
-    return subprocess.run([sys.executable, "-c", script, *args], cwd=ROOT, capture_output=True, text=True,
-                          timeout=120)
+#: the runs of that process: a plain run, then one with the mode set on the command line (its sweep dir);
+#: what the second loads is what the first did not (the first loaded none of NOT_IN_A_RUN)
+RUNS = {"plain": [], "multirun": ["hydra.mode=MULTIRUN"]}
 
 
 @pytest.fixture(scope="module")
-def plain_run(tmp_path_factory):
-    """``(run dir, process)`` of a plain CLI run of Fig. 9 (1 s), followed by an LQR design."""
-    out = tmp_path_factory.mktemp("plain") / "run"
-    return out, _counted_run(out, [], design=True)
+def counted_runs(tmp_path_factory):
+    """``(run dirs by label, process)``: the CLI runs of Fig. 9 (1 s) in RUNS, then an LQR design."""
+    root = tmp_path_factory.mktemp("runs")
+    outs = {label: root / label for label in RUNS}
+    runs = [[label, ["scenario=fig09_step_reference", "sim.t_end=1", *extra,
+                     f"hydra.{'sweep' if extra else 'run'}.dir={outs[label]}"]] for label, extra in RUNS.items()]
+    script = COUNT.replace("MODULES", repr(NOT_IN_A_RUN))
+    done = subprocess.run([sys.executable, "-c", script, json.dumps(runs)], cwd=ROOT, capture_output=True, text=True,
+                          timeout=120)
+    return outs, done
 
 
-def test_a_run_without_lqr_design_does_not_import_control_or_matplotlib(plain_run):
-    _, done = plain_run
+def test_a_run_without_lqr_design_does_not_import_control_or_matplotlib(counted_runs):
+    _, done = counted_runs
     assert done.returncode == 0, done.stderr[-2000:]
     lines = done.stdout.strip().splitlines()
-    assert "loaded none" in lines  # the whole run, Hydra's composition and the files written included
+    assert "plain loaded none" in lines  # the whole run, Hydra's composition and the files written included
     assert "design True True" in lines  # a design imports it on use, and works
 
 
 @pytest.mark.parametrize("extra, n", [([], 1), (["hydra.mode=MULTIRUN"], 2)])
-def test_a_plain_cli_run_composes_its_config_once(tmp_path, extra, n, request):
-    if extra:
-        out = tmp_path / "run"
-        done = _counted_run(out, extra)
-    else:  # the plain run's process, shared with the import check above
-        out, done = request.getfixturevalue("plain_run")
+def test_a_plain_cli_run_composes_its_config_once(extra, n, counted_runs):
+    label = next(k for k, v in RUNS.items() if v == extra)
+    outs, done = counted_runs
+    out = outs[label]
     assert done.returncode == 0, done.stderr[-2000:]
     lines = done.stdout.strip().splitlines()
-    assert f"compositions {n} 0" in lines  # Hydra's own path when the mode is set on the command line
-    assert "loaded none" in lines  # the whole process, Hydra included
+    assert f"{label} compositions {n} 0" in lines  # Hydra's own path when the mode is set on the command line
+    assert f"{label} loaded none" in lines  # the whole process, Hydra included
     assert (out / "run.json" if not extra else out / "0" / "run.json").is_file()
 
 
