@@ -67,10 +67,11 @@ def test_thesis_sweeps_name_real_keys(sweep):
 
 def test_joblib_multirun_and_collect(tmp_path):
     out = tmp_path / "mr"
-    # the sweep's parent in this process; joblib's workers are real processes (a joblib multirun's exit
-    # status from a real parent: tests/test_runs.py)
-    done = in_process("pipeline.cli.run", "-m", "hydra/launcher=joblib", "scenario=fig11_release_10deg",
-                      "controller.c1=5,10", "sim.t_end=2", f"hydra.sweep.dir={out}")
+    # in this process, the jobs one at a time (n_jobs=1: joblib runs them in the caller); joblib's worker
+    # processes, each job's overrides reaching it and a failed job listed from one, with a real parent's exit
+    # status: tests/test_runs.py (test_a_multirun_runs_every_valid_job_and_lists_the_failed[joblib])
+    done = in_process("pipeline.cli.run", "-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=1",
+                      "scenario=fig11_release_10deg", "controller.c1=5,10", "sim.t_end=2", f"hydra.sweep.dir={out}")
     assert done.returncode == 0, done.stderr[-2000:]
     table = collect(out)
     assert list(table["controller.c1"]) == [5, 10]
