@@ -136,29 +136,6 @@ def test_a_worker_loads_the_batch_kernel_only_for_a_task(monkeypatch, tmp_path):
     assert done == ["single", "batch"]
 
 
-def test_workers_warm_the_batch_kernels_before_runs_only_if_the_report_never_started_numbas_threads(tmp_path):
-    """A worker forked from a process that started numba's parallel (OpenMP) threads aborts when it starts
-    them too: only a pool forked from a process that never did warms the batch kernels before its runs."""
-    import subprocess
-    import sys
-
-    import numpy as np
-
-    from pipeline.report import cache
-    from pipeline.setup.config import compose
-    from pipeline.setup.scenario import build_setup
-    from pipeline.sim.batch import Runs, simulate_batch
-
-    fresh = subprocess.run([sys.executable, "-c", "from pipeline.report import cache; "
-                            "print(cache._parallel_threads_started())"], capture_output=True, text=True, timeout=120)
-    assert fresh.stdout.strip() == "False", fresh.stderr[-2000:]
-    s = build_setup(compose(["scenario=fig05_release_5deg", "sim.t_end=0.1"])).setup
-    simulate_batch(s, Runs(np.array([s.x0, s.x0])), engine="compiled")  # this process starts the threads
-    assert cache._parallel_threads_started()
-    with Runner(tmp_path, n_jobs=2, progress=None) as runner:
-        assert runner.executor()._initargs[2] is False  # so its workers warm only the single-run engine
-
-
 def test_cache_miss_then_hit_returns_the_same_trajectory(tmp_path):
     from pipeline.setup.scenario import run as run_scenario
 

@@ -537,14 +537,9 @@ def _warm(name: str) -> None:
     WARMUPS[name]()
 
 
-#: the warm-ups a worker runs (pipeline/setup/warmup.py): the single-run engine, the cart batch kernel (supply
-#: rows, cart regions, Monte Carlo) and the every-kind one (the two-wheel region)
-_WARMERS = {name: functools.partial(_warm, name) for name in ("single", "batch", "batch-generic")}
-#: what a worker warms before its first plain run: all three when the report's process never ran numba's
-#: parallel threads (a worker forked from a process that did aborts when it runs them: GNU OpenMP), so that
-#: on a fresh clone a worker that finds the single-run engine being compiled compiles a batch kernel
-#: meanwhile instead of waiting; else only the single-run engine (set by :func:`_worker_init`)
-_BEFORE_RUNS: dict = {"engines": ("single",)}
+#: the warm-ups a worker runs (pipeline/setup/warmup.py): the report's runs, supply rows, cart regions and
+#: Monte Carlo need no other compilation (its one two-wheel region compiles that kernel in its task)
+_WARMERS = {name: functools.partial(_warm, name) for name in ("single", "batch")}
 
 
 def _lock_free(fh) -> bool:
@@ -564,10 +559,9 @@ def _compiled_once(engines: tuple[str, ...]) -> None:
     were written, so on a fresh clone the report's workers would compile the same code at the same
     time (twice the CPU); here each engine's compilation holds a lock in the numba cache directory,
     and a worker that finds one engine's lock taken builds the other first. With the cache warm a
-    worker only loads them, as its first run and task would. Before a plain run the batch kernels
-    only where the report's process never started numba's parallel threads (:data:`_BEFORE_RUNS`):
-    a worker forked from a process that did must not start them (tests). Without ``fcntl`` (not
-    POSIX) each compiles on first use."""
+    worker only loads them, as its first run and task would. The batch kernel only before a task:
+    a plain run never starts numba's parallel threads, which a worker forked from a process that
+    already ran them must not (tests). Without ``fcntl`` (not POSIX) each compiles on first use."""
     todo = [e for e in engines if e in _WARMED["pending"]]
     if not todo:
         return
@@ -609,14 +603,14 @@ def _simulate_job(plain, key, cache_dir):
         except CorruptEntry as exc:
             warn(f"cache entry {key[:16]} {exc}; recomputed")
             discard_entry(Path(cache_dir), key)
-    _compiled_once(_BEFORE_RUNS["engines"])
+    _compiled_once(("single",))
     return simulate_entry(plain, key, Path(cache_dir))
 
 
 def _task_job(task: Task, cache_dir: str) -> tuple[str, float, float]:
     """``(progress line, wall seconds, CPU seconds)`` of one task in a worker."""
     t0, c0 = time.perf_counter(), time.process_time()
-    _compiled_once(tuple(_WARMERS))  # in the task's seconds: its first use of an engine paid it before
+    _compiled_once(("single", "batch"))  # in the task's seconds: its first use of an engine paid it before
     try:
         line = task.fn(cache_dir, *task.args)
     except Exception as exc:  # noqa: BLE001 - the item that needs it reports the failure when built
@@ -666,19 +660,7 @@ def _watch_parent(parent: int, interval: float = 0.5) -> None:
         time.sleep(interval)
 
 
-def _parallel_threads_started() -> bool:
-    """Whether this process has started numba's parallel threads (numba's own flag; True where that
-    internal is missing, the safe answer)."""
-    if "numba" not in sys.modules:
-        return False
-    try:
-        from numba.np.ufunc import parallel
-    except ImportError:  # pragma: no cover - another numba layout
-        return True
-    return bool(getattr(parallel, "_is_initialized", True))
-
-
-def _worker_init(parent: int, pdeathsig: bool, batch_before_runs: bool = False) -> None:
+def _worker_init(parent: int, pdeathsig: bool) -> None:
     """Pool initializer: a worker dies with the report, even when the report is killed with
     ``kill -9`` (and so cannot stop its pool). On Linux the kernel sends the worker SIGKILL when
     its parent dies (``prctl(PR_SET_PDEATHSIG)``; only asked for when the pool is started from the
@@ -693,7 +675,6 @@ def _worker_init(parent: int, pdeathsig: bool, batch_before_runs: bool = False) 
     if os.getppid() != parent:  # the parent died before prctl took effect
         os._exit(1)
     _WARMED["pending"] = set(_WARMERS)
-    _BEFORE_RUNS["engines"] = tuple(_WARMERS) if batch_before_runs else ("single",)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="watch-parent").start()
 
 
@@ -724,7 +705,7 @@ class Runner:
         if self._pool is None:
             main = threading.current_thread() is threading.main_thread()
             self._pool = ProcessPoolExecutor(self.n_jobs, mp_context=_pool_context(), initializer=_worker_init,
-                                             initargs=(os.getpid(), main, not _parallel_threads_started()))
+                                             initargs=(os.getpid(), main))
         return self._pool
 
     def submit(self, fn, *args) -> Future:
