@@ -168,3 +168,31 @@ def test_ctrl_c_on_the_report_is_one_line_and_exit_130(tmp_path):
     assert proc.returncode == 130, err[-2000:]
     assert err.strip().splitlines()[-1].startswith("error: interrupted; ") and "Traceback" not in err, err[-2000:]
     assert not (tmp_path / "out" / "index.html").exists()
+
+
+@pytest.mark.parametrize("t_ends, finished", [("600", 0), ("1,600", 1)])
+def test_ctrl_c_on_a_multirun_keeps_the_finished_jobs_and_nothing_else(tmp_path, t_ends, finished):
+    # scipy: the interpreter runs between pieces, so the signal lands mid-job
+    sweep = tmp_path / "sweep"
+    root = Path(__file__).resolve().parent.parent
+    proc = subprocess.Popen([sys.executable, "-m", "pipeline.run", "-m", "scenario=fig12_noise_x_square",
+                             f"sim.t_end={t_ends}", "sim.engine=scipy", f"hydra.sweep.dir={sweep}"], cwd=root,
+                            text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        target = sweep / "0" / "run.json" if finished else sweep
+        deadline = time.monotonic() + 120
+        while not target.exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(1.5)  # into the long job
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130 and "Traceback" not in err, err[-2000:]
+    assert err.strip().splitlines()[-1] == "error: interrupted; the jobs that finished are kept, the one interrupted removed"
+    if not finished:  # nothing it made: not even Hydra's multirun.yaml or the sweep directory
+        assert not sweep.exists(), sorted(p.name for p in sweep.iterdir())
+    else:
+        assert sorted(p.name for p in sweep.iterdir()) == ["0", "multirun.yaml"]
+        assert (sweep / "0" / "run.json").is_file()

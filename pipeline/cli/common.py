@@ -453,7 +453,12 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
         with interrupt.one_line("the jobs that finished are kept, the one interrupted removed" if multirun
                                 else "nothing written"), \
                 _composed_once(sys.argv[1:]), _composition_errors_in_one_line():
-            app()
+            try:
+                app()
+            except KeyboardInterrupt:
+                if multirun:
+                    _interrupted_sweep()
+                raise
         return exit_status()
 
     return main
@@ -517,6 +522,21 @@ def _abandon_sweep() -> None:
     if not state.get("had_multirun_yaml", True):
         (root / "multirun.yaml").unlink(missing_ok=True)
     release(root)  # only if this process made it, and it is empty
+
+
+def _interrupted_sweep() -> None:
+    """A multirun interrupted before any job finished leaves what one that does not compose leaves
+    (:func:`_abandon_sweep`): nothing it made. With a finished job the sweep stays, ``multirun.yaml``
+    with it (the jobs' record, read by ``collect``)."""
+    try:
+        root = Path(json.loads(os.environ.get(_SWEEP_ENV, "{}")).get("root", ""))
+    except ValueError:
+        return
+    if not root.name or not root.is_dir():
+        return
+    if {p.name for p in root.iterdir()} <= {"multirun.yaml", FAILURES}:
+        shutil.rmtree(root / FAILURES, ignore_errors=True)
+        _abandon_sweep()
 
 
 def _overrides_of(args, kwargs) -> list[str]:
