@@ -35,14 +35,13 @@ from __future__ import annotations
 from concurrent.futures import ProcessPoolExecutor
 
 import pandas as pd
-from omegaconf import OmegaConf
 
 from pipeline.core.validation import ConfigError
-from pipeline.setup.config import CONF_DIR, compose
+from pipeline.setup.config import compose, conf_settings
 from pipeline.setup.scenario import run
 
 #: the command's defaults (scenarios, actuators, tol, lower, jobs, out): conf/supply_voltage.yaml
-DEFAULTS = OmegaConf.to_container(OmegaConf.load(CONF_DIR / "supply_voltage.yaml"), resolve=True)
+DEFAULTS = conf_settings("supply_voltage.yaml")
 #: the closed-loop thesis scenarios (Figs 9-13)
 CLOSED_LOOP = tuple(DEFAULTS["scenarios"])
 

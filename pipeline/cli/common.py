@@ -328,7 +328,7 @@ def _release_job_dir(out: Path, multirun: bool) -> None:
         return
     # a job's directory is made by Hydra in whichever process runs the job; it is the
     # job's own unless the parent saw it before the multirun started
-    state = json.loads(os.environ.get(_SWEEP_ENV) or "null")
+    state = _sweep_state()
     if not state:
         return
     root, before = Path(state["root"]), set(state["existing"])
@@ -508,14 +508,20 @@ def composition_line(exc: BaseException) -> str:
     return f"{line} {', '.join(options)}" if options else line
 
 
+def _sweep_state() -> dict:
+    """What :meth:`RunDirs.on_multirun_start` noted of the sweep directory ({} if nothing or unreadable)."""
+    try:
+        state = json.loads(os.environ.get(_SWEEP_ENV, "{}"))
+    except ValueError:
+        return {}
+    return state if isinstance(state, dict) else {}
+
+
 def _abandon_sweep() -> None:
     """A sweep whose jobs do not compose leaves nothing: the ``multirun.yaml`` Hydra wrote before
     composing the jobs goes unless one was there before, and the sweep directory if this process
     made it."""
-    try:
-        state = json.loads(os.environ.get(_SWEEP_ENV, "{}"))
-    except ValueError:
-        return
+    state = _sweep_state()
     root = Path(state.get("root", ""))
     if not root.name:
         return
@@ -528,10 +534,7 @@ def _interrupted_sweep() -> None:
     """A multirun interrupted before any job finished leaves what one that does not compose leaves
     (:func:`_abandon_sweep`): nothing it made. With a finished job the sweep stays, ``multirun.yaml``
     with it (the jobs' record, read by ``collect``)."""
-    try:
-        root = Path(json.loads(os.environ.get(_SWEEP_ENV, "{}")).get("root", ""))
-    except ValueError:
-        return
+    root = Path(_sweep_state().get("root", ""))
     if not root.name or not root.is_dir():
         return
     if {p.name for p in root.iterdir()} <= {"multirun.yaml", FAILURES}:

@@ -140,9 +140,14 @@ def to_plain(cfg: DictConfig) -> dict:
 
 
 @functools.cache
+def conf_settings(path: str) -> dict:
+    """``conf/<path>``, a settings file that is not a Hydra group of the run config, as plain containers."""
+    return OmegaConf.to_container(OmegaConf.load(CONF_DIR / path), resolve=True)
+
+
 def report_settings(name: str) -> dict:
     """``conf/report/<name>.yaml`` as plain containers: the report's grids and rules."""
-    return OmegaConf.to_container(OmegaConf.load(CONF_DIR / "report" / f"{name}.yaml"), resolve=True)
+    return conf_settings(f"report/{name}.yaml")
 
 
 @functools.cache
