@@ -473,7 +473,8 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
 
 def _one(setup: Setup) -> tuple[str, float, np.ndarray, float, str]:
     res = simulate(setup)
-    states = res.trajectory[list(setup.plant.state_names)].to_numpy()
+    # the columns themselves: a DataFrame per run would only be built to be read back
+    states = np.column_stack([res.columns[k] for k in setup.plant.state_names])
     if not len(states):  # ended at t = 0 (a start at the singularity): the start is the end
         states = setup.x0[None, :]
     xf = states[-1]
