@@ -170,12 +170,13 @@ def test_ctrl_c_on_the_report_is_one_line_and_exit_130(tmp_path):
     assert not (tmp_path / "out" / "index.html").exists()
 
 
-@pytest.mark.parametrize("t_ends, finished", [("600", 0), ("1,600", 1)])
-def test_ctrl_c_on_a_multirun_keeps_the_finished_jobs_and_nothing_else(tmp_path, t_ends, finished):
+@pytest.mark.parametrize("t_ends, finished, mode", [("600", 0, "-m"), ("1,600", 1, "-m"),
+                                                    ("600", 0, "hydra.mode=MULTIRUN")])
+def test_ctrl_c_on_a_multirun_keeps_the_finished_jobs_and_nothing_else(tmp_path, t_ends, finished, mode):
     # scipy: the interpreter runs between pieces, so the signal lands mid-job
     sweep = tmp_path / "sweep"
     root = Path(__file__).resolve().parent.parent
-    proc = subprocess.Popen([sys.executable, "-m", "pipeline.run", "-m", "scenario=fig12_noise_x_square",
+    proc = subprocess.Popen([sys.executable, "-m", "pipeline.run", mode, "scenario=fig12_noise_x_square",
                              f"sim.t_end={t_ends}", "sim.engine=scipy", f"hydra.sweep.dir={sweep}"], cwd=root,
                             text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     try:

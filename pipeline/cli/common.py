@@ -449,7 +449,8 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
     def main() -> int:
         _STATUS["code"] = 0  # a main() called again in one process starts clean
         # a single run's interrupt is guarded's; this line is for a multirun's and for one before the task
-        multirun = any(a in ("-m", "--multirun") for a in sys.argv[1:])
+        multirun = any(a in ("-m", "--multirun") or a.lstrip("+").startswith("hydra.mode=MULTIRUN")
+                       for a in sys.argv[1:])
         with interrupt.one_line("the jobs that finished are kept, the one interrupted removed" if multirun
                                 else "nothing written"), \
                 _composed_once(sys.argv[1:]), _composition_errors_in_one_line():

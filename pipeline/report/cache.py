@@ -531,6 +531,8 @@ def load_entry(res: RunResult, cache_dir: Path) -> RunResult:
 #: the engines a pool worker has still to load (set by :func:`_worker_init`); the main process
 #: (``n_jobs=1``: tests) compiles on first use
 _WARMED: dict = {"pending": set()}
+
+
 def _warm(name: str) -> None:
     from pipeline.setup.warmup import WARMUPS  # numba and the models: only in a worker that warms
 
