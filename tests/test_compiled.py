@@ -149,8 +149,6 @@ def test_compiled_batch_progress_prints_by_tenths_and_changes_nothing(capsys):
         np.testing.assert_array_equal(a, b)
 
 
-# both cases on one xdist worker: the first compiles the parallel batch kernel (the longest
-# compilation of the engine on a fresh clone), the second loads it instead of compiling it again
 #: random starts of the ROA grid in the test below, besides its two edge rows
 ROA_SAMPLE = 100
 
