@@ -323,23 +323,30 @@ def _dense(t0, h, y0, Kst, tq, out):
 
 
 @_jit
+def _put(dst, src):
+    """``dst[:] = src`` element by element. A slice assignment would compile numba's shape-mismatch
+    error message (its string formatting), which was a fifth of this module's compile time."""
+    for i in range(src.size):
+        dst[i] = src[i]
+
+
+@_jit
 def _row(rows_t, rows_z, rows_u, rows_p, n_rows, t, z, u_held, held, piece):
     if n_rows >= rows_t.size:
         return n_rows
     rows_t[n_rows] = t
-    rows_z[n_rows, :] = z
+    _put(rows_z[n_rows], z)
     rows_p[n_rows] = piece
-    if held:
-        rows_u[n_rows, :] = u_held
-    else:
-        rows_u[n_rows, :] = np.nan
+    for i in range(rows_u.shape[1]):
+        rows_u[n_rows, i] = u_held[i] if held else np.nan
     return n_rows + 1
 
 
 @_jit
-def _integrate(z0, edges, offs, rs, uins, t_out, sampled, rtol, atol, max_step, fall_angle, stop_on_fall,
+def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rtol, atol, max_step, fall_angle, stop_on_fall,
                wall_s, M, rows_t, rows_z, rows_u, rows_p, res):
-    """The single run; see :func:`simulate_compiled`. ``res`` gets
+    """The single run; see :func:`simulate_compiled`. Piece ``k``'s output samples are
+    ``t_out[first_out[k]:end_out[k]]`` (:func:`out_ranges`). ``res`` gets
     ``[n_rows, outcome, message, t_event, fall_time (NaN: none), steps]``."""
     ints = M[0]
     n_p, m = ints[I_NP], ints[I_M]
@@ -359,7 +366,6 @@ def _integrate(z0, edges, offs, rs, uins, t_out, sampled, rtol, atol, max_step, 
     outcome, msg, t_event, fall_time = OK, 0, np.nan, np.nan
     n_rows = 0
     steps = 0
-    t_end = edges[-1]
     deadline = _now() + wall_s if math.isfinite(wall_s) else np.inf
     h_abs = -1.0
     done = False
@@ -392,15 +398,12 @@ def _integrate(z0, edges, offs, rs, uins, t_out, sampled, rtol, atol, max_step, 
                 outcome, msg, t_event = FALLEN, 4, a
                 n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, a, z, u_held, held, k)
                 break
-        last = b >= t_end
-        i0 = np.searchsorted(t_out, a)
-        i1 = np.searchsorted(t_out, b, side="right") if last else np.searchsorted(t_out, b)
-        j = i0
+        j, i1 = first_out[k], end_out[k]
         if j < i1 and t_out[j] <= a:
             n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, a, z, u_held, held, k)
             j += 1
         _loop(a, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra)
-        Kst[0, :] = dz
+        _put(Kst[0], dz)
         t = a
         if h_abs < 0:  # scipy's select_initial_step (order 4), once per run
             d0 = d1 = 0.0
@@ -449,14 +452,14 @@ def _integrate(z0, edges, offs, rs, uins, t_out, sampled, rtol, atol, max_step, 
                         acc += _A[s_, q] * Kst[q, i]
                     ytmp[i] = z[i] + h * acc
                 _loop(t + _C[s_] * h, ytmp, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra)
-                Kst[s_, :] = dz
+                _put(Kst[s_], dz)
             for i in range(n):
                 acc = 0.0
                 for q in range(6):
                     acc += _B[q] * Kst[q, i]
                 z_new[i] = z[i] + h * acc
             _loop(t_new, z_new, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra)
-            Kst[6, :] = dz
+            _put(Kst[6], dz)
             err = 0.0
             for i in range(n):
                 e = 0.0
@@ -516,7 +519,7 @@ def _integrate(z0, edges, offs, rs, uins, t_out, sampled, rtol, atol, max_step, 
             t_lim = min(t_new, t_stop)
             while j < i1 and t_out[j] <= t_lim:
                 if t_out[j] >= t_new:
-                    xq[:] = z_new
+                    _put(xq, z_new)
                 else:
                     _dense(t, h, z, Kst, t_out[j], xq)
                 n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, t_out[j], xq, u_held, held, k)
@@ -544,10 +547,10 @@ def _integrate(z0, edges, offs, rs, uins, t_out, sampled, rtol, atol, max_step, 
                 n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, t_stop, xq, u_held, held, k)
                 done = True
                 break
-            z[:] = z_new
+            _put(z, z_new)
             g_fall, g_big, g_sing = n_fall, n_big, n_sing
             t = t_new
-            Kst[0, :] = Kst[6, :]
+            _put(Kst[0], Kst[6])
         if done:
             break
         for v in z:
@@ -576,8 +579,8 @@ def _row_signals(rows_z, offs, rs, uins, rows_u, M, y_out, ucmd_out, extra_out):
     for k in range(rows_z.shape[0]):
         held = not math.isnan(rows_u[k, 0])
         _loop(0.0, rows_z[k], offs[k], rs[k], uins[k], held, rows_u[k], M, dz, y, u_cmd, u_app, extra)
-        y_out[k, :] = y
-        ucmd_out[k, :] = u_cmd
+        _put(y_out[k], y)
+        _put(ucmd_out[k], u_cmd)
         for i in range(ints[I_NEXTRA]):
             extra_out[k, i] = extra[i]
 
@@ -593,6 +596,17 @@ def pieces(loop, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     for i, noise in loop.noise_idx:
         offs[:, i] = [noise(t) for t in mids]
     return offs, rs, us
+
+
+def out_ranges(t_out: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per piece ``[edges[k], edges[k+1])``, its output samples ``t_out[first[k]:end[k]]``; the last
+    piece also holds the end time. Computed here, not in the kernel: numba's ``searchsorted`` cost
+    compile time for a lookup done once per piece."""
+    first = np.searchsorted(t_out, edges[:-1])
+    end = np.searchsorted(t_out, edges[1:])
+    last = edges[1:] >= edges[-1]
+    end[last] = np.searchsorted(t_out, edges[1:][last], side="right")
+    return first, end
 
 
 @contextlib.contextmanager
@@ -628,7 +642,7 @@ def simulate_compiled(s):
     res = np.zeros(6)
     wall = float(s.max_wall_s)
     with np.errstate(all="ignore"), _interruptible():
-        _integrate(z0, edges, offs, rs, us, t_out, bool(s.controller.sample_time), float(s.rtol), float(s.atol),
+        _integrate(z0, edges, offs, rs, us, t_out, *out_ranges(t_out, edges), bool(s.controller.sample_time), float(s.rtol), float(s.atol),
                    float(s.max_step), float(s.fall_angle), bool(s.stop_on_fall), wall, M, rows_t, rows_z,
                    rows_u, rows_p, res)
     n = int(res[0])
