@@ -16,8 +16,9 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: imported by nothing a single run does: design tools, the scipy reference integrator, plotting, pandas (the
 #: trajectory is numpy columns until someone asks for its DataFrame), the batch engine and its process pool, the
-#: report (numba is not among them: a run's default engine is the compiled one, sim.engine=compiled, docs/engines.md)
-NOT_IN_A_RUN = ("control", "matplotlib", "matplotlib.pyplot", "pandas", "scipy.signal", "scipy.integrate",
+#: report (numba is not among them: a run's default engine is the compiled one, sim.engine=compiled, docs/engines.md),
+#: scipy.linalg (numba's import-time BLAS probe would import it: answered without, pipeline/sim/compiled.py)
+NOT_IN_A_RUN = ("control", "matplotlib", "matplotlib.pyplot", "pandas", "scipy.signal", "scipy.integrate", "scipy.linalg",
                 "pipeline.sim.batch", "joblib",
                 "pipeline.analysis", "pipeline.plots", "pipeline.report", "jinja2")
 

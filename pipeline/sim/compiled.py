@@ -38,6 +38,27 @@ CACHE_DIR = Path(os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(__file__).res
 
 import numba  # noqa: E402
 
+from pipeline.core.patching import replaced  # noqa: E402
+
+
+def _typing_registries_without_blas_check() -> None:
+    """Import the one numba registry that, on import, checks that scipy's BLAS can be imported
+    (``numba.np.arraymath._HAVE_BLAS``), with the check answered "yes" instead of importing it.
+
+    numba loads its registries at a process's first compile or cache load; that check imports all of
+    scipy.linalg, the largest single part of a compiled run's start-up, for kernels that call no
+    BLAS. scipy is a pinned dependency of the project, so the answer is known. A kernel that does
+    call BLAS (np.dot, np.linalg) still runs numba's real check when it is compiled: only the
+    import-time probe is answered."""
+    import numba.np.linalg
+
+    with replaced("numba.np", "linalg", "ensure_blas", lambda check: lambda: None) as answered:
+        import numba.np.arraymath as arraymath
+    if answered:
+        arraymath.ensure_blas = numba.np.linalg.ensure_blas  # the real check, for any later caller
+
+
+_typing_registries_without_blas_check()
 from pipeline.model import actuators as act  # noqa: E402
 from pipeline.model.controllers import feedback_linearization as fl  # noqa: E402
 from pipeline.model.controllers.base import OpenLoop  # noqa: E402
