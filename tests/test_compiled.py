@@ -11,6 +11,7 @@ wrong piece) exceeds by orders of magnitude. Event times: the same bound on the 
 from __future__ import annotations
 
 import inspect
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -72,6 +73,49 @@ def test_every_scenario_matches_scipy(name):
 def test_outcomes_and_events_match_scipy(name, overrides, outcome):
     c, _ = _compare(build_setup(compose(name, overrides)).setup)
     assert c.outcome == outcome
+
+
+def _jitted(module) -> list:
+    """The numba dispatchers a kernel module holds: its globals and the values of its dicts of them."""
+    from numba.core.dispatcher import Dispatcher
+
+    found = []
+    for v in vars(module).values():
+        for d in (v.values() if isinstance(v, dict) else (v,)):
+            if isinstance(d, Dispatcher):
+                found.append(d)
+    return found
+
+
+def test_the_cache_directory_is_keyed_on_every_file_the_machine_code_holds(tmp_path, monkeypatch):
+    """numba keys a cached kernel on its own file only: the directory's key covers the model files."""
+    from pipeline.sim import batch_reference, compiled_batch
+
+    sources = set(compiled.SOURCES)
+    dispatchers = [d for m in (compiled, compiled_batch, batch_reference) for d in _jitted(m)]
+    assert len(dispatchers) > 30
+    for d in dispatchers:
+        assert Path(inspect.getsourcefile(d.py_func)).resolve() in sources, d.py_func.__qualname__
+    assert Path(cp.__file__).resolve() in sources and Path(fl.__file__).resolve() in sources
+    assert compiled.CACHE_DIR.name == compiled.source_key()
+    # a one-character edit of any of them is a new directory
+    copies = []
+    for f in compiled.SOURCES:
+        copies.append(tmp_path / str(len(copies)) / f.name)
+        copies[-1].parent.mkdir()
+        copies[-1].write_bytes(f.read_bytes())
+    key = compiled.source_key(copies)
+    assert key == compiled.source_key()  # the key is the files' contents, not where they are
+    for c in copies:
+        text = c.read_bytes()
+        c.write_bytes(text.replace(b"return", b"return ", 1))
+        assert compiled.source_key(copies) != key, c.name
+        c.write_bytes(text)
+    # $NUMBA_CACHE_DIR is the base; a process started from this one inherits the keyed directory itself
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    assert compiled._cache_dir() == tmp_path / key
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(compiled.CACHE_DIR))
+    assert compiled._cache_dir() == compiled.CACHE_DIR
 
 
 def test_compiled_code_is_the_model_functions():

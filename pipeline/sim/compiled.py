@@ -25,6 +25,8 @@ Batches: :mod:`pipeline.sim.compiled_batch` (the same model functions, on tuples
 from __future__ import annotations
 
 import contextlib
+import hashlib
+import inspect
 import math
 import os
 import time
@@ -32,13 +34,69 @@ from pathlib import Path
 
 import numpy as np
 
-# the cache directory must be known before numba is imported (it reads it once)
-CACHE_DIR = Path(os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(__file__).resolve().parents[2]
-                                                             / ".cache" / "numba")))
+from pipeline.core.patching import replaced
+from pipeline.model import actuators as act
+from pipeline.model.controllers import feedback_linearization as fl
+from pipeline.model.controllers.base import OpenLoop
+from pipeline.model.controllers.lqr import LQR
+from pipeline.model.controllers.servo_lqr import ServoLQR
+from pipeline.model.plants import cart_pendulum as cp
+from pipeline.model.plants import two_wheel as tw
+from pipeline.model.plants.base import LinearPlant
+from pipeline.model.plants.dc_motor import DCMotor
+
+#: the model functions the engine compiles: the model's own objects (tests check identity)
+MODEL_FUNCTIONS = {
+    "cart_pendulum.affine_terms": cp.affine_terms,
+    "cart_pendulum.state_derivative": cp.state_derivative,
+    "two_wheel.h_terms": tw.h_terms,
+    "two_wheel.state_derivative": tw.state_derivative,
+    "two_wheel.pwm_voltage": tw.pwm_voltage,
+    "actuators.pwm_duty": act.pwm_duty,
+    "actuators.motor_lqr_voltage": act.motor_lqr_voltage,
+    "actuators.motor_drive": act.motor_drive,
+    "feedback_linearization.new_input": fl.new_input,
+    "feedback_linearization.linearizing_input": fl.linearizing_input,
+    "feedback_linearization.lyapunov_term": fl.lyapunov_term,
+    "feedback_linearization.cos_margin": fl.cos_margin,
+}
+
+_SIM = Path(__file__).resolve().parent
+#: every file whose code ends up in the engines' machine code: the kernel modules and the modules of
+#: the model functions they compile (tests/test_compiled.py checks that every jitted function's file is here)
+SOURCES = tuple(sorted({_SIM / "compiled.py", _SIM / "compiled_batch.py", _SIM / "batch_reference.py",
+                        *(Path(inspect.getsourcefile(f)).resolve() for f in MODEL_FUNCTIONS.values())}))
+
+
+def source_key(files=SOURCES) -> str:
+    """A digest of ``files``' contents: the name of the engines' cache directory.
+
+    numba keys a cached function on its own file only, and a kernel's machine code holds the model
+    functions it calls (inlined or linked in): under numba's key alone, an edited equation in
+    ``pipeline/model`` would still run from the old machine code, while the scipy engine ran the new
+    one (docs/engines.md)."""
+    h = hashlib.sha256()
+    for f in files:
+        h.update(Path(f).name.encode() + b"\0" + Path(f).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _cache_dir() -> Path:
+    """``$NUMBA_CACHE_DIR`` (default ``.cache/numba`` in the project), one directory down per
+    :func:`source_key`; a process started by one that set it inherits the keyed directory itself."""
+    key = source_key()
+    base = Path(os.environ.get("NUMBA_CACHE_DIR") or Path(__file__).resolve().parents[2] / ".cache" / "numba")
+    return base if base.name == key else base / key
+
+
+# numba reads the cache directory when it is imported (and again at each compilation): set it first
+CACHE_DIR = _cache_dir()
+os.environ["NUMBA_CACHE_DIR"] = str(CACHE_DIR)
 
 import numba  # noqa: E402
 
-from pipeline.core.patching import replaced  # noqa: E402
+if numba.config.CACHE_DIR != str(CACHE_DIR):  # numba was imported before this module: read it again
+    numba.config.reload_config()
 
 
 def _typing_registries_without_blas_check() -> None:
@@ -59,33 +117,9 @@ def _typing_registries_without_blas_check() -> None:
 
 
 _typing_registries_without_blas_check()
-from pipeline.model import actuators as act  # noqa: E402
-from pipeline.model.controllers import feedback_linearization as fl  # noqa: E402
-from pipeline.model.controllers.base import OpenLoop  # noqa: E402
-from pipeline.model.controllers.lqr import LQR  # noqa: E402
-from pipeline.model.controllers.servo_lqr import ServoLQR  # noqa: E402
-from pipeline.model.plants import cart_pendulum as cp  # noqa: E402
-from pipeline.model.plants import two_wheel as tw  # noqa: E402
-from pipeline.model.plants.base import LinearPlant  # noqa: E402
-from pipeline.model.plants.dc_motor import DCMotor  # noqa: E402
 
 _jit = numba.njit(cache=True, error_model="numpy")  # float division: IEEE inf/NaN, no Python check
 
-#: the model functions the engine compiles: the model's own objects (tests check identity)
-MODEL_FUNCTIONS = {
-    "cart_pendulum.affine_terms": cp.affine_terms,
-    "cart_pendulum.state_derivative": cp.state_derivative,
-    "two_wheel.h_terms": tw.h_terms,
-    "two_wheel.state_derivative": tw.state_derivative,
-    "two_wheel.pwm_voltage": tw.pwm_voltage,
-    "actuators.pwm_duty": act.pwm_duty,
-    "actuators.motor_lqr_voltage": act.motor_lqr_voltage,
-    "actuators.motor_drive": act.motor_drive,
-    "feedback_linearization.new_input": fl.new_input,
-    "feedback_linearization.linearizing_input": fl.linearizing_input,
-    "feedback_linearization.lyapunov_term": fl.lyapunov_term,
-    "feedback_linearization.cos_margin": fl.cos_margin,
-}
 COMPILED = {k: _jit(f) for k, f in MODEL_FUNCTIONS.items()}
 _cp_affine = COMPILED["cart_pendulum.affine_terms"]
 _cp_deriv = COMPILED["cart_pendulum.state_derivative"]
