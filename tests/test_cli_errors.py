@@ -28,7 +28,18 @@ BAD = [
     ("metrics=4", ("metrics must be a mapping",)),
     ("+metrics.foo=1", ("metrics has unknown key(s): foo",)),
     ("metrics.ref_band_rel=-1", ("metrics.ref_band_rel must be >= 0",)),
+    # a key added at the root composes (Hydra's +) but nothing reads it: was a run with the horizon unchanged
+    ("+t_end=5", ("unknown top-level key(s): t_end", "sim")),
+    ("++foo.bar=1", ("unknown top-level key(s): foo",)),
 ]
+
+
+@pytest.mark.parametrize("module, override", [("pipeline.cli.roa", "+line=1"), ("pipeline.cli.robustness", "+n=3")])
+def test_the_analyses_refuse_a_stray_root_key_too(tmp_path, module, override):
+    out = tmp_path / "new" / "run"
+    proc = in_process(module, override, f"hydra.run.dir={out}")
+    one_line(proc, f"unknown top-level key(s): {override[1:].split('=')[0]}", module.rsplit(".", 1)[1])
+    assert not (tmp_path / "new").exists()
 
 
 @pytest.mark.parametrize("override, words", BAD, ids=[b[0] for b in BAD])

@@ -438,10 +438,14 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
     are listed at the end)."""
     import hydra
 
-    from pipeline.setup.config import CONF_DIR
+    from pipeline.setup.config import CONF_DIR, check_root_keys
+
+    def checked(cfg: DictConfig, out: Path, overrides: list[str]) -> object:
+        check_root_keys(cfg, config_name)  # a stray +key=value at the root: refused, not ignored
+        return task(cfg, out, overrides)
 
     def app(cfg: DictConfig) -> None:
-        guarded(task)(cfg)
+        guarded(checked)(cfg)
 
     app.__module__ = task.__module__  # Hydra names the job after the command's module
     app = hydra.main(config_path=str(CONF_DIR), config_name=config_name, version_base="1.3")(app)

@@ -16,6 +16,7 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline.core.patching import replaced
+from pipeline.core.validation import ConfigError
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
@@ -125,6 +126,30 @@ def composition_session():
     finally:
         _SESSION["hydra"] = None
         init.__exit__(None, None, None)
+
+
+@functools.cache
+def root_keys(config_name: str = "config") -> frozenset[str]:
+    """The top-level keys a command's config may hold: what its root configs (``conf/config.yaml``,
+    ``conf/<config_name>.yaml``) define, as sections of their own or as the config groups of their
+    defaults lists (``plant: cart_pendulum``, ``roa/grid: cart_theta``), and ``hydra``."""
+    keys = {"hydra"}
+    for name in {"config", config_name}:
+        root = OmegaConf.to_container(OmegaConf.load(CONF_DIR / f"{name}.yaml"))
+        for entry in root.pop("defaults", []):
+            if isinstance(entry, dict):  # a group's choice; a plain string is a config, or _self_
+                keys |= {str(group).removeprefix("override ").strip().lstrip("/").split("/")[0] for group in entry}
+        keys |= set(root)
+    return frozenset(keys)
+
+
+def check_root_keys(cfg, config_name: str = "config") -> None:
+    """:class:`ConfigError` for a top-level key no config defines: Hydra accepts ``+name=value`` at the
+    root, and nothing would read it (``+t_end=5`` would leave the horizon as it was, silently)."""
+    unknown = sorted(set(cfg) - root_keys(config_name))
+    if unknown:
+        raise ConfigError(f"unknown top-level key(s): {', '.join(unknown)}; the config's sections are "
+                          f"{', '.join(sorted(root_keys(config_name) - {'hydra'}))}")
 
 
 def scenario_names() -> list[str]:
