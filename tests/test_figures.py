@@ -1,8 +1,11 @@
 """CI figure regression: the data behind each figure and its rendered image.
 
-The thesis figures (Figs 4-13) and the motor / two-wheel figures of
-``golden.EXTRA`` are simulated fresh (no cache), then
-- their data (each run's trajectory sampled at whole seconds, key metrics) is
+Every static figure of the report but ``golden.NOT_COVERED`` (the thesis figures, the
+motor / two-wheel figures of ``golden.EXTRA``, the linear analyses, tuning sweeps,
+control effort and ambiguity figures) is computed fresh (runs simulated, no cache; the
+figure's ``data(ctx)`` by the report's own code in a ``golden.FigureContext``), then
+- its data (each run's trajectory sampled at whole seconds, key metrics; the numbers
+  ``data(ctx)`` computed: poles, Bode data, margins, stability maps, sweep metrics) is
   compared with ``tests/golden/<id>.json`` within the per-quantity tolerances stored
   in that file, measured by ``make baselines`` from rounding-level perturbations
   (``golden.PERTURBATIONS``; docs/regression.md);
@@ -12,13 +15,16 @@ The thesis figures (Figs 4-13) and the motor / two-wheel figures of
 
 ``make baselines`` regenerates both on purpose (docs/regression.md). The data check
 must still bite: a 2 % change of one physical parameter fails it, thesis and motor
-figures alike (``test_two_percent_parameter_change_fails``).
+figures alike (``test_two_percent_parameter_change_fails``), and the analyses' data
+(``test_two_percent_change_fails_figure_data``).
 """
 from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from pipeline.plots.style import SAVE_KWARGS, STYLE
@@ -26,9 +32,9 @@ from pipeline.report import golden
 from pipeline.report.cache import resolved_config
 from pipeline.report.figures import render, thesis_title
 from pipeline.report.registry import FigureItem
-from pipeline.report.report import Context
 
 ITEMS = {item.id: item for item in golden.items()}
+BASELINE_DIR = Path(__file__).parent / "baseline"
 #: RMS pixel difference (0-255) tolerated; the pinned stack draws byte-identical images,
 #: so this only absorbs anti-aliasing noise, not a moved curve (the golden data catch those)
 IMAGE_TOLERANCE = 0.5
@@ -40,19 +46,33 @@ pytestmark = pytest.mark.xdist_group("figures")
 def simulated():
     cache = {}
 
-    def get(run):
-        if run not in cache:
-            cache[run] = golden.fresh(run)
-        return cache[run]
+    def get(run):   # by overrides: figures label the same run differently
+        if run.overrides not in cache:
+            cache[run.overrides] = golden.fresh(run)
+        return cache[run.overrides]
+    return get
+
+
+@pytest.fixture(scope="module")
+def extras(simulated):
+    """Each figure's ``data(ctx)``, computed once for the data and the image check (its analyses
+    shared between figures, as in the report's memo)."""
+    ctx, cache = golden.FigureContext(simulated), {}
+
+    def get(fig_id):
+        if fig_id not in cache:
+            item = ITEMS[fig_id]
+            cache[fig_id] = item.data(ctx) if item.data else {}
+        return cache[fig_id]
     return get
 
 
 @pytest.mark.parametrize("fig_id", sorted(ITEMS))
-def test_figure_data_matches_golden(fig_id, simulated):
+def test_figure_data_matches_golden(fig_id, simulated, extras):
     path = golden.GOLDEN_DIR / f"{fig_id}.json"
     assert path.exists(), f"no golden data {path}; run `make baselines`"
     stored = json.loads(path.read_text())
-    new = golden.entry(ITEMS[fig_id], simulated)
+    new = golden.entry(ITEMS[fig_id], simulated, extras(fig_id) if golden.records_extra(ITEMS[fig_id]) else None)
     def commands(e):
         return e.get("command") or {k: v["command"] for k, v in e["runs"].items()}
     assert commands(stored) == commands(new)
@@ -63,16 +83,55 @@ def test_figure_data_matches_golden(fig_id, simulated):
 @pytest.mark.parametrize("fig_id", sorted(ITEMS))
 @pytest.mark.mpl_image_compare(baseline_dir="baseline", tolerance=IMAGE_TOLERANCE, style=STYLE,
                                savefig_kwargs=SAVE_KWARGS["png"])
-def test_figure_image(fig_id, simulated):
+def test_figure_image(fig_id, simulated, extras):
     item = ITEMS[fig_id]
     trajectories = {role: simulated(run)[0] for role, run in item.runs.items()}
     title = item.title
     if item.thesis_figure is not None:
         title = thesis_title(item, resolved_config(item.runs["simulated"].overrides)["scenario"])
-    # data() of these figures reads configs only (e.g. the driver's voltage limit), never a run
-    extra = item.data(Context(runner=None)) if item.data else {}
     shown = FigureItem(**{**item.__dict__, "title": title, "data": None})
-    return render(shown, trajectories, extra)
+    return render(shown, trajectories, extras(fig_id))
+
+
+def test_every_figure_is_covered_or_says_why():
+    """A figure added to the report joins the regression (golden data and an image baseline) unless
+    it is named in golden.NOT_COVERED with the reason; animations are left out as a kind."""
+    from pipeline.report.registry import FIGURES
+
+    assert all(f.id in ITEMS or f.id in golden.NOT_COVERED or f.media == "animation" for f in FIGURES)
+    assert set(golden.NOT_COVERED) <= {f.id for f in FIGURES} and all(golden.NOT_COVERED.values())
+    assert not set(golden.NOT_COVERED) & set(ITEMS)
+    for fig_id, item in ITEMS.items():
+        assert (baseline := BASELINE_DIR / f"test_figure_image_{fig_id}.png").exists(), f"no image {baseline}"
+        if golden.records_extra(item):
+            assert "extra" in json.loads((golden.GOLDEN_DIR / f"{fig_id}.json").read_text()), fig_id
+
+
+def test_flatten():
+    """A figure's data as golden quantities: numeric lists whole, mixed lists per entry, trajectories sampled."""
+    df = pd.DataFrame({"t": [0.0, 0.5, 1.0], "theta": [0.1, 0.2, 0.3]})
+    flat = golden.flatten({"a": {"poles": [[-1.0, 2.0], [-1.0, -2.0]], "n": 3}, "v": [0.5, None], "s": "x",
+                           "run": df, "w": float("nan"), "e": ()})
+    assert flat == {"a.poles": [-1.0, 2.0, -1.0, -2.0], "a.n": 3, "v[0]": 0.5, "v[1]": None, "s": "x",
+                    "run.samples.t": [0.0, 1.0], "run.samples.theta": [0.1, 0.3], "run.n_samples": 3, "w": "nan",
+                    "e": []}
+    nominal = {"values": flat}
+    moved = json.loads(json.dumps(nominal))
+    moved["values"]["a.poles"][1] += 1e-9
+    tol = golden.tolerances(nominal, {"m": moved}, None)["values"]
+    assert tol["a.poles"] == {"atol": pytest.approx(1e-8), "spread": pytest.approx(1e-9), "by": "m", "rule": "factor"}
+    assert tol["a.n"] == tol["v[1]"] == tol["s"] == tol["run.n_samples"] == {"exact": True}
+    assert tol["v[0]"]["rule"] == "floor"
+    record = {**nominal, "tolerances": {"values": tol}}
+    assert golden.compare(moved, record) == []
+    far = json.loads(json.dumps(moved))
+    far["values"]["a.poles"][1] += 1e-7
+    far["values"]["a.n"] = 4
+    del far["values"]["s"]
+    assert [d.split(":")[0] for d in golden.compare(far, record)] == [
+        "quantities added [], removed ['s']", "values.a.poles [1]", "values.a.n", "values.s"]
+    with pytest.raises(golden.IllConditioned):
+        golden.tolerances(nominal, {"m": far}, None)
 
 
 def test_golden_tolerances_are_stated():
@@ -81,6 +140,8 @@ def test_golden_tolerances_are_stated():
     for fig_id in ITEMS:
         stored = json.loads((golden.GOLDEN_DIR / f"{fig_id}.json").read_text())
         prov = stored["provenance"]
+        if "extra" in stored:
+            _extra_tolerances_stated(fig_id, stored["extra"], names)
         assert {p["name"] for p in prov["perturbations"]} == names and all(p["what"] for p in prov["perturbations"])
         assert prov["safety_factor"] == golden.SAFETY_FACTOR >= 2
         assert prov["floor"] == {"ulps_of_magnitude": golden.FLOOR_ULPS, "abs": golden.FLOOR_ABS}
@@ -103,6 +164,24 @@ def test_golden_tolerances_are_stated():
                     assert slot["rule"] == ("factor" if golden.SAFETY_FACTOR * slot["spread"] >= golden.floor(value)
                                             else "floor"), where
             assert len(tol["segments"]) == len(record["segments"]), fig_id
+
+
+def _extra_tolerances_stated(fig_id, record, names):
+    for section, key, value in golden.quantities(record):
+        slot = golden._tol_slot(record["tolerances"], section, key)
+        where = f"{fig_id} data {key}"
+        assert section == "values" and slot is not None, where
+        if golden._is_exact(section, value):
+            assert slot == {"exact": True}, where
+            continue
+        assert slot["by"] in names | {None} and slot["spread"] >= 0, where
+        assert slot["atol"] >= golden.SAFETY_FACTOR * slot["spread"], where
+        if slot["rule"] == "grid":   # a sweep's settling times, read on the 0.01 s grid
+            assert slot["atol"] >= 1.5 * 0.01 - 1e-12 and record["values"]["metric"].startswith("settling"), where
+        else:
+            assert slot["atol"] >= golden.floor(value), where
+            assert slot["rule"] == ("factor" if golden.SAFETY_FACTOR * slot["spread"] >= golden.floor(value)
+                                    else "floor"), where
 
 
 def test_tolerance_rule():
@@ -150,3 +229,31 @@ def test_two_percent_parameter_change_fails(fig_id, simulated):
         ratio, where = golden.worst_ratio(golden.run_records(new)[role], record)
         assert ratio > 100, f"{fig_id} {role}: a 2 % change moves {where} only {ratio:.3g} tolerances"
         assert any(d.startswith(f"{role}: " if role else "samples.") for d in diffs), (fig_id, role)
+
+
+#: 2 % of the pendulum's pivot-to-centre distance l = 0.239 m. Beq, the check above, does not reach the
+#: (4.19) loop's linearization: the feedback linearization cancels it exactly (tuning sweeps and
+#: stability maps move by < 0.01 tolerance); l changes its internal dynamics and every LQR model.
+TWO_PERCENT_L = "plant.params.l=0.24378"
+
+
+@pytest.mark.parametrize("fig_id", ["bode_lqr", "poles_io_lyapunov", "tuning_sweep_c1", "tuning_c1_boundary",
+                                    "effort_fig09"])
+def test_two_percent_change_fails_figure_data(fig_id, simulated):
+    """The figures' computed data bite too: a 2 % change of l moves the LQR loop's Bode data and margins,
+    the root locus of (4.19), a tuning sweep's metrics (its runs) and the c1 stability boundary with the
+    runs on both sides by more than 100 tolerances; the effort figure's runs move, its supply lines
+    (the motor's) do not."""
+    item = ITEMS[fig_id]
+    stored = json.loads((golden.GOLDEN_DIR / f"{fig_id}.json").read_text())
+    new = golden.entry(item, lambda run: simulated(run.with_overrides(TWO_PERCENT_L)),
+                       item.data(golden.FigureContext(simulated, overrides=(TWO_PERCENT_L,))))
+    diffs = golden.compare_entry(new, stored)
+    for role, record in golden.run_records(stored).items():
+        ratio, where = golden.worst_ratio(golden.run_records(new)[role], record)
+        assert ratio > 100, f"{fig_id} {role}: a 2 % change moves {where} only {ratio:.3g} tolerances"
+    ratio, where = golden.worst_ratio(new["extra"], stored["extra"])
+    if fig_id.startswith("effort"):
+        assert ratio == 0 and diffs and not any(d.startswith("data: ") for d in diffs), (fig_id, ratio, where)
+    else:
+        assert ratio > 100 and any(d.startswith("data: ") for d in diffs), f"{fig_id}: {where} moves {ratio:.3g} tol"

@@ -15,7 +15,7 @@ import numpy as np
 
 from pipeline.analysis import stability as an
 from pipeline.plots.tuning import c1_plot, k_boundary_plot, sweep_plot
-from pipeline.report.cache import Run, compose_run, scenario_run
+from pipeline.report.cache import Run, scenario_run
 from pipeline.report.registry import Check, ClaimItem, FigureItem, Verdict, claim, figure
 from pipeline.setup.config import report_settings, thesis_figures
 
@@ -327,8 +327,10 @@ def boundary(ctx, param: str, scenario: int = 11, plant: tuple[str, ...] = ()) -
     at = nominal(ctx, param, scenario)
     payload = {"base": base, "param": param, "grid": BOUNDARY_GRIDS[param], "nominal": at,
                "config": ctx.config_hash(Run(tuple(base)))}
+    # composed through ctx (the report's resolved configs; the figure regression's perturbed ones)
     return ctx.memo("boundary", payload,
-                    lambda: an.stability_boundary(base, param, BOUNDARY_GRIDS[param], at, compose=compose_run))
+                    lambda: an.stability_boundary(base, param, BOUNDARY_GRIDS[param], at,
+                                                  compose=lambda ov: ctx.config(Run(tuple(ov)))))
 
 
 def nominal(ctx, param: str, scenario: int = 11) -> float:

@@ -2,10 +2,14 @@
 
 ``figure_data(df, metrics)`` samples a figure's trajectory at whole seconds and
 keeps the metrics the claims use. ``tests/test_figures.py`` compares a fresh
-simulation with ``tests/golden/<figure>.json``: the thesis figures (one run each)
-and :data:`EXTRA` (the motor and two-wheel figures, one entry per overlaid run
-under ``runs``). Each golden quantity carries its own tolerance, *measured*, not
-guessed (docs/regression.md):
+simulation with ``tests/golden/<figure>.json``: the thesis figures (one run each),
+:data:`EXTRA` (the motor and two-wheel figures, one entry per overlaid run under
+``runs``) and every other static figure of the report but :data:`NOT_COVERED`, whose
+record also holds the numbers its ``data(ctx)`` computes for the plot (``extra``:
+poles, Bode data, margins, stability maps and limits, sweep metrics; :func:`flatten`),
+computed by the report's own code in a :class:`FigureContext` (fresh runs, no cache).
+Each golden quantity carries its own tolerance, *measured*, not guessed
+(docs/regression.md):
 
 - every golden run is simulated again under each of :data:`PERTURBATIONS` -- changes
   at rounding level that another machine (another BLAS kernel, another libm) could
@@ -47,6 +51,7 @@ import numpy as np
 import pandas as pd
 
 from pipeline.core.io import write_json
+from pipeline.report.report import Context
 
 GOLDEN_DIR = Path(__file__).resolve().parents[2] / "tests" / "golden"
 COLUMNS = ("x", "x_dot", "theta", "theta_dot", "F", "x_ref",          # cart
@@ -61,6 +66,15 @@ SEGMENT_KEYS = ("t_start", "reference", "peak_abs_theta_deg", "peak_abs_psi_deg"
 #: engine integrates their 400 held noise samples without restarting: docs/engines.md)
 EXTRA = ("motor_fig09", "motor_fig10", "motor_fig11", "motor_fig12", "motor_fig13",
          "tw_open_loop", "tw_balance", "tw_wheel_reference", "tw_push")
+#: registered static figures left out of the regression, and why (docs/regression.md); animations
+#: (GIFs) are left out as a kind: their frames are drawn from runs whose data are golden already
+NOT_COVERED = {
+    "roa_cart": "region of attraction: 4 grids of 25 x 25 starts + line searches, the report's largest task "
+                "(docs/performance.md); a start on the region's edge can change outcome at rounding level",
+    "roa_two_wheel": "region of attraction of the two-wheeled robot: a 25 x 25 grid, as roa_cart",
+    "robustness_cart": "Monte Carlo robustness: 4 x 30 runs of 20 s; not measured for rounding-level "
+                       "reproducibility (a draw near the success rule's bounds can flip)",
+}
 
 # ---------------------------------------------------------------------------- tolerance rule
 
@@ -130,15 +144,100 @@ def figure_data(df: pd.DataFrame, metrics: dict) -> dict:
 
 def quantities(data: dict):
     """``(section, key, value)`` of every golden quantity of one run (key: column, metric or
-    ``(segment index, name)``); samples give the whole column as a list."""
-    for col, values in data["samples"].items():
+    ``(segment index, name)``); samples give the whole column as a list. A figure's ``extra``
+    record has the one section ``values`` (:func:`flatten`'s paths)."""
+    for col, values in (data.get("samples") or {}).items():
         yield "samples", col, values
-    for key, value in data["metrics"].items():
+    for key, value in (data.get("metrics") or {}).items():
         yield "metrics", key, value
-    for i, seg in enumerate(data["segments"]):
+    for i, seg in enumerate(data.get("segments") or ()):
         for key, value in seg.items():
             yield "segments", (i, key), value
-    yield "n_samples", None, data["n_samples"]
+    if "n_samples" in data:
+        yield "n_samples", None, data["n_samples"]
+    for key, value in (data.get("values") or {}).items():
+        yield "values", key, value
+
+
+def _is_array(section: str, value) -> bool:
+    """A quantity compared as a whole array: a column of samples, or a numeric list of ``values``."""
+    return section == "samples" or (section == "values" and isinstance(value, list))
+
+
+def _is_exact(section: str, value) -> bool:
+    """Compared for equality: outcomes, strings, None; in ``values`` also integers (counts, sizes)."""
+    if _is_array(section, value):
+        return False
+    return not _is_number(value) or (section == "values" and isinstance(value, int))
+
+
+# ---------------------------------------------------------------------------- a figure's computed data
+
+def _numbers(v) -> list[float] | None:
+    """``v`` (nested lists of numbers, rectangular or not) as one flat list of floats; None if any
+    entry is not a number (None, a string, a bool)."""
+    if _is_number(v) or isinstance(v, (np.floating, np.integer)):
+        return [float(v)]
+    if isinstance(v, (list, tuple, np.ndarray)):
+        out = []
+        for x in v:
+            part = _numbers(x)
+            if part is None:
+                return None
+            out += part
+        return out
+    return None
+
+
+def flatten(extra) -> dict:
+    """The numbers a figure's ``data(ctx)`` computed, one golden quantity per path
+    (``loops.<label>.bode.mag_db``, ``values[3]``): a list of numbers is one quantity (flattened),
+    a list with anything else one per entry, a trajectory (a DataFrame) its whole-second samples
+    and length as in :func:`figure_data`; strings, bools and None as they are."""
+    out: dict = {}
+
+    def walk(v, path: str):
+        if isinstance(v, pd.DataFrame):
+            d = figure_data(v, {})
+            for col, values in d["samples"].items():
+                out[f"{path}.samples.{col}"] = values
+            out[f"{path}.n_samples"] = d["n_samples"]
+        elif isinstance(v, dict):
+            for k, x in v.items():
+                walk(x, f"{path}.{k}" if path else str(k))
+        elif isinstance(v, (list, tuple, np.ndarray)):
+            nums = _numbers(v)
+            if nums is not None:
+                out[path] = nums
+            else:
+                for i, x in enumerate(v):
+                    walk(x, f"{path}[{i}]")
+        elif isinstance(v, (np.floating, np.integer)):
+            walk(v.item(), path)
+        elif isinstance(v, float) and not math.isfinite(v):
+            out[path] = repr(v)   # JSON has no nan/inf: kept as the exact string
+        else:
+            out[path] = v
+    walk(extra, "")
+    return out
+
+
+def grid_read(extra) -> tuple[frozenset, float | None]:
+    """The paths of ``extra`` read on a run's output grid (a sweep of settling times: ``raw`` and
+    ``values``, whole or per entry when one is None) and that grid's step; they get the settling
+    times' tolerance rule."""
+    if not (isinstance(extra, dict) and str(extra.get("metric", "")).startswith("settling")):
+        return frozenset(), None
+    from pipeline.report.cache import scenario_run
+
+    paths = {"raw", "values"} | {f"{k}[{i}]" for k in ("raw", "values") for i in range(len(extra.get(k) or ()))}
+    return frozenset(paths), _dt_out(scenario_run(extra["scenario"]))
+
+
+def records_extra(item) -> bool:
+    """Whether ``item``'s golden record holds its ``data(ctx)`` (the figures beyond the thesis and
+    :data:`EXTRA`, which were under regression by their runs alone)."""
+    return item.data is not None and item.section != "thesis" and item.id not in EXTRA
 
 
 def _is_number(v) -> bool:
@@ -174,10 +273,14 @@ def compare(new: dict, golden: dict) -> list[str]:
     """
     tol = golden.get("tolerances") or {}
     out = []
-    if new["n_samples"] != golden["n_samples"]:
-        out.append(f"trajectory length {new['n_samples']} != {golden['n_samples']}")
-    if len(new["segments"]) != len(golden["segments"]):
-        out.append(f"{len(new['segments'])} reference segments != {len(golden['segments'])}")
+    if "n_samples" in golden and new.get("n_samples") != golden["n_samples"]:
+        out.append(f"trajectory length {new.get('n_samples')} != {golden['n_samples']}")
+    if "segments" in golden and len(new.get("segments") or ()) != len(golden["segments"]):
+        out.append(f"{len(new.get('segments') or ())} reference segments != {len(golden['segments'])}")
+    if "values" in golden and set(new.get("values") or {}) != set(golden["values"]):
+        added, gone = sorted(set(new.get("values") or {}) - set(golden["values"])), \
+            sorted(set(golden["values"]) - set(new.get("values") or {}))
+        out.append(f"quantities added {added[:5]}, removed {gone[:5]}")
     for section, key, ref in quantities(golden):
         if section == "n_samples":
             continue
@@ -186,26 +289,25 @@ def compare(new: dict, golden: dict) -> list[str]:
         if slot is None:
             out.append(f"{name}: no tolerance stated (run `make baselines`)")
             continue
-        if section == "samples":
-            got = np.asarray(new["samples"].get(key, []), float)
+        if _is_array(section, ref) and not slot.get("exact"):
+            try:
+                got = np.asarray(_value(new, section, key), float)
+            except (TypeError, ValueError):
+                got = np.asarray([])
             ref = np.asarray(ref, float)
             if got.shape != ref.shape:
-                out.append(f"samples.{key}: shape {got.shape} != {ref.shape}")
+                out.append(f"{name}: shape {got.shape} != {ref.shape}")
                 continue
-            err = np.abs(got - ref)
+            err = np.where(np.isnan(got) & np.isnan(ref), 0.0, np.abs(got - ref))
             if err.size and not err.max() <= slot["atol"]:
                 i = int(np.nanargmax(np.where(np.isnan(err), np.inf, err)))
-                out.append(f"samples.{key} at t = {golden['samples']['t'][i]:g} s: {got[i]:.9g} != {ref[i]:.9g}"
+                at = f"at t = {golden['samples']['t'][i]:g} s" if section == "samples" else f"[{i}]"
+                out.append(f"{name} {at}: {got[i]:.9g} != {ref[i]:.9g}"
                            f" ({err[i] / slot['atol']:.3g} x tol {slot['atol']:.2g})")
             continue
-        if section == "metrics":
-            got = new["metrics"].get(key)
-        else:
-            i, k = key
-            if i >= len(new["segments"]):
-                continue
-            got = new["segments"][i].get(k)
-        out += _diff(name, got, ref, slot)
+        if section == "segments" and key[0] >= len(new.get("segments") or ()):
+            continue
+        out += _diff(name, _value(new, section, key), ref, slot)
     return out
 
 
@@ -231,10 +333,15 @@ def worst_ratio(new: dict, golden: dict) -> tuple[float, str]:
                 return math.inf, _name(section, key)
             continue
         got = _value(new, section, key)
-        if section == "samples":
-            got, ref = np.asarray(got, float), np.asarray(ref, float)
+        if _is_array(section, ref):
+            try:
+                got, ref = np.asarray(got, float), np.asarray(ref, float)
+            except (TypeError, ValueError):
+                return math.inf, _name(section, key)
             if got.shape != ref.shape:
                 return math.inf, _name(section, key)
+        elif not _is_number(got):
+            return math.inf, _name(section, key)
         r = float(np.max(np.abs(got - ref))) / slot["atol"] if np.size(ref) else 0.0
         if r > worst:
             worst, where = r, _name(section, key)
@@ -243,11 +350,12 @@ def worst_ratio(new: dict, golden: dict) -> tuple[float, str]:
 
 def _value(data: dict, section: str, key):
     if section == "samples":
-        return data["samples"].get(key, [])
-    if section == "metrics":
-        return data["metrics"].get(key)
+        return (data.get("samples") or {}).get(key, [])
+    if section in ("metrics", "values"):
+        return (data.get(section) or {}).get(key)
     i, k = key
-    return data["segments"][i].get(k) if i < len(data["segments"]) else None
+    segs = data.get("segments") or []
+    return segs[i].get(k) if i < len(segs) else None
 
 
 # ---------------------------------------------------------------------------- runs
@@ -357,20 +465,26 @@ def floor(value) -> float:
     return max(FLOOR_ULPS * EPS * mag, FLOOR_ABS)
 
 
-def tolerances(nominal: dict, variants: dict[str, dict], dt_out: float) -> dict:
+def tolerances(nominal: dict, variants: dict[str, dict], dt_out: float | None,
+               grid_keys: frozenset = frozenset()) -> dict:
     """Per-quantity tolerances of one run from its nominal data and its perturbed data
-    (``{perturbation name: figure_data}``); raises :class:`IllConditioned` when a
-    perturbation changes an exact quantity."""
-    out: dict = {"samples": {}, "metrics": {}, "segments": [{} for _ in nominal["segments"]],
-                 "n_samples": {"exact": True}}
+    (``{perturbation name: figure_data}``), or of a figure's ``extra`` record (``values``;
+    ``grid_keys``: its paths read on the output grid of step ``dt_out``); raises
+    :class:`IllConditioned` when a perturbation changes an exact quantity."""
+    out: dict = {s: {} for s in ("samples", "metrics", "values") if s in nominal}
+    if "segments" in nominal:
+        out["segments"] = [{} for _ in nominal["segments"]]
+    if "n_samples" in nominal:
+        out["n_samples"] = {"exact": True}
     for name, v in variants.items():
-        if v["n_samples"] != nominal["n_samples"] or len(v["segments"]) != len(nominal["segments"]):
+        if v.get("n_samples") != nominal.get("n_samples") or \
+                len(v.get("segments") or ()) != len(nominal.get("segments") or ()):
             raise IllConditioned(f"{name} changes the trajectory length or the segments")
     for section, key, ref in quantities(nominal):
         if section == "n_samples":
             continue
         slot_name = _name(section, key)
-        if not (_is_number(ref) or section == "samples"):   # outcome, None: exact
+        if _is_exact(section, ref):   # outcome, None, a count: exact
             for name, v in variants.items():
                 if _value(v, section, key) != ref:
                     raise IllConditioned(f"{name} changes {slot_name}: {_value(v, section, key)!r} != {ref!r}")
@@ -379,12 +493,13 @@ def tolerances(nominal: dict, variants: dict[str, dict], dt_out: float) -> dict:
             spread, by = 0.0, None
             for name, v in variants.items():
                 got = _value(v, section, key)
-                if not (section == "samples" or _is_number(got)):
+                if not (_is_array(section, ref) or _is_number(got)) or \
+                        (_is_array(section, ref) and np.shape(got) != np.shape(ref)):
                     raise IllConditioned(f"{name} changes {slot_name}: {got!r} != {ref!r}")
                 d = float(np.max(np.abs(np.asarray(got, float) - np.asarray(ref, float)))) if np.size(ref) else 0.0
                 if not d <= spread:   # NaN counts as the largest
                     spread, by = d, name
-            if section == "metrics" and key.startswith("settling"):
+            if (section == "metrics" and key.startswith("settling")) or (section == "values" and key in grid_keys):
                 grid = dt_out
                 atol = max(SAFETY_FACTOR * spread, grid) + grid / 2
                 rule = "grid" if SAFETY_FACTOR * spread < grid else "factor"
@@ -450,13 +565,55 @@ def thesis_items():
 
 
 def items():
-    """Every figure under regression: the thesis figures, then :data:`EXTRA`."""
+    """Every figure under regression: the thesis figures, :data:`EXTRA`, then every other static
+    figure of the report in its registration order, but :data:`NOT_COVERED`."""
     from pipeline.report.registry import FIGURES
     from pipeline.report.report import load_items
 
     load_items()
     extra = {f.id: f for f in FIGURES if f.id in EXTRA}
-    return thesis_items() + [extra[i] for i in EXTRA]
+    first = thesis_items() + [extra[i] for i in EXTRA]
+    taken = {f.id for f in first}
+    return first + [f for f in FIGURES if f.id not in taken and f.id not in NOT_COVERED and f.media == "figure"]
+
+
+class FigureContext(Context):
+    """What a figure's ``data(ctx)`` sees in the regression, in place of the report's cached context:
+    runs from ``simulate(run) -> (trajectory, metrics)`` (fresh ones: :func:`fresh`, a perturbed run,
+    the tests' shared runs), configs composed as the report composes them -- with ``perturbation``'s
+    config changes (:func:`perturbed_config`) and ``overrides`` appended to every run (the 2 % check)
+    -- and memoized computations computed here, JSON round-tripped as the report's cache returns them,
+    and kept for the context's life (never on disk)."""
+
+    def __init__(self, simulate=None, perturbation: Perturbation | None = None, overrides: tuple[str, ...] = ()):
+        super().__init__(runner=None)
+        self.simulate = simulate or fresh
+        self.perturbation = perturbation
+        self.overrides = tuple(overrides)
+        self._memos: dict = {}
+
+    def config(self, run) -> dict:
+        from pipeline.report.cache import resolved_config
+
+        key = run.overrides
+        if key not in self._configs:
+            cfg = resolved_config(run.overrides + self.overrides)
+            self._configs[key] = perturbed_config(cfg, self.perturbation)[0] if self.perturbation else cfg
+        return self._configs[key]
+
+    def result(self, run):
+        from pipeline.report.cache import RunResult
+
+        df, metrics = self.simulate(run.with_overrides(*self.overrides))
+        return RunResult(run=run, config=self.config(run), trajectory=df, metrics=metrics)
+
+    def memo(self, kind: str, payload, compute):
+        from pipeline.report.cache import _canonical, _jsonable
+
+        key = (kind, _canonical(_jsonable(payload)))
+        if key not in self._memos:
+            self._memos[key] = json.loads(_canonical(_jsonable(compute())))
+        return self._memos[key]
 
 
 def _runs(item) -> dict:
@@ -470,12 +627,16 @@ def _assemble(item, records: dict) -> dict:
     return {"figure": item.id, "runs": records}
 
 
-def entry(item, fresh_run=None) -> dict:
+def entry(item, fresh_run=None, extra=None) -> dict:
     """The golden record of ``item`` (data only): flat for a thesis figure (one run), ``runs``
-    by role otherwise."""
+    by role otherwise, and for a figure of :func:`records_extra` its ``data(ctx)`` under ``extra``
+    (given, or computed in a :class:`FigureContext` on ``fresh_run``)."""
     fresh_run = fresh_run or fresh
-    return _assemble(item, {role: {"command": run.command, **figure_data(*fresh_run(run))}
-                            for role, run in _runs(item).items()})
+    out = _assemble(item, {role: {"command": run.command, **figure_data(*fresh_run(run))}
+                           for role, run in _runs(item).items()})
+    if records_extra(item):
+        out["extra"] = {"values": flatten(item.data(FigureContext(fresh_run)) if extra is None else extra)}
+    return out
 
 
 def run_records(golden: dict) -> dict:
@@ -490,15 +651,42 @@ def compare_entry(new: dict, golden: dict) -> list[str]:
     for role, g in golden["runs"].items():
         if role in new["runs"]:
             out += [f"{role}: {d}" for d in compare(new["runs"][role], g)]
+    if "extra" in golden or "extra" in new:
+        if "extra" not in golden or "extra" not in new:
+            out.append(f"extra data {'not stored (run `make baselines`)' if 'extra' not in golden else 'missing'}")
+        else:
+            out += [f"data: {d}" for d in compare(new["extra"], golden["extra"])]
     return out
 
 
 class _Memo:
-    """Perturbed and nominal runs, each simulated once (Figs 9-11 recur in the motor figures)."""
+    """Perturbed and nominal runs, each simulated once (Figs 9-11 recur in the motor figures); and one
+    :class:`FigureContext` per perturbation for the figures' ``data(ctx)`` (their analyses shared)."""
 
     def __init__(self, log=print):
         self.cache: dict = {}
+        self.raw_runs: dict = {}
+        self.contexts: dict = {}
         self.log = log
+
+    def raw(self, run, p: Perturbation | None):
+        """``(trajectory, metrics)`` of ``run`` under ``p`` (the nominal run where ``p`` changes nothing)."""
+        key = (run.overrides, p)
+        if key not in self.raw_runs:
+            out = None if p is None else perturbed(run, p)
+            self.raw_runs[key] = out if out is not None else (self.raw(run, None) if p is not None else fresh(run))
+        return self.raw_runs[key]
+
+    def context(self, p: Perturbation | None) -> FigureContext:
+        if p not in self.contexts:
+            self.contexts[p] = FigureContext(lambda run: self.raw(run, p), perturbation=p)
+        return self.contexts[p]
+
+    def extra(self, item, p: Perturbation | None) -> dict:
+        t0 = time.perf_counter()
+        values = {"values": flatten(item.data(self.context(p)))}
+        self.log(f"  {item.id} data [{p.name if p else 'nominal'}] {time.perf_counter() - t0:.1f} s")
+        return values
 
     def get(self, run, p: Perturbation | None):
         key = (run.overrides, p)
@@ -529,7 +717,17 @@ def golden_file(item, memo: _Memo) -> dict:
             raise IllConditioned(f"{item.id} {role or 'run'}: {exc}; this run is not reproducible at "
                                  "rounding level and cannot be a golden run") from None
         records[role] = {"command": run.command, **nominal, "tolerances": tol}
-    return {**_assemble(item, records), "provenance": provenance()}
+    out = _assemble(item, records)
+    if records_extra(item):
+        nominal = memo.extra(item, None)
+        variants = {p.name: memo.extra(item, p) for p in PERTURBATIONS}
+        grid_keys, dt = grid_read(item.data(memo.context(None)))
+        try:
+            tol = tolerances(nominal, variants, dt, grid_keys)
+        except IllConditioned as exc:
+            raise IllConditioned(f"{item.id} data: {exc}; not reproducible at rounding level") from None
+        out["extra"] = {**nominal, "tolerances": tol}
+    return {**out, "provenance": provenance()}
 
 
 def write_all(directory: Path = GOLDEN_DIR, only: list[str] | None = None) -> list[Path]:
@@ -555,6 +753,8 @@ def check(only: list[str] | None = None, noise: bool = False) -> int:
         stored = json.loads((GOLDEN_DIR / f"{item.id}.json").read_text())
         new = _assemble(item, {role: {"command": run.command, **memo.get(run, None)}
                                for role, run in _runs(item).items()})
+        if records_extra(item):
+            new["extra"] = memo.extra(item, None)
         diffs = compare_entry(new, stored)
         failed |= bool(diffs)
         print(f"{item.id}: {'ok' if not diffs else '; '.join(diffs)}")
@@ -567,6 +767,11 @@ def check(only: list[str] | None = None, noise: bool = False) -> int:
                     r, where = worst_ratio(data, g)
                     failed |= r > 1
                     print(f"  {p.name:16s} {role or 'run':12s} worst {r:.3g} x tol ({where})")
+        if "extra" in stored and "extra" in new:
+            for p in (None, *(PERTURBATIONS if noise else ())):
+                r, where = worst_ratio(new["extra"] if p is None else memo.extra(item, p), stored["extra"])
+                failed |= p is not None and r > 1
+                print(f"  {p.name if p else 'nominal':16s} {'data':12s} worst {r:.3g} x tol ({where})")
     return int(failed)
 
 
