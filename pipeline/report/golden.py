@@ -69,11 +69,13 @@ EXTRA = ("motor_fig09", "motor_fig10", "motor_fig11", "motor_fig12", "motor_fig1
 #: registered static figures left out of the regression, and why (docs/regression.md); animations
 #: (GIFs) are left out as a kind: their frames are drawn from runs whose data are golden already
 NOT_COVERED = {
-    "roa_cart": "region of attraction: 4 grids of 25 x 25 starts + line searches, the report's largest task "
-                "(docs/performance.md); a start on the region's edge can change outcome at rounding level",
+    "roa_cart": "region of attraction: 4 grids of 25 x 25 starts + line searches, the report's largest "
+                "computation (docs/performance.md); it composes its own roa config, which the perturbations "
+                "do not reach, and a start on the region's edge may change outcome at rounding level",
     "roa_two_wheel": "region of attraction of the two-wheeled robot: a 25 x 25 grid, as roa_cart",
-    "robustness_cart": "Monte Carlo robustness: 4 x 30 runs of 20 s; not measured for rounding-level "
-                       "reproducibility (a draw near the success rule's bounds can flip)",
+    "robustness_cart": "Monte Carlo robustness, 4 x 30 runs of 20 s: composes its own robustness config (the "
+                       "perturbations do not reach it), its summary holds the study's wall time, and a draw near "
+                       "the success rule's bounds may flip at rounding level (not measured)",
 }
 
 # ---------------------------------------------------------------------------- tolerance rule
