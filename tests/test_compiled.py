@@ -11,6 +11,11 @@ wrong piece) exceeds by orders of magnitude. Event times: the same bound on the 
 from __future__ import annotations
 
 import inspect
+import os
+import pickle
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -116,6 +121,37 @@ def test_the_cache_directory_is_keyed_on_every_file_the_machine_code_holds(tmp_p
     assert compiled._cache_dir() == tmp_path / key
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(compiled.CACHE_DIR))
     assert compiled._cache_dir() == compiled.CACHE_DIR
+
+
+RUN_ONE = """
+from pipeline.setup.config import compose
+from pipeline.setup.scenario import run
+print(run(compose(["scenario=fig09_step_reference", "sim.t_end=0.1", "sim.engine=compiled"]))[0].outcome)
+"""
+
+
+def test_a_damaged_cache_entry_is_compiled_again(tmp_path):
+    """A cache file numba cannot read back is a miss, not an error in every later run."""
+    run(compose("fig09_step_reference", ["sim.t_end=0.1"]))  # the single-run engine in the cache
+    copy = tmp_path / compiled.CACHE_DIR.name
+    shutil.copytree(compiled.CACHE_DIR, copy, ignore=shutil.ignore_patterns("*.lock"))
+    (entry,) = copy.glob("sim_*/compiled._row_signals-*.nbc")  # the cheapest of the engine's two kernels
+    size = entry.stat().st_size
+    entry.write_bytes(entry.read_bytes()[:1000])
+    done = subprocess.run([sys.executable, "-c", RUN_ONE], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)})
+    assert done.returncode == 0 and done.stdout.split() == ["ok"], done.stderr[-2000:]
+    assert entry.stat().st_size > size // 2  # compiled again and written back whole (not byte for byte the
+    pickle.loads(entry.read_bytes())         # same: numba's object code differs from one compilation to the next)
+    # a damaged index: the same, through numba's own reader
+    from numba.core.caching import IndexDataCacheFile
+
+    index = IndexDataCacheFile(str(tmp_path), "f", "stamp")
+    Path(index._index_path).write_bytes(b"\x80\x04not a pickle")
+    with pytest.raises(pickle.UnpicklingError):  # numba's own behaviour
+        index._load_index()
+    with compiled.kernel_call():
+        assert index._load_index() == {}
 
 
 def test_compiled_code_is_the_model_functions():

@@ -98,7 +98,8 @@ def reference_batch(setup, x0: np.ndarray, dt: float, n_jobs: int) -> dict:
     P, C = tuple(float(v) for v in pp[:7]), tuple(float(v) for v in cpar[:7])
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS if n_jobs < 0 else
                           max(1, min(n_jobs, numba.config.NUMBA_NUM_THREADS)))
-    _kernel(z0[:1], P, C, rs[:1], dt, float(setup.fall_angle), compiled.BLOWUP, code[:1], steps[:1])  # load
+    with compiled.kernel_call():  # load (or compile), outside the timing
+        _kernel(z0[:1], P, C, rs[:1], dt, float(setup.fall_angle), compiled.BLOWUP, code[:1], steps[:1])
     t_wall, t_cpu = time.perf_counter(), time.process_time()
     with np.errstate(all="ignore"):
         _kernel(z0, P, C, rs, float(dt), float(setup.fall_angle), compiled.BLOWUP, code, steps)

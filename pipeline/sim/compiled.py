@@ -664,6 +664,39 @@ def out_ranges(t_out: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.nda
     return first, end
 
 
+def _or_miss(miss):
+    """``make`` for :func:`~pipeline.core.patching.replaced`: a cache read that fails returns ``miss()``."""
+    def make(read):
+        def read_or_miss(self, *args):
+            try:
+                return read(self, *args)
+            except Exception:  # noqa: BLE001 - whatever the damage, the compilation that follows rewrites it
+                return miss()
+        return read_or_miss
+    return make
+
+
+def _damaged_entries_recompiled() -> contextlib.ExitStack:
+    """Within the block, an entry of numba's disk cache that cannot be read back (its data or its
+    index truncated, overwritten or damaged on disk) is a miss: the function is compiled again and the
+    entry rewritten. numba itself raises (an ``UnpicklingError``), and every compiled run would fail
+    the same way until someone removed the cache by hand. numba writes its files atomically, so such
+    damage comes from outside it."""
+    stack = contextlib.ExitStack()
+    stack.enter_context(replaced("numba.core.caching", "Cache", "load_overload", _or_miss(lambda: None)))
+    stack.enter_context(replaced("numba.core.caching", "IndexDataCacheFile", "_load_index", _or_miss(dict)))
+    return stack
+
+
+@contextlib.contextmanager
+def kernel_call():
+    """Around a call into the engines' machine code: IEEE arithmetic without warnings, a signal's
+    exception as itself (:func:`_interruptible`), and a damaged cache entry compiled again
+    (:func:`_damaged_entries_recompiled`)."""
+    with np.errstate(all="ignore"), _interruptible(), _damaged_entries_recompiled():
+        yield
+
+
 @contextlib.contextmanager
 def _interruptible():
     """A signal handler's exception raised inside the kernel (in :func:`_now`) leaves numba as a
@@ -696,10 +729,10 @@ def simulate_compiled(s):
     rows_u, rows_p = np.zeros((cap, loop.s.plant.n_inputs)), np.zeros(cap, dtype=np.int64)
     res = np.zeros(6)
     wall = float(s.max_wall_s)
-    with np.errstate(all="ignore"), _interruptible():
-        _integrate(z0, edges, offs, rs, us, t_out, *out_ranges(t_out, edges), bool(s.controller.sample_time), float(s.rtol), float(s.atol),
-                   float(s.max_step), float(s.fall_angle), bool(s.stop_on_fall), wall, M, rows_t, rows_z,
-                   rows_u, rows_p, res)
+    with kernel_call():
+        _integrate(z0, edges, offs, rs, us, t_out, *out_ranges(t_out, edges), bool(s.controller.sample_time),
+                   float(s.rtol), float(s.atol), float(s.max_step), float(s.fall_angle), bool(s.stop_on_fall), wall,
+                   M, rows_t, rows_z, rows_u, rows_p, res)
     n = int(res[0])
     outcome = ("ok", "fallen", "singular", "solver_failed")[int(res[1])]
     t_event = None if outcome == "ok" else float(res[3])
@@ -727,7 +760,7 @@ def simulate_compiled(s):
     u_cmd = np.zeros((n, s.plant.n_inputs))
     ne = int(M[0][I_NEXTRA])
     extra = np.zeros((n, ne))
-    with np.errstate(all="ignore"):
+    with kernel_call():
         _row_signals(z, off_row, r_row, u_row, held, M, y, u_cmd, extra)
     traj = frame(loop, t, z, y.T, r_row[None, :], u_cmd.T, extra.T)
     result = SimResult(traj, outcome, t_event, message, [], engine="compiled")
