@@ -70,34 +70,20 @@ def in_process(module: str, *args: str) -> subprocess.CompletedProcess:
 
 @pytest.fixture(scope="session", autouse=True)
 def _compiled_engine_built_once():
-    """Under pytest-xdist, before a worker's first test: the compiled engine's single-run code
-    (pipeline/sim/compiled.py) and batch kernels (pipeline/sim/compiled_batch.py: the cart
-    specialisation and the every-kind kernel) are each compiled
-    by one worker and loaded from ``.cache/numba`` by the others. Without it, on a fresh clone every
-    worker (and every CLI subprocess started meanwhile) compiles the same code at once, since numba's
-    disk cache only helps a process that starts after the files were written.
-
-    One file lock per build, taken one at a time (never two held: no deadlock), worker ``gwN``
-    starting with build ``N mod 3``: on two workers the single-run engine compiles beside the two
-    batch kernels, then each worker takes the other locks, which are free once the other worker's
-    builds are written, and loads them. One process: nothing to share, so the first run compiles as usual."""
-    worker = os.environ.get("PYTEST_XDIST_WORKER")
-    if not worker:
+    """Under pytest-xdist, before a worker's first test: every compiled build of
+    ``pipeline.setup.warmup.WARMUPS`` (the single-run engine, the two batch kernels, make bench's
+    reference kernel) compiled by one worker and loaded from ``.cache/numba`` by the others
+    (``warmup.built_once``: one file lock per build, a worker takes the first build no other holds).
+    Without it, on a fresh clone every worker (and every CLI subprocess started meanwhile) compiles
+    the same code at once, since numba's disk cache only helps a process that starts after the files
+    were written; and a build left to its first test compiles inside that test. One process:
+    nothing to share, so the first run compiles as usual."""
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
         yield
         return
-    import fcntl
+    from pipeline.setup.warmup import WARMUPS, built_once
 
-    from pipeline.setup.warmup import WARMUPS
-    from pipeline.sim import compiled
-
-    compiled.CACHE_DIR.mkdir(parents=True, exist_ok=True)
-    builds = list(WARMUPS.items())
-    index = worker.removeprefix("gw")
-    first = int(index) % len(builds) if index.isdigit() else 0
-    for name, build in builds[first:] + builds[:first]:
-        with open(compiled.CACHE_DIR / f"xdist-build-{name}.lock", "w") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, also if the build raises
-            build()
+    built_once(list(WARMUPS), "xdist-build-")
     yield
 
 

@@ -106,10 +106,11 @@ def test_a_worker_builds_the_compiled_engine_whose_lock_is_free(monkeypatch, tmp
     import threading
 
     from pipeline.report import cache
+    from pipeline.setup import warmup
 
     done = []
-    monkeypatch.setitem(cache._WARMERS, "single", lambda: done.append("single"))
-    monkeypatch.setitem(cache._WARMERS, "batch", lambda: done.append("batch"))
+    monkeypatch.setitem(warmup.WARMUPS, "single", lambda: done.append("single"))
+    monkeypatch.setitem(warmup.WARMUPS, "batch", lambda: done.append("batch"))
     monkeypatch.setattr("pipeline.sim.compiled.CACHE_DIR", tmp_path)
     cache._compiled_once(("single", "batch"))  # not a pool worker: compiles on first use, as before
     assert done == []
@@ -125,10 +126,11 @@ def test_a_worker_builds_the_compiled_engine_whose_lock_is_free(monkeypatch, tmp
 
 def test_a_worker_loads_the_batch_kernel_only_for_a_task(monkeypatch, tmp_path):
     from pipeline.report import cache
+    from pipeline.setup import warmup
 
     done = []
-    monkeypatch.setitem(cache._WARMERS, "single", lambda: done.append("single"))
-    monkeypatch.setitem(cache._WARMERS, "batch", lambda: done.append("batch"))
+    monkeypatch.setitem(warmup.WARMUPS, "single", lambda: done.append("single"))
+    monkeypatch.setitem(warmup.WARMUPS, "batch", lambda: done.append("batch"))
     monkeypatch.setattr("pipeline.sim.compiled.CACHE_DIR", tmp_path)
     monkeypatch.setitem(cache._WARMED, "pending", {"single", "batch"})
     cache._compiled_once(("single",))  # a run

@@ -531,70 +531,30 @@ def load_entry(res: RunResult, cache_dir: Path) -> RunResult:
 #: the engines a pool worker has still to load (set by :func:`_worker_init`); the main process
 #: (``n_jobs=1``: tests) compiles on first use
 _WARMED: dict = {"pending": set()}
-
-
-def _warm(name: str) -> None:
-    from pipeline.setup.warmup import WARMUPS  # numba and the models: only in a worker that warms
-
-    WARMUPS[name]()
-
-
-#: the warm-ups a worker runs (pipeline/setup/warmup.py): the report's runs, supply rows, cart regions and
-#: Monte Carlo need no other compilation (its one two-wheel region compiles that kernel in its task)
-_WARMERS = {name: functools.partial(_warm, name) for name in ("single", "batch")}
-
-
-def _lock_free(fh) -> bool:
-    import fcntl
-
-    try:
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        return True
-    except BlockingIOError:
-        return False
+#: the warm-ups (pipeline/setup/warmup.py) a worker runs, each before its first job that needs it
+_WORKER_WARMUPS = ("single", "batch")
 
 
 def _compiled_once(engines: tuple[str, ...]) -> None:
     """Before a pool worker's first simulation (``single``) or task (``single``, ``batch``): the
     compiled engine (pipeline/sim/compiled.py) and the batch kernel (compiled_batch.py) loaded, each
-    compiled by one worker only. numba's disk cache helps only a process that starts after its files
-    were written, so on a fresh clone the report's workers would compile the same code at the same
-    time (twice the CPU); here each engine's compilation holds a lock in the numba cache directory,
-    and a worker that finds one engine's lock taken builds the other first. With the cache warm a
-    worker only loads them, as its first run and task would. The batch kernel only before a task:
-    a plain run never starts numba's parallel threads, which a worker forked from a process that
-    already ran them must not (tests). Without ``fcntl`` (not POSIX) each compiles on first use."""
+    compiled by one worker only (:func:`pipeline.setup.warmup.built_once`). numba's disk cache helps
+    only a process that starts after its files were written, so on a fresh clone the report's workers
+    would compile the same code at the same time (twice the CPU). With the cache warm a worker only
+    loads them, as its first run and task would. The batch kernel only before a task: a plain run
+    never starts numba's parallel threads, which a worker forked from a process that already ran
+    them must not (tests). The report's runs, supply rows, cart regions and Monte Carlo need no
+    other compilation (its one two-wheel region compiles that kernel in its task)."""
     todo = [e for e in engines if e in _WARMED["pending"]]
     if not todo:
         return
     _WARMED["pending"] -= set(todo)
     try:
-        import fcntl
+        from pipeline.setup.warmup import built_once  # numba and the models: only in a worker that warms
 
-        from pipeline.sim.compiled import CACHE_DIR as NUMBA_DIR
-    except ImportError:
-        return
-    try:
-        NUMBA_DIR.mkdir(parents=True, exist_ok=True)
-        handles = {name: open(NUMBA_DIR / f"report-{name}.lock", "w") for name in todo}
-    except OSError:
-        return
-    try:
-        while todo:
-            name = next((n for n in todo if _lock_free(handles[n])), None)
-            if name is None:  # every one taken: wait for the first
-                name = todo[0]
-                fcntl.flock(handles[name], fcntl.LOCK_EX)
-            try:
-                todo.remove(name)
-                _WARMERS[name]()
-            finally:
-                fcntl.flock(handles[name], fcntl.LOCK_UN)
+        built_once(todo, "report-")
     except Exception as exc:  # noqa: BLE001 - the job then compiles on its own, or reports what fails
         warn(f"compiled engines not warmed: {error_line(exc)}")
-    finally:
-        for fh in handles.values():
-            fh.close()
 
 
 def _simulate_job(plain, key, cache_dir):
@@ -676,7 +636,7 @@ def _worker_init(parent: int, pdeathsig: bool) -> None:
             pass
     if os.getppid() != parent:  # the parent died before prctl took effect
         os._exit(1)
-    _WARMED["pending"] = set(_WARMERS)
+    _WARMED["pending"] = set(_WORKER_WARMUPS)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="watch-parent").start()
 
 

@@ -42,5 +42,57 @@ def batch_generic() -> None:
     _batch("tw_balance_tilt5", cart=False)
 
 
+def reference() -> None:
+    """``make bench``'s yardstick kernel (``batch_reference._kernel``), which only the benchmark and its
+    test run: one start of the ROA's (4.19) loop."""
+    from pipeline.sim.batch_reference import reference_batch
+
+    s = build_setup(compose(["controller=io_lyapunov", "sim.t_end=0.1"], config_name="roa")).setup
+    reference_batch(s, np.array([s.x0]), 0.005, 1)
+
+
 #: name -> warm-up (each compiles what the others do not)
-WARMUPS = {"single": single, "batch": batch, "batch-generic": batch_generic}
+WARMUPS = {"single": single, "batch": batch, "batch-generic": batch_generic, "reference": reference}
+
+
+def built_once(names, lock_prefix: str) -> None:
+    """Run the warm-ups ``names`` of :data:`WARMUPS`, each under its own file lock in the engines'
+    cache directory (``<lock_prefix><name>.lock``), so that processes started together compile
+    each engine once between them: a process takes the first warm-up that no other one holds, and
+    when every one left is held, waits for the first. After another process's build the warm-up
+    only loads what it wrote. Without ``fcntl`` (not POSIX) each runs as it comes."""
+    try:
+        import fcntl
+    except ImportError:
+        for name in names:
+            WARMUPS[name]()
+        return
+    from pipeline.sim.compiled import CACHE_DIR
+
+    todo = list(names)
+    CACHE_DIR.mkdir(parents=True, exist_ok=True)
+    handles = {name: open(CACHE_DIR / f"{lock_prefix}{name}.lock", "w") for name in todo}
+    try:
+        while todo:
+            name = next((n for n in todo if _lock_free(handles[n])), None)
+            if name is None:  # every one taken: wait for the first
+                name = todo[0]
+                fcntl.flock(handles[name], fcntl.LOCK_EX)
+            try:
+                todo.remove(name)
+                WARMUPS[name]()
+            finally:
+                fcntl.flock(handles[name], fcntl.LOCK_UN)
+    finally:
+        for fh in handles.values():
+            fh.close()
+
+
+def _lock_free(fh) -> bool:
+    import fcntl
+
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return True
+    except BlockingIOError:
+        return False
