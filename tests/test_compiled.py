@@ -94,6 +94,8 @@ def _jitted(module) -> list:
 
 def test_the_cache_directory_is_keyed_on_every_file_the_machine_code_holds(tmp_path, monkeypatch):
     """numba keys a cached kernel on its own file only: the directory's key covers the model files."""
+    from numba.core.dispatcher import Dispatcher
+
     from pipeline.sim import batch_reference, compiled_batch
 
     sources = set(compiled.SOURCES)
@@ -102,6 +104,11 @@ def test_the_cache_directory_is_keyed_on_every_file_the_machine_code_holds(tmp_p
     for d in dispatchers:
         assert Path(inspect.getsourcefile(d.py_func)).resolve() in sources, d.py_func.__qualname__
     assert Path(cp.__file__).resolve() in sources and Path(fl.__file__).resolve() in sources
+    for fn in compiled.MODEL_FUNCTIONS.values():  # and any Python function a model function calls
+        for name in fn.__code__.co_names:
+            used = fn.__globals__.get(name)
+            if inspect.isfunction(used) or isinstance(used, Dispatcher):
+                assert Path(inspect.getsourcefile(getattr(used, "py_func", used))).resolve() in sources, name
     assert compiled.CACHE_DIR.name == compiled.source_key()
     # a one-character edit of any of them is a new directory
     copies = []
