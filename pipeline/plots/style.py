@@ -33,6 +33,10 @@ STYLE = {
     "svg.hashsalt": "pendulum-repro",
     "svg.fonttype": "path",
     "path.simplify": True,
+    # a title at the top of its axes (y = 1), where matplotlib's automatic placement leaves every
+    # title of the report (no tick labels on top, no y offset text under a title: the same bytes),
+    # without re-measuring the y axis's ticks for each titled axes in each draw (png and svg both)
+    "axes.titley": 1.0,
 }
 
 
