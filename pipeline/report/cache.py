@@ -705,6 +705,9 @@ class Runner:
         if self.n_jobs == 1:
             return _Inline()
         if self._pool is None:
+            from pipeline.setup.warmup import preload
+
+            preload()  # once here, not once per worker after the fork
             main = threading.current_thread() is threading.main_thread()
             self._pool = ProcessPoolExecutor(self.n_jobs, mp_context=_pool_context(), initializer=_worker_init,
                                              initargs=(os.getpid(), main))

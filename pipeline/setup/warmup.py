@@ -42,5 +42,15 @@ def batch_generic() -> None:
     _batch("tw_balance_tilt5", cart=False)
 
 
+def preload() -> None:
+    """Import what every worker of the report's pool imports for its first run or task -- numba and
+    the compiled engines' modules (the warm-ups), python-control (an LQR design) -- in the parent,
+    before it forks them: each worker then starts with them instead of importing them itself.
+    Importing compiles nothing and starts no numba thread (pipeline/report/cache.py)."""
+    import control  # noqa: F401  (the report's own process imports it later anyway, for its claims)
+
+    from pipeline.sim import compiled, compiled_batch  # noqa: F401
+
+
 #: name -> warm-up (each compiles what the others do not)
 WARMUPS = {"single": single, "batch": batch, "batch-generic": batch_generic}
