@@ -255,13 +255,13 @@ def held_piece_runs(repeat: int = 2) -> dict:
     return out
 
 
-def _timed(cmd: list[str]) -> tuple[float, float, int, str]:
+def _timed(cmd: list[str], env: dict | None = None) -> tuple[float, float, int, str]:
     """Wall seconds, CPU seconds (the process and its workers), exit code, last output line."""
     import resource
 
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -269,11 +269,31 @@ def _timed(cmd: list[str]) -> tuple[float, float, int, str]:
 
 
 #: what every compiled run must pay outside the pipeline's own code: the imports (a run needs no
-#: pandas: pipeline.sim.trajectory) and numba's first-use set-up of its typing and target registries
-#: (which imports scipy.linalg for its BLAS check), the floor under :func:`cli_run`'s whole-process
-#: time; beyond it a run adds Hydra's composition, the engine's cache load and the run itself
-CLI_FLOOR = ("import numpy, omegaconf, hydra, numba; from numba.core.registry import cpu_target; "
-             "cpu_target.typing_context.refresh(); cpu_target.target_context.refresh()")
+#: pandas: pipeline.sim.trajectory) and numba's first-use set-up of its typing and target registries,
+#: as the engine's module sets them up (its BLAS probe answered without importing scipy.linalg), the
+#: floor under :func:`cli_run`'s whole-process time; beyond it a run adds Hydra's composition, the
+#: engine's cache load and the run itself
+CLI_FLOOR = ("import numpy, omegaconf, hydra; import pipeline.sim.compiled; from numba.core.registry import "
+             "cpu_target; cpu_target.typing_context.refresh(); cpu_target.target_context.refresh()")
+
+
+def cold_compile() -> dict:
+    """Each build of ``pipeline.setup.warmup.WARMUPS`` compiled from an empty cache (a temporary
+    ``NUMBA_CACHE_DIR``) in a fresh process, one after the other: what a fresh clone pays once
+    (the report's pool and the test workers share these builds between them, docs/testing.md)."""
+    from pipeline.setup.warmup import WARMUPS
+
+    out: dict = {}
+    for name in WARMUPS:
+        with tempfile.TemporaryDirectory(prefix="bench-numba-") as tmp:
+            code = f"from pipeline.setup.warmup import WARMUPS; WARMUPS[{name!r}]()"
+            wall, cpu, rc, tail = _timed([sys.executable, "-c", code], env={**os.environ, "NUMBA_CACHE_DIR": tmp})
+        if rc != 0:
+            raise RuntimeError(f"compiling {name} failed: {tail}")
+        key = name.replace("-", "_")
+        out[f"compile_{key}_seconds"], out[f"compile_{key}_cpu_seconds"] = round(wall, 1), round(cpu, 1)
+    out["compile_all_cpu_seconds"] = round(sum(v for k, v in out.items() if k.endswith("_cpu_seconds")), 1)
+    return out
 
 
 def cli_run(scenario: str = "fig09_step_reference", repeat: int = 3) -> dict:
@@ -366,7 +386,7 @@ REPORTED = (
     ("cli_run_seconds", "one CLI run of Fig. 9, whole process (`python -m pipeline.run`), best of 3", "s"),
     ("cli_run_cpu_seconds", "the same, CPU time", "s"),
     ("cli_import_floor_seconds", "what every compiled run pays before its own code: the imports (numpy, omegaconf, "
-     "hydra, numba) and numba's registries", "s"),
+     "hydra, numba, the engine's module) and numba's registries", "s"),
     ("cli_import_floor_cpu_seconds", "the same, CPU time", "s"),
     ("cli_bare_interpreter_seconds", "a bare `python -c pass`", "s"),
     ("fig12_motor_compiled_seconds", "Fig. 12 with the DC motor (400 noise pieces), compiled", "s"),
@@ -390,6 +410,13 @@ REPORTED = (
     ("batch_simulated_seconds_per_wall_second", "batch throughput, simulated s per wall s", ""),
     ("roa_grid_peak_rss_mib", "peak memory (max RSS) of one process simulating that grid (n_jobs=1)", "MiB"),
     ("roa_grid_rss_before_grid_mib", "the same process just before the grid (imports, set-up)", "MiB"),
+    ("compile_single_cpu_seconds", "compiling the single-run engine from an empty cache, fresh process, CPU time",
+     "s"),
+    ("compile_batch_cpu_seconds", "the same, the cart batch kernel", "s"),
+    ("compile_batch_generic_cpu_seconds", "the same, the every-kind batch kernel", "s"),
+    ("compile_reference_cpu_seconds", "the same, `make bench`'s reference kernel", "s"),
+    ("compile_all_cpu_seconds", "the four together: what a fresh clone's first report and tests share once "
+     "(imports of four processes included)", "s"),
     ("report_cold_seconds", "`make report`, cold (empty cache, fresh interpreter)", "s"),
     ("report_cold_cpu_seconds", "the same, CPU time of all processes", "s"),
     ("report_warm_seconds", "`make report`, warm (nothing changed)", "s"),
@@ -459,6 +486,9 @@ def main(argv: list[str] | None = None) -> int:
     result.update(cli_run())
     print(f"  {result['cli_run_seconds']:.2f} s ({result['cli_run_cpu_seconds']:.2f} CPU s); the imports alone "
           f"{result['cli_import_floor_seconds']:.2f} s", flush=True)
+    print("bench: compiling the engines from an empty cache ...", flush=True)
+    result.update(cold_compile())
+    print(f"  {result['compile_all_cpu_seconds']:.1f} CPU s in all", flush=True)
     print("bench: held-piece runs (noise, ZOH) ...", flush=True)
     result.update(held_piece_runs())
     print("bench: batch region-of-attraction grid ...", flush=True)
