@@ -134,6 +134,29 @@ def test_flatten():
         golden.tolerances(nominal, {"m": far}, None)
 
 
+def test_class_columns():
+    """A region's per-start classes are one exact quantity each, a changed start reported by count;
+    the analysis' wall time is left out."""
+    extra = {"lqr": {"grid": {"theta0": [-1.0, 0.0, 1.0], "outcome": ["fallen", "ok", "ok"],
+                              "recovered": [False, True, False]}, "summary": {"seconds": 1.5, "n_starts": 3}}}
+    flat = golden.flatten(extra)
+    assert flat == {"lqr.grid.theta0": [-1.0, 0.0, 1.0], "lqr.grid.outcome": ["fallen", "ok", "ok"],
+                    "lqr.grid.recovered": [False, True, False], "lqr.summary.n_starts": 3}
+    nominal = {"values": flat}
+    tol = golden.tolerances(nominal, {"m": nominal}, None)["values"]
+    assert tol["lqr.grid.outcome"] == tol["lqr.grid.recovered"] == {"exact": True}
+    record = {**nominal, "tolerances": {"values": tol}}
+    moved = json.loads(json.dumps(nominal))
+    moved["values"]["lqr.grid.outcome"][0] = "ok"
+    moved["values"]["lqr.grid.recovered"][0] = True
+    assert golden.compare(moved, record) == [
+        "values.lqr.grid.outcome: 1 of 3 differ ([0] 'ok' != 'fallen')",
+        "values.lqr.grid.recovered: 1 of 3 differ ([0] True != False)"]
+    assert math.isinf(golden.worst_ratio(moved, record)[0])
+    with pytest.raises(golden.IllConditioned, match="1 of 3 differ"):
+        golden.tolerances(nominal, {"m": moved}, None)
+
+
 def test_golden_tolerances_are_stated():
     """Every golden quantity has a measured tolerance, and every file says how it was measured."""
     names = {p.name for p in golden.PERTURBATIONS}
@@ -176,8 +199,9 @@ def _extra_tolerances_stated(fig_id, record, names):
             continue
         assert slot["by"] in names | {None} and slot["spread"] >= 0, where
         assert slot["atol"] >= golden.SAFETY_FACTOR * slot["spread"], where
-        if slot["rule"] == "grid":   # a sweep's settling times, read on the 0.01 s grid
-            assert slot["atol"] >= 1.5 * 0.01 - 1e-12 and record["values"]["metric"].startswith("settling"), where
+        if slot["rule"] == "grid":   # a sweep's or the robustness draws' settling times, read on the 0.01 s grid
+            assert slot["atol"] >= 1.5 * 0.01 - 1e-12, where
+            assert str(record["values"].get("metric", "")).startswith("settling") or ".settling_time" in key, where
         else:
             assert slot["atol"] >= golden.floor(value), where
             assert slot["rule"] == ("factor" if golden.SAFETY_FACTOR * slot["spread"] >= golden.floor(value)
@@ -237,17 +261,23 @@ def test_two_percent_parameter_change_fails(fig_id, simulated):
 TWO_PERCENT_L = "plant.params.l=0.24378"
 
 
+#: the same for the two-wheeled robot: its axle-to-centre-of-mass distance L = 0.072 m, +2 %
+TWO_PERCENT_L_TWO_WHEEL = "plant.params.L=0.07344"
+
+
 @pytest.mark.parametrize("fig_id", ["bode_lqr", "poles_io_lyapunov", "tuning_sweep_c1", "tuning_c1_boundary",
-                                    "effort_fig09"])
+                                    "effort_fig09", "roa_cart", "roa_two_wheel", "robustness_cart"])
 def test_two_percent_change_fails_figure_data(fig_id, simulated):
     """The figures' computed data bite too: a 2 % change of l moves the LQR loop's Bode data and margins,
     the root locus of (4.19), a tuning sweep's metrics (its runs) and the c1 stability boundary with the
     runs on both sides by more than 100 tolerances; the effort figure's runs move, its supply lines
-    (the motor's) do not."""
+    (the motor's) do not. The regions of attraction change class at some starts (an exact quantity:
+    an infinite ratio) and the robustness draws' peak angles move."""
     item = ITEMS[fig_id]
+    change = TWO_PERCENT_L_TWO_WHEEL if fig_id == "roa_two_wheel" else TWO_PERCENT_L
     stored = json.loads((golden.GOLDEN_DIR / f"{fig_id}.json").read_text())
-    new = golden.entry(item, lambda run: simulated(run.with_overrides(TWO_PERCENT_L)),
-                       item.data(golden.FigureContext(simulated, overrides=(TWO_PERCENT_L,))))
+    new = golden.entry(item, lambda run: simulated(run.with_overrides(change)),
+                       item.data(golden.FigureContext(simulated, overrides=(change,))))
     diffs = golden.compare_entry(new, stored)
     for role, record in golden.run_records(stored).items():
         ratio, where = golden.worst_ratio(golden.run_records(new)[role], record)

@@ -35,9 +35,11 @@ multiple of its tolerance).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import ctypes
 import datetime
+import importlib
 import json
 import math
 import platform
@@ -68,15 +70,18 @@ EXTRA = ("motor_fig09", "motor_fig10", "motor_fig11", "motor_fig12", "motor_fig1
          "tw_open_loop", "tw_balance", "tw_wheel_reference", "tw_push")
 #: registered static figures left out of the regression, and why (docs/regression.md); animations
 #: (GIFs) are left out as a kind: their frames are drawn from runs whose data are golden already
-NOT_COVERED = {
-    "roa_cart": "region of attraction: 4 grids of 25 x 25 starts + line searches, the report's largest "
-                "computation (docs/performance.md); it composes its own roa config, which the perturbations "
-                "do not reach, and a start on the region's edge may change outcome at rounding level",
-    "roa_two_wheel": "region of attraction of the two-wheeled robot: a 25 x 25 grid, as roa_cart",
-    "robustness_cart": "Monte Carlo robustness, 4 x 30 runs of 20 s: composes its own robustness config (the "
-                       "perturbations do not reach it), its summary holds the study's wall time, and a draw near "
-                       "the success rule's bounds may flip at rounding level (not measured)",
+NOT_COVERED: dict[str, str] = {}
+
+#: keys of a figure's ``data(ctx)`` left out of its golden data, and why: measured timings, which
+#: no tolerance can hold (they live in docs/performance.md only)
+TIMING_FIELDS = {
+    "seconds": "wall time of an analysis' batch simulation (time.perf_counter around it, in the region of "
+               "attraction's and the robustness study's summary; also verify.seconds): differs on every run",
 }
+
+#: per-start / per-draw columns of classes kept whole as one exact quantity (the region of attraction's
+#: grid, the robustness study's table: pipeline.report.beyond), a changed start reported by count
+CLASS_COLUMNS = {(t, c) for t in ("grid", "table") for c in ("outcome", "recovered", "pendulum_up", "success")}
 
 # ---------------------------------------------------------------------------- tolerance rule
 
@@ -163,7 +168,12 @@ def quantities(data: dict):
 
 def _is_array(section: str, value) -> bool:
     """A quantity compared as a whole array: a column of samples, or a numeric list of ``values``."""
-    return section == "samples" or (section == "values" and isinstance(value, list))
+    return section == "samples" or (section == "values" and isinstance(value, list) and not _is_classes(value))
+
+
+def _is_classes(value) -> bool:
+    """A per-start (per-draw) column of classes (:data:`CLASS_COLUMNS`): compared whole, for equality."""
+    return isinstance(value, list) and bool(value) and all(isinstance(x, (str, bool)) for x in value)
 
 
 def _is_exact(section: str, value) -> bool:
@@ -194,8 +204,9 @@ def _numbers(v) -> list[float] | None:
 def flatten(extra) -> dict:
     """The numbers a figure's ``data(ctx)`` computed, one golden quantity per path
     (``loops.<label>.bode.mag_db``, ``values[3]``): a list of numbers is one quantity (flattened),
-    a list with anything else one per entry, a trajectory (a DataFrame) its whole-second samples
-    and length as in :func:`figure_data`; strings, bools and None as they are."""
+    a list with anything else one per entry (but a column of classes, :data:`CLASS_COLUMNS`: whole),
+    a trajectory (a DataFrame) its whole-second samples and length as in :func:`figure_data`;
+    strings, bools and None as they are. Keys named in :data:`TIMING_FIELDS` are left out."""
     out: dict = {}
 
     def walk(v, path: str):
@@ -206,11 +217,14 @@ def flatten(extra) -> dict:
             out[f"{path}.n_samples"] = d["n_samples"]
         elif isinstance(v, dict):
             for k, x in v.items():
-                walk(x, f"{path}.{k}" if path else str(k))
+                if k not in TIMING_FIELDS:
+                    walk(x, f"{path}.{k}" if path else str(k))
         elif isinstance(v, (list, tuple, np.ndarray)):
             nums = _numbers(v)
             if nums is not None:
                 out[path] = nums
+            elif tuple(path.split(".")[-2:]) in CLASS_COLUMNS and _is_classes(list(v)):
+                out[path] = list(v)
             else:
                 for i, x in enumerate(v):
                     walk(x, f"{path}[{i}]")
@@ -224,16 +238,32 @@ def flatten(extra) -> dict:
     return out
 
 
-def grid_read(extra) -> tuple[frozenset, float | None]:
+def grid_read(extra, ctx=None) -> tuple[frozenset, float | None]:
     """The paths of ``extra`` read on a run's output grid (a sweep of settling times: ``raw`` and
-    ``values``, whole or per entry when one is None) and that grid's step; they get the settling
-    times' tolerance rule."""
+    ``values``, whole or per entry when one is None; the robustness study's settling times per draw
+    and their quantiles, read on its ``sim.dt_out`` record) and that grid's step; they get the
+    settling times' tolerance rule."""
+    if _is_robustness(extra) and ctx is not None:
+        from pipeline.report.beyond import ROBUST_LOOPS
+
+        steps = {float(ctx.analysis_config("robustness", ROBUST_LOOPS[c])["sim"]["dt_out"]) for c in extra}
+        if len(steps) != 1:
+            raise ValueError(f"the robustness loops record on different grids {sorted(steps)}")
+        return frozenset(k for k in flatten(extra) if ".settling_time" in k), steps.pop()
     if not (isinstance(extra, dict) and str(extra.get("metric", "")).startswith("settling")):
         return frozenset(), None
     from pipeline.report.cache import scenario_run
 
     paths = {"raw", "values"} | {f"{k}[{i}]" for k in ("raw", "values") for i in range(len(extra.get(k) or ()))}
     return frozenset(paths), _dt_out(scenario_run(extra["scenario"]))
+
+
+def _is_robustness(extra) -> bool:
+    """A robustness figure's data: ``{controller: {"summary", "table"}}`` (pipeline.report.beyond)."""
+    from pipeline.report.beyond import ROBUST_LOOPS
+
+    return isinstance(extra, dict) and bool(extra) and set(extra) <= set(ROBUST_LOOPS) and \
+        all(isinstance(v, dict) and set(v) == {"summary", "table"} for v in extra.values())
 
 
 def records_extra(item) -> bool:
@@ -314,6 +344,11 @@ def compare(new: dict, golden: dict) -> list[str]:
 
 
 def _diff(name, got, ref, slot) -> list[str]:
+    if _is_classes(ref) and isinstance(got, list) and len(got) == len(ref):
+        bad = [i for i, (a, b) in enumerate(zip(got, ref)) if a != b]
+        return [f"{name}: {len(bad)} of {len(ref)} differ ("
+                + ", ".join(f"[{i}] {got[i]!r} != {ref[i]!r}" for i in bad[:3]) + (", ..." if len(bad) > 3 else "")
+                + ")"] if bad else []
     if slot.get("exact") or not (_is_number(got) and _is_number(ref)):
         return [] if got == ref else [f"{name}: {got!r} != {ref!r}"]
     err = abs(got - ref)
@@ -459,6 +494,67 @@ def perturbed(run, p: Perturbation) -> tuple[pd.DataFrame, dict] | None:
     return result.trajectory, compute_metrics(result, built.setup, built.cfg.get("metrics") or {})
 
 
+#: the analyses that build their own setups (pipeline.analysis.<module>.build_setup), which
+#: :func:`analysis_perturbed` reaches for the ``gains`` and ``x0`` perturbations
+ANALYSIS_MODULES = ("roa", "robustness")
+
+
+@contextlib.contextmanager
+def analysis_perturbed(p: Perturbation | None):
+    """Within the block, the region of attraction and the robustness study see ``p``'s changes of the
+    built objects (:func:`perturb_setup`: the gains after the Riccati solve; the initial state), as a
+    run does between ``build_setup`` and ``simulate``. The region of attraction's starts are its grid
+    and line, not ``setup.x0``: ``x0`` moves each of them by +/- X0_DELTA per state for the
+    simulation, the recorded start columns keep the configured starts (as a run's t = 0 sample); a
+    start on or past the fall angle is left as configured (its outcome is decided at t = 0 on it).
+    ``params``, ``design`` and ``solver`` reach the analyses through their configs
+    (:meth:`FigureContext.analysis_config`)."""
+    if p is None or p.kind not in ("gains", "x0"):
+        yield
+        return
+    from dataclasses import replace as dc_replace
+
+    from pipeline.core.patching import replaced
+
+    def wrap_build(module):
+        def make(original):
+            def build_setup(cfg):
+                built = original(cfg)
+                if module != "roa" or p.kind == "gains":   # the region's starts: run_starts below
+                    perturb_setup(built.setup, p)
+                return built
+            return build_setup
+        return make
+
+    def wrap_starts(original):
+        def run_starts(setup, runs, *args, **kwargs):
+            if p.kind != "x0":
+                return original(setup, runs, *args, **kwargs)
+            signs = _signs(np.random.default_rng(p.seed + 1), runs.x0.shape)
+            # a start on or past the fall angle (or the IO laws' singularity) is judged at t = 0 on the
+            # configured start, exact on every machine (the grid's +/-90 deg edge is the fall angle)
+            fall = np.asarray(setup.plant.fall_margin(runs.x0.T, setup.fall_angle), float)
+            sing = setup.controller.singularity_margin(runs.x0.T)
+            at_edge = (fall <= 0) | (False if sing is None else np.asarray(sing, float) <= 0)
+            signs[at_edge] = 0.0
+            frame, engine = original(setup, dc_replace(runs, x0=runs.x0 + X0_DELTA * signs), *args, **kwargs)
+            for j, name in enumerate(setup.plant.state_names):
+                if f"{name}0" in frame:
+                    frame[f"{name}0"] = runs.x0[:, j]
+            return frame, engine
+        return run_starts
+
+    with contextlib.ExitStack() as stack:
+        for module in ANALYSIS_MODULES:
+            importlib.import_module(f"pipeline.analysis.{module}")
+            ok = stack.enter_context(replaced("pipeline.analysis", module, "build_setup", wrap_build(module)))
+            if not ok:
+                raise RuntimeError(f"pipeline.analysis.{module}.build_setup not found: {p.name} would not reach it")
+        if not stack.enter_context(replaced("pipeline.analysis", "roa", "run_starts", wrap_starts)):
+            raise RuntimeError("pipeline.analysis.roa.run_starts not found")
+        yield
+
+
 # ---------------------------------------------------------------------------- tolerances
 
 def floor(value) -> float:
@@ -489,7 +585,8 @@ def tolerances(nominal: dict, variants: dict[str, dict], dt_out: float | None,
         if _is_exact(section, ref):   # outcome, None, a count: exact
             for name, v in variants.items():
                 if _value(v, section, key) != ref:
-                    raise IllConditioned(f"{name} changes {slot_name}: {_value(v, section, key)!r} != {ref!r}")
+                    what = _diff(slot_name, _value(v, section, key), ref, {"exact": True})[0]
+                    raise IllConditioned(f"{name} changes {what[:300]}")
             slot = {"exact": True}
         else:
             spread, by = 0.0, None
@@ -603,6 +700,15 @@ class FigureContext(Context):
             self._configs[key] = perturbed_config(cfg, self.perturbation)[0] if self.perturbation else cfg
         return self._configs[key]
 
+    def analysis_config(self, config_name: str, overrides: tuple[str, ...]) -> dict:
+        """An analysis command's config (roa, robustness) as the report composes it, with ``overrides``
+        appended and ``perturbation``'s config changes, as :meth:`config` does for a run."""
+        key = (config_name, tuple(overrides))
+        if key not in self._configs:
+            cfg = super().analysis_config(config_name, tuple(overrides) + self.overrides)
+            self._configs[key] = perturbed_config(cfg, self.perturbation)[0] if self.perturbation else cfg
+        return self._configs[key]
+
     def result(self, run):
         from pipeline.report.cache import RunResult
 
@@ -614,7 +720,8 @@ class FigureContext(Context):
 
         key = (kind, _canonical(_jsonable(payload)))
         if key not in self._memos:
-            self._memos[key] = json.loads(_canonical(_jsonable(compute())))
+            with analysis_perturbed(self.perturbation):
+                self._memos[key] = json.loads(_canonical(_jsonable(compute())))
         return self._memos[key]
 
 
@@ -723,7 +830,7 @@ def golden_file(item, memo: _Memo) -> dict:
     if records_extra(item):
         nominal = memo.extra(item, None)
         variants = {p.name: memo.extra(item, p) for p in PERTURBATIONS}
-        grid_keys, dt = grid_read(item.data(memo.context(None)))
+        grid_keys, dt = grid_read(item.data(memo.context(None)), memo.context(None))
         try:
             tol = tolerances(nominal, variants, dt, grid_keys)
         except IllConditioned as exc:

@@ -85,6 +85,13 @@ class Context:
     def config_hash(self, run: Run) -> str:
         return config_hash(self.config(run))
 
+    def analysis_config(self, config_name: str, overrides: tuple[str, ...]) -> dict:
+        """The resolved config of an analysis command (``conf/<config_name>.yaml``: roa, robustness)
+        under ``overrides``, as plain containers."""
+        from pipeline.setup.config import compose, to_plain
+
+        return to_plain(compose(list(overrides), config_name=config_name))
+
     def memo(self, kind: str, payload: Any, compute):
         return memo_json(self.runner.cache_dir, kind, payload, compute)
 
