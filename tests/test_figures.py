@@ -2,10 +2,11 @@
 
 Every static figure of the report but ``golden.NOT_COVERED`` (the thesis figures, the
 motor / two-wheel figures of ``golden.EXTRA``, the linear analyses, tuning sweeps,
-control effort and ambiguity figures) is computed fresh (runs simulated, no cache; the
+control effort and ambiguity figures, the regions of attraction and the robustness study) is computed fresh (runs simulated, no cache; the
 figure's ``data(ctx)`` by the report's own code in a ``golden.FigureContext``), then
 - its data (each run's trajectory sampled at whole seconds, key metrics; the numbers
-  ``data(ctx)`` computed: poles, Bode data, margins, stability maps, sweep metrics) is
+  ``data(ctx)`` computed: poles, Bode data, margins, stability maps, sweep metrics, each start's
+  class in a region of attraction, each Monte Carlo draw's) is
   compared with ``tests/golden/<id>.json`` within the per-quantity tolerances stored
   in that file, measured by ``make baselines`` from rounding-level perturbations
   (``golden.PERTURBATIONS``; docs/regression.md);
@@ -266,18 +267,16 @@ TWO_PERCENT_L_TWO_WHEEL = "plant.params.L=0.07344"
 
 
 @pytest.mark.parametrize("fig_id", ["bode_lqr", "poles_io_lyapunov", "tuning_sweep_c1", "tuning_c1_boundary",
-                                    "effort_fig09", "roa_cart", "roa_two_wheel", "robustness_cart"])
+                                    "effort_fig09"])
 def test_two_percent_change_fails_figure_data(fig_id, simulated):
     """The figures' computed data bite too: a 2 % change of l moves the LQR loop's Bode data and margins,
     the root locus of (4.19), a tuning sweep's metrics (its runs) and the c1 stability boundary with the
     runs on both sides by more than 100 tolerances; the effort figure's runs move, its supply lines
-    (the motor's) do not. The regions of attraction change class at some starts (an exact quantity:
-    an infinite ratio) and the robustness draws' peak angles move."""
+    (the motor's) do not."""
     item = ITEMS[fig_id]
-    change = TWO_PERCENT_L_TWO_WHEEL if fig_id == "roa_two_wheel" else TWO_PERCENT_L
     stored = json.loads((golden.GOLDEN_DIR / f"{fig_id}.json").read_text())
-    new = golden.entry(item, lambda run: simulated(run.with_overrides(change)),
-                       item.data(golden.FigureContext(simulated, overrides=(change,))))
+    new = golden.entry(item, lambda run: simulated(run.with_overrides(TWO_PERCENT_L)),
+                       item.data(golden.FigureContext(simulated, overrides=(TWO_PERCENT_L,))))
     diffs = golden.compare_entry(new, stored)
     for role, record in golden.run_records(stored).items():
         ratio, where = golden.worst_ratio(golden.run_records(new)[role], record)
@@ -287,3 +286,27 @@ def test_two_percent_change_fails_figure_data(fig_id, simulated):
         assert ratio == 0 and diffs and not any(d.startswith("data: ") for d in diffs), (fig_id, ratio, where)
     else:
         assert ratio > 100 and any(d.startswith("data: ") for d in diffs), f"{fig_id}: {where} moves {ratio:.3g} tol"
+
+
+@pytest.mark.parametrize(("fig_id", "kind", "loop", "change"), [
+    ("roa_cart", "roa", "io_linearization", TWO_PERCENT_L),
+    ("roa_two_wheel", "roa", "two_wheel servo_lqr", TWO_PERCENT_L_TWO_WHEEL),
+    ("robustness_cart", "robustness", "io_lyapunov", TWO_PERCENT_L)])
+def test_two_percent_change_fails_analysis_data(fig_id, kind, loop, change, extras):
+    """The regions of attraction and the robustness study bite too: the figure's data with one loop
+    computed under a 2 % change of the pendulum length (one loop only, to save the test's CPU; the other
+    loops as stored) fail the figure's data check: starts change class (an exact quantity: an infinite
+    ratio), the largest recoverable angle and the fraction recovered move (roa), the draws' peak
+    angles move by more than 100 tolerances (robustness). docs/regression.md gives every loop's change."""
+    from pipeline.report import beyond
+
+    stored = json.loads((golden.GOLDEN_DIR / f"{fig_id}.json").read_text())
+    changed = {**extras(fig_id), loop: beyond._analysis(golden.FigureContext(overrides=(change,)), kind, loop)}
+    new = golden.entry(ITEMS[fig_id], extra=changed)
+    diffs = golden.compare_entry(new, stored)
+    assert diffs and all(d.startswith(f"data: values.{loop}.") for d in diffs), diffs
+    ratio, where = golden.worst_ratio(new["extra"], stored["extra"])
+    assert ratio > 100, f"{fig_id}: {where} moves {ratio:.3g} tol"
+    if kind == "roa":   # 2 of io_linearization's 625 starts recovered, 4 of the robot's fallen
+        assert any(" of 625 differ (" in d for d in diffs), diffs
+        assert any(d.startswith(f"data: values.{loop}.summary.fraction_recovered") for d in diffs), diffs

@@ -6,7 +6,8 @@ simulation with ``tests/golden/<figure>.json``: the thesis figures (one run each
 :data:`EXTRA` (the motor and two-wheel figures, one entry per overlaid run under
 ``runs``) and every other static figure of the report but :data:`NOT_COVERED`, whose
 record also holds the numbers its ``data(ctx)`` computes for the plot (``extra``:
-poles, Bode data, margins, stability maps and limits, sweep metrics; :func:`flatten`),
+poles, Bode data, margins, stability maps and limits, sweep metrics, regions of attraction and
+Monte Carlo draws; :func:`flatten`),
 computed by the report's own code in a :class:`FigureContext` (fresh runs, no cache).
 Each golden quantity carries its own tolerance, *measured*, not guessed
 (docs/regression.md):
