@@ -2,10 +2,11 @@
 
 Every static figure of the report but ``golden.NOT_COVERED`` (the thesis figures, the
 motor / two-wheel figures of ``golden.EXTRA``, the linear analyses, tuning sweeps,
-control effort and ambiguity figures) is computed fresh (runs simulated, no cache; the
+control effort and ambiguity figures, the regions of attraction and the robustness study) is computed fresh (runs simulated, no cache; the
 figure's ``data(ctx)`` by the report's own code in a ``golden.FigureContext``), then
 - its data (each run's trajectory sampled at whole seconds, key metrics; the numbers
-  ``data(ctx)`` computed: poles, Bode data, margins, stability maps, sweep metrics) is
+  ``data(ctx)`` computed: poles, Bode data, margins, stability maps, sweep metrics, each start's
+  class in a region of attraction, each Monte Carlo draw's) is
   compared with ``tests/golden/<id>.json`` within the per-quantity tolerances stored
   in that file, measured by ``make baselines`` from rounding-level perturbations
   (``golden.PERTURBATIONS``; docs/regression.md);
@@ -134,6 +135,29 @@ def test_flatten():
         golden.tolerances(nominal, {"m": far}, None)
 
 
+def test_class_columns():
+    """A region's per-start classes are one exact quantity each, a changed start reported by count;
+    the analysis' wall time is left out."""
+    extra = {"lqr": {"grid": {"theta0": [-1.0, 0.0, 1.0], "outcome": ["fallen", "ok", "ok"],
+                              "recovered": [False, True, False]}, "summary": {"seconds": 1.5, "n_starts": 3}}}
+    flat = golden.flatten(extra)
+    assert flat == {"lqr.grid.theta0": [-1.0, 0.0, 1.0], "lqr.grid.outcome": ["fallen", "ok", "ok"],
+                    "lqr.grid.recovered": [False, True, False], "lqr.summary.n_starts": 3}
+    nominal = {"values": flat}
+    tol = golden.tolerances(nominal, {"m": nominal}, None)["values"]
+    assert tol["lqr.grid.outcome"] == tol["lqr.grid.recovered"] == {"exact": True}
+    record = {**nominal, "tolerances": {"values": tol}}
+    moved = json.loads(json.dumps(nominal))
+    moved["values"]["lqr.grid.outcome"][0] = "ok"
+    moved["values"]["lqr.grid.recovered"][0] = True
+    assert golden.compare(moved, record) == [
+        "values.lqr.grid.outcome: 1 of 3 differ ([0] 'ok' != 'fallen')",
+        "values.lqr.grid.recovered: 1 of 3 differ ([0] True != False)"]
+    assert math.isinf(golden.worst_ratio(moved, record)[0])
+    with pytest.raises(golden.IllConditioned, match="1 of 3 differ"):
+        golden.tolerances(nominal, {"m": moved}, None)
+
+
 def test_golden_tolerances_are_stated():
     """Every golden quantity has a measured tolerance, and every file says how it was measured."""
     names = {p.name for p in golden.PERTURBATIONS}
@@ -176,8 +200,9 @@ def _extra_tolerances_stated(fig_id, record, names):
             continue
         assert slot["by"] in names | {None} and slot["spread"] >= 0, where
         assert slot["atol"] >= golden.SAFETY_FACTOR * slot["spread"], where
-        if slot["rule"] == "grid":   # a sweep's settling times, read on the 0.01 s grid
-            assert slot["atol"] >= 1.5 * 0.01 - 1e-12 and record["values"]["metric"].startswith("settling"), where
+        if slot["rule"] == "grid":   # a sweep's or the robustness draws' settling times, read on the 0.01 s grid
+            assert slot["atol"] >= 1.5 * 0.01 - 1e-12, where
+            assert str(record["values"].get("metric", "")).startswith("settling") or ".settling_time" in key, where
         else:
             assert slot["atol"] >= golden.floor(value), where
             assert slot["rule"] == ("factor" if golden.SAFETY_FACTOR * slot["spread"] >= golden.floor(value)
@@ -237,6 +262,10 @@ def test_two_percent_parameter_change_fails(fig_id, simulated):
 TWO_PERCENT_L = "plant.params.l=0.24378"
 
 
+#: the same for the two-wheeled robot: its axle-to-centre-of-mass distance L = 0.072 m, +2 %
+TWO_PERCENT_L_TWO_WHEEL = "plant.params.L=0.07344"
+
+
 @pytest.mark.parametrize("fig_id", ["bode_lqr", "poles_io_lyapunov", "tuning_sweep_c1", "tuning_c1_boundary",
                                     "effort_fig09"])
 def test_two_percent_change_fails_figure_data(fig_id, simulated):
@@ -257,3 +286,27 @@ def test_two_percent_change_fails_figure_data(fig_id, simulated):
         assert ratio == 0 and diffs and not any(d.startswith("data: ") for d in diffs), (fig_id, ratio, where)
     else:
         assert ratio > 100 and any(d.startswith("data: ") for d in diffs), f"{fig_id}: {where} moves {ratio:.3g} tol"
+
+
+@pytest.mark.parametrize(("fig_id", "kind", "loop", "change"), [
+    ("roa_cart", "roa", "io_linearization", TWO_PERCENT_L),
+    ("roa_two_wheel", "roa", "two_wheel servo_lqr", TWO_PERCENT_L_TWO_WHEEL),
+    ("robustness_cart", "robustness", "io_lyapunov", TWO_PERCENT_L)])
+def test_two_percent_change_fails_analysis_data(fig_id, kind, loop, change, extras):
+    """The regions of attraction and the robustness study bite too: the figure's data with one loop
+    computed under a 2 % change of the pendulum length (one loop only, to save the test's CPU; the other
+    loops as stored) fail the figure's data check: starts change class (an exact quantity: an infinite
+    ratio), the largest recoverable angle and the fraction recovered move (roa), the draws' peak
+    angles move by more than 100 tolerances (robustness). docs/regression.md gives every loop's change."""
+    from pipeline.report import beyond
+
+    stored = json.loads((golden.GOLDEN_DIR / f"{fig_id}.json").read_text())
+    changed = {**extras(fig_id), loop: beyond._analysis(golden.FigureContext(overrides=(change,)), kind, loop)}
+    new = golden.entry(ITEMS[fig_id], extra=changed)
+    diffs = golden.compare_entry(new, stored)
+    assert diffs and all(d.startswith(f"data: values.{loop}.") for d in diffs), diffs
+    ratio, where = golden.worst_ratio(new["extra"], stored["extra"])
+    assert ratio > 100, f"{fig_id}: {where} moves {ratio:.3g} tol"
+    if kind == "roa":   # 2 of io_linearization's 625 starts recovered, 4 of the robot's fallen
+        assert any(" of 625 differ (" in d for d in diffs), diffs
+        assert any(d.startswith(f"data: values.{loop}.summary.fraction_recovered") for d in diffs), diffs
