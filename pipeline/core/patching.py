@@ -3,10 +3,10 @@
 The pipeline reaches into a few internals of pinned libraries (constraints.txt) where their public
 API cannot do what a command needs: hydra-core's, to skip a second composition, print a composition
 error in one line, read each config file once per report; numba's, to answer its import-time BLAS
-probe without importing scipy.linalg (pipeline/sim/compiled.py). Each goes through :func:`replaced`, which
-restores the original on the way out and, where another version of the library has moved or
-renamed the internal, runs the block with nothing replaced -- the library then behaves as it
-always does.
+probe without importing scipy.linalg and to read a damaged cache entry as a miss
+(pipeline/sim/compiled.py). Each goes through :func:`replaced`, which restores the original on
+the way out and, where another version of the library has moved or renamed the internal, runs the
+block with nothing replaced -- the library then behaves as it always does.
 """
 from __future__ import annotations
 
@@ -17,8 +17,9 @@ from collections.abc import Callable, Iterator
 
 @contextlib.contextmanager
 def replaced(module: str, owner: str, name: str, make: Callable) -> Iterator[bool]:
-    """Within the block ``<module>.<owner>.<name>`` (``owner`` a class or a submodule) is ``make(original)``; yields whether it was
-    replaced (False: the internal is missing, nothing was touched)."""
+    """Within the block ``<module>.<owner>.<name>`` (``owner`` a class or a submodule) is
+    ``make(original)``; yields whether it was replaced (False: the internal is missing, nothing was
+    touched)."""
     try:
         cls = getattr(importlib.import_module(module), owner)
     except (ImportError, AttributeError):

@@ -104,8 +104,8 @@ def _typing_registries_without_blas_check() -> None:
     (``numba.np.arraymath._HAVE_BLAS``), with the check answered "yes" instead of importing it.
 
     numba loads its registries at a process's first compile or cache load; that check imports all of
-    scipy.linalg, the largest single part of a compiled run's start-up, for kernels that call no
-    BLAS. scipy is a pinned dependency of the project, so the answer is known. A kernel that does
+    scipy.linalg (a large part of a compiled run's start-up, docs/performance.md) for kernels that
+    call no BLAS. scipy is a pinned dependency of the project, so the answer is known. A kernel that does
     call BLAS (np.dot, np.linalg) still runs numba's real check when it is compiled: only the
     import-time probe is answered."""
     import numba.np.linalg
@@ -379,8 +379,9 @@ def _dense(t0, h, y0, Kst, tq, out):
 
 @_jit
 def _put(dst, src):
-    """``dst[:] = src`` element by element. A slice assignment would compile numba's shape-mismatch
-    error message (its string formatting), which was a fifth of this module's compile time."""
+    """``dst[:] = src`` element by element. A slice assignment would also compile numba's
+    shape-mismatch error message and its string formatting: much of this module's compile time
+    (docs/performance.md)."""
     for i in range(src.size):
         dst[i] = src[i]
 
@@ -398,8 +399,8 @@ def _row(rows_t, rows_z, rows_u, rows_p, n_rows, t, z, u_held, held, piece):
 
 
 @_jit
-def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rtol, atol, max_step, fall_angle, stop_on_fall,
-               wall_s, M, rows_t, rows_z, rows_u, rows_p, res):
+def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rtol, atol, max_step, fall_angle,
+               stop_on_fall, wall_s, M, rows_t, rows_z, rows_u, rows_p, res):
     """The single run; see :func:`simulate_compiled`. Piece ``k``'s output samples are
     ``t_out[first_out[k]:end_out[k]]`` (:func:`out_ranges`). ``res`` gets
     ``[n_rows, outcome, message, t_event, fall_time (NaN: none), steps]``."""
