@@ -20,6 +20,12 @@ from pipeline.model.plants import build_model
 from pipeline.setup.config import compose
 from pipeline.setup.scenario import run
 
+# A shell's background job (`make test &`, nohup) starts with SIGINT ignored, and every process it
+# starts inherits that, so the interrupt tests' Ctrl-C would reach nothing. The suite restores
+# Python's own handler; a handler, unlike SIG_IGN, is reset to the default in the processes it starts.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
 
 @functools.cache
 def run_scenario(name: str, *overrides: str):
