@@ -350,7 +350,11 @@ def test_summary_comes_first_and_reads_the_built_results(tmp_path, monkeypatch):
     assert r41["error"] is None and r41["verdict"] == "partly"      # Quanser's set matches, Table 1 does not
     assert any(s.endswith("8 of 8") for s in r41["ideal"]) and any(s.endswith("0 of 8") for s in r41["ideal"])
     assert rows["c1 stability limit"]["error"].startswith("not built")   # its table is not in this build
-    assert 'id="summary"' in (out / "report.md").read_text()
+    md = (out / "report.md").read_text()
+    assert 'id="summary"' in md
+    # every verdict counted, the zeros too (a "0 not reproduced" is a finding), and no dangling separator
+    counts = re.search(r"^Claims \(1\): (\d+) reproduced, (\d+) partly, (\d+) not reproduced\.$", md, re.M)
+    assert counts and sum(map(int, counts.groups())) == 1
 
 
 def test_figures_without_svg_when_the_conf_leaves_it_out(tmp_path, monkeypatch):
