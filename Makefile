@@ -7,8 +7,15 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: install lint test report run-all baselines bench-report bench roa robustness clean
 
+# The installer is uv: the same pinned wheels as pip, byte-compiled on every core instead of one
+# (the times: docs/performance.md). Pinned here, not in constraints.txt: the code does not import it,
+# and the run cache is keyed on constraints.txt. pip does the install where uv cannot be had.
+UV_VERSION := 0.13.15
+
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
+	( $(PY) -m pip install --quiet "uv==$(UV_VERSION)" && \
+	  $(VENV)/bin/uv pip install --quiet --python $(PY) --compile-bytecode -c constraints.txt -e ".[test,sweep]" ) || \
 	$(PY) -m pip install --quiet -c constraints.txt -e ".[test,sweep]"
 	touch $(STAMP)
 
