@@ -43,6 +43,7 @@ def assert_refused(proc: subprocess.CompletedProcess, key: str, out: Path) -> No
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2, proc.stderr
     assert len(lines) == 1 and lines[0].startswith("error: ") and key in lines[0], proc.stderr
+    assert "internal" not in lines[0], lines[0]  # a bad value, not a bug
     assert not out.exists() or not any(out.iterdir())
 
 
@@ -290,3 +291,34 @@ def test_loose_types_are_refused(overrides, key):
 def test_real_booleans_are_accepted():
     assert build_setup(compose(["sim.stop_on_fall=false"])).setup.stop_on_fall is False
     assert math.isfinite(build_setup(compose([])).setup.fall_angle)
+
+
+# --- found by the bad-input audit (session 7) ---------------------------------------------------
+
+@pytest.mark.parametrize("args,key", [
+    # an interpolation that fails: the override list itself was resolved (internal InterpolationKeyError)
+    (["sim.t_end='${nope}'"], "sim.t_end: does not resolve"),
+    (["plant.params.M='${deg:abc}'"], "plant.params.M: does not resolve"),
+    (["plant.params.M='${plant.params.M}'"], "plant.params.M: does not resolve"),
+    # a horizon whose sample count overflows: math.floor(inf) was an internal OverflowError
+    (["sim.t_end=1e308"], "sim.limits.samples"),
+    (["scenario=fig10_square_reference", "sim.t_end=1e308", "sim.dt_out=1e302"], "signals.reference.period"),
+    (["scenario=fig12_noise_x_square", "sim.t_end=1e308", "sim.dt_out=1e302"], "signals.noise.x.sample_time"),
+    # null read as the code's default: the step of fig09 vanished (outcome ok, the cart never moved)
+    (["signals.reference.amplitude=null"], "signals.reference.amplitude must be a number, got None"),
+    (["signals.reference.t0=null"], "signals.reference.t0 must be a number"),
+    (["actuator=dc_motor_lqr", "actuator.motor.Ra=null"], "actuator.motor.Ra must be a number, got None"),
+], ids=["interp-missing", "interp-resolver", "interp-recursive", "t_end-overflow", "square-overflow",
+        "noise-overflow", "signal-null", "t0-null", "motor-null"])
+def test_audit_run_refusals(tmp_path, args, key):
+    out = tmp_path / "run"
+    assert_refused(cli("pipeline.cli.run", "scenario=fig09_step_reference", *args, out=out, real=False), key, out)
+
+
+def test_an_interpolation_that_resolves_is_kept_as_typed(tmp_path):
+    out = tmp_path / "run"
+    proc = cli("pipeline.cli.run", "scenario=fig09_step_reference", "sim.t_end=0.5",
+               "plant.initial_state.theta='${deg:10}'", out=out, real=False)
+    assert proc.returncode == 0, proc.stderr
+    assert "${deg:10}" in (out / "overrides.yaml").read_text()
+    assert "theta: 0.17453292519943" in (out / "config.yaml").read_text()  # resolved: 10 deg in rad

@@ -23,12 +23,25 @@ ROA_CASES = [
     ("roa.dt=1e-9", "roa.dt=1e-09 with sim.t_end=20 asks for 2e+10 steps per run"),
     ("roa.grid.theta.n=1e9", "roa.grid: 1000000000 x 101 = 1.01e+11 runs, more than sim.limits.runs=1e+07"),
     ("roa.line.step=1e-12", "roa.line.step: roa.line.max / step asks for 3.14e+12 runs"),
+    # found by the bad-input audit (session 7): each used to end after the simulation, or run silently
+    ("roa.grid.theta.max=${roa.grid.theta.min}", "roa.grid.theta: n=101 starts need min < max"),  # heatmap crash
+    ("roa.grid.theta={min:-1e308,max:1e308}", "roa.grid.theta: n=101 starts need min < max (and max - min finite)"),
+    ("roa.line.step=10", "roa.line.step=10 must be <= roa.line.max=1.5708"),  # IndexError in the summary
+    ("+roa.verfy=5", "roa has unknown key(s): verfy"),                          # ignored
+    ("roa.verify=1.5", "roa.verify must be an integer >= 0"),                   # truncated to 1
+    ("roa.shards=20000", "roa.shards=20000 is more than the grid's 10201 starts"),  # empty shards
 ]
 ROBUSTNESS_CASES = [
     ("robustness.n=1e9", "robustness.n: a study of 1e+09 runs, more than sim.limits.runs=1e+07"),
     ("robustness.dt=1e-9", "robustness.dt=1e-09 with sim.t_end=20 asks for 2e+10 steps per run"),
     ("robustness.progress=maybe", "robustness.progress must be true or false"),
     ("robustness.n_jobs=0", "robustness.n_jobs must be an integer >= 1"),
+    # found by the bad-input audit (session 7)
+    ("robustness.seed=1e300", "robustness.seed=1e+300 + robustness.n=200 must not exceed 2**63 - 1"),  # internal OverflowError
+    ("robustness.seed=1.5", "robustness.seed must be an integer >= 0"),     # truncated to 1
+    ("robustness=5", "robustness must be a mapping"),                        # internal TypeError
+    ("+robustness.nn=5", "robustness has unknown key(s): nn"),              # ignored
+    ("robustness.shards=300", "robustness.shards=300 is more than robustness.n=200 runs"),  # internal numba TypingError
 ]
 
 
@@ -67,3 +80,19 @@ def test_the_command_says_it_in_one_line_and_writes_nothing(tmp_path, module, ov
     assert proc.returncode == 2, proc.stderr
     assert len(lines) == 1 and lines[0].startswith(f"error: {key}"), proc.stderr
     assert not out.exists()
+
+
+def test_a_study_of_a_plant_with_a_zero_parameter_records_the_drawn_factors():
+    """The two-wheel document's Jw = 0 and fw = 0: the factor column was perturbed / nominal, a
+    ZeroDivisionError (internal) before any run; now the factors as drawn, and the parameter stays 0."""
+    from pipeline.model.plants import perturbation_factors
+
+    cfg = compose(["scenario=tw_balance_tilt5", "robustness.n=2", "sim.t_end=0.2", "robustness.progress=false",
+                   "sim.batch_engine=numpy"], config_name="robustness")
+    table, _ = robustness.study(cfg)
+    columns = [c for c in table.columns if c.endswith("_factor")]
+    assert "Jw_factor" in columns and "fw_factor" in columns
+    for seed in (0, 1):  # robustness.seed=0: run i draws with seed i
+        drawn = perturbation_factors(0.2, seed, len(columns))
+        assert list(table.loc[seed, columns]) == list(drawn)
+        assert all(0.8 <= f <= 1.2 for f in drawn)

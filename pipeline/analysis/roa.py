@@ -47,6 +47,9 @@ from pipeline.sim.batch import Runs, auto_dt, broadcasts, simulate_batch, simula
 #: pipeline.sim.simulate, with ``sim.engine``: compiled by default), ``scipy`` (one at a time by the scipy
 #: reference engine), ``auto`` (batch if the loop broadcasts over runs, else single)
 ENGINES = ("auto", "batch", "single", "scipy")
+#: the keys of ``roa`` (conf/roa.yaml sets each): another one is a typo, refused
+KEYS = ("grid", "line", "upright_deg", "upright_rate", "cart_settle_m", "cart_settle_rate", "engine", "dt",
+        "n_jobs", "shards", "shard", "verify", "progress")
 #: heatmap colours per class of start ("ok, not settled": no event, but the pendulum is not upright or the cart not at rest)
 CLASSES = ("recovered", "ok, not settled (pendulum or cart)", "fallen", "singular", "solver_failed")
 
@@ -72,6 +75,9 @@ def grid_axes(grid_cfg: Mapping[str, Any], plant, max_runs: float = math.inf) ->
         n = checked(f"roa.grid.{name}.n", spec.get("n"), "positive")
         if n != int(n) or hi < lo:
             raise ConfigError(f"roa.grid.{name}: needs an integer n and min <= max")
+        if n > 1 and not (hi > lo and math.isfinite(hi - lo)):  # equal starts: the heatmap's cells collide
+            raise ConfigError(f"roa.grid.{name}: n={int(n)} starts need min < max (and max - min finite), "
+                              f"got min={lo:g}, max={hi:g}; for one value use n=1")
         specs[name], total = (lo, hi, int(n)), total * n
     check_runs(total, "roa.grid", max_runs, f"{' x '.join(str(n) for *_, n in specs.values())} =")
     return {name: np.linspace(lo, hi, n) for name, (lo, hi, n) in specs.items()}
@@ -91,6 +97,8 @@ def line_starts(line_cfg: Mapping[str, Any], plant, max_runs: float = math.inf) 
     line_cfg = mapping("roa.line", line_cfg, ("max", "step"))
     hi = checked("roa.line.max", line_cfg.get("max"), "positive")
     step = checked("roa.line.step", line_cfg.get("step"), "positive")
+    if step > hi:  # the line would be the start at 0 alone, or overshoot max
+        raise ConfigError(f"roa.line.step={step:g} must be <= roa.line.max={hi:g}")
     check_runs(2 * (hi / step) + 1, "roa.line.step", max_runs, "roa.line.max / step asks for")
     n = int(round(hi / step))
     x0 = np.zeros((2 * n + 1, plant.n_states))
@@ -188,14 +196,14 @@ def run_starts(setup, runs: Runs, engine: str, dt: float, n_jobs: int, progress)
 
 def settings(cfg: Mapping[str, Any]) -> dict:
     """``roa.*`` checked; every default is in ``conf/roa.yaml``."""
-    r = cfg.get("roa") or {}
+    r = mapping("roa", cfg.get("roa"), KEYS)
 
     def get(key):
         return setting(r, key, "roa")
 
     verify = get("verify")
     if verify != "all":
-        verify = int(checked("roa.verify", verify, "nonnegative"))
+        verify = integer("roa.verify", verify)
     shards = integer("roa.shards", get("shards"), 1)
     shard = integer("roa.shard", get("shard"), 0)
     if shard >= shards:
@@ -229,6 +237,9 @@ def region_of_attraction(cfg, label: str | None = None) -> tuple[pd.DataFrame, p
     grid_x0 = grid_starts(axes, plant, s.x0)
     line_x0 = line_starts((c.get("roa") or {}).get("line"), plant, opt["limits"]["runs"])
     shard = None
+    if opt["shards"] > len(grid_x0):
+        raise ConfigError(f"roa.shards={opt['shards']} is more than the grid's {len(grid_x0)} starts: a shard "
+                          f"would be empty")
     if opt["shards"] > 1:  # this job's contiguous slice of the grid and of the line
         g, ln = (shard_slice(len(x), opt["shard"], opt["shards"]) for x in (grid_x0, line_x0))
         shard = {"index": opt["shard"], "of": opt["shards"], "grid": [g.start, g.stop], "line": [ln.start, ln.stop],

@@ -47,8 +47,8 @@ import numpy as np
 import pandas as pd
 
 from pipeline.analysis.roa import apply_rule, cart_reference, rule_settings, shard_slice
-from pipeline.core.validation import ConfigError, checked, choice, flag, integer, n_jobs, setting
-from pipeline.model.plants import perturbation_keys, perturbed_params
+from pipeline.core.validation import ConfigError, checked, choice, flag, integer, mapping, n_jobs, setting
+from pipeline.model.plants import perturbation_factors, perturbation_keys, perturbed_params
 from pipeline.setup.scenario import build_setup, check_batch_work, check_runs, limits
 from pipeline.sim.batch import Runs, broadcasts, simulate_batch
 from pipeline.sim.metrics import settings as metric_settings
@@ -58,8 +58,15 @@ QUANTILES = (0.05, 0.5, 0.95)
 STUDIES = ("parameters", "noise", "parameters+noise")
 
 
+#: the keys of ``robustness`` (conf/robustness.yaml sets each): another one is a typo, refused
+KEYS = ("n", "study", "fraction", "seed", "upright_deg", "upright_rate", "cart_settle_m", "cart_settle_rate", "dt",
+        "n_jobs", "shards", "shard", "progress")
+#: numpy's seeds are int64: run i's seed is robustness.seed + i
+MAX_SEED = 2**63 - 1
+
+
 def settings(cfg: Mapping[str, Any]) -> dict:
-    r = cfg.get("robustness") or {}
+    r = mapping("robustness", cfg.get("robustness"), KEYS)
 
     def get(key):
         return setting(r, key, "robustness")
@@ -70,7 +77,7 @@ def settings(cfg: Mapping[str, Any]) -> dict:
     opt = {
         "n": int(n), "study": choice("robustness.study", get("study"), STUDIES),
         "fraction": checked("robustness.fraction", get("fraction"), "nonnegative"),
-        "seed": int(checked("robustness.seed", get("seed"), "nonnegative")),
+        "seed": integer("robustness.seed", get("seed")),
         "dt": None if get("dt") is None else checked("robustness.dt", get("dt"), "positive"),
         "n_jobs": n_jobs("robustness.n_jobs", get("n_jobs")),
         **rule_settings(get, "robustness"),
@@ -78,10 +85,16 @@ def settings(cfg: Mapping[str, Any]) -> dict:
     }
     opt["limits"] = limits(cfg.get("sim") or {})
     check_runs(opt["n"], "robustness.n", opt["limits"]["runs"], "a study of")
+    if opt["seed"] + opt["n"] > MAX_SEED:
+        raise ConfigError(f"robustness.seed={opt['seed']:.3g} + robustness.n={opt['n']} must not exceed 2**63 - 1 "
+                          f"(the seeds seed + i are int64)")
     shards = integer("robustness.shards", get("shards"), 1)
     shard = integer("robustness.shard", get("shard"), 0)
     if shard >= shards:
         raise ConfigError(f"robustness.shard must be in [0, robustness.shards) = [0, {shards}), got {shard}")
+    if shards > opt["n"]:
+        raise ConfigError(f"robustness.shards={shards} is more than robustness.n={opt['n']} runs: a shard "
+                          f"would be empty")
     opt.update(shards=shards, shard=shard)
     if opt["fraction"] >= 1:
         raise ConfigError(f"robustness.fraction must be < 1, got {opt['fraction']:g}")
@@ -102,14 +115,19 @@ def monte_carlo_runs(built, opt: dict) -> tuple[Runs, pd.DataFrame]:
         seeds = opt["seed"] + np.arange(n)
         params = [perturbed_params(model.params, opt["fraction"], int(k), keys) for k in seeds]
         drawn["perturbation_seed"] = seeds
-        for k in keys:
-            drawn[f"{k}_factor"] = [getattr(p, k) / getattr(model.params, k) for p in params]
+        # the factors as drawn, not perturbed / nominal: a nominal 0 (two-wheel Jw) divided by zero
+        factors = np.array([perturbation_factors(opt["fraction"], int(k), len(keys)) for k in seeds])
+        for i, k in enumerate(keys):
+            drawn[f"{k}_factor"] = factors[:, i]
         make_plant = lambda p: s.actuator.plant_for(type(model)(p))  # noqa: E731
     noise_seeds = {}
     if opt["noise"]:
         if not s.noise:
             raise ConfigError("robustness.study=noise: the scenario has no signals.noise channel")
         for k, n_obj in s.noise.items():
+            if n_obj.seed + n * len(s.noise) > MAX_SEED:
+                raise ConfigError(f"signals.noise.{k}.seed={n_obj.seed}: with robustness.n={n} the noise seeds "
+                                  f"seed + i * {len(s.noise)} exceed 2**63 - 1 (int64)")
             noise_seeds[k] = n_obj.seed + np.arange(n) * len(s.noise)
             drawn[f"noise_seed_{k}"] = noise_seeds[k]
     return Runs(np.tile(s.x0, (n, 1)), params=params, make_plant=make_plant, noise_seeds=noise_seeds), \

@@ -80,9 +80,15 @@ def output_dir() -> Path:
 
 
 def task_overrides() -> list[str]:
+    """The command line's overrides as typed: an override holding ``${...}`` is text here, not
+    resolved (a failing one is the task's error, naming its key, not an internal one)."""
     from hydra.core.hydra_config import HydraConfig
 
-    return list(HydraConfig.get().overrides.task)
+    return _unresolved(HydraConfig.get().overrides.task)
+
+
+def _unresolved(overrides) -> list[str]:
+    return [str(o) for o in OmegaConf.to_container(overrides, resolve=False)]
 
 
 def is_multirun() -> bool:
@@ -343,7 +349,7 @@ def _release_job_dir(out: Path, multirun: bool) -> None:
 
 def _record_failure(line: str) -> None:
     hc = _hydra()
-    num, overrides = hc.job.num, list(hc.overrides.task)
+    num, overrides = hc.job.num, _unresolved(hc.overrides.task)
     print(f"error: job #{num} ({' '.join(overrides)}): {line}", file=sys.stderr, flush=True)
     try:
         write_json(Path(hc.sweep.dir) / FAILURES / f"{num}.json",

@@ -56,7 +56,7 @@ def params_from_config(cls: type, values: Mapping[str, Any], prefix: str):
     kwargs = {}
     for field in dataclasses.fields(cls):
         key = f"{prefix}.{field.name}"
-        if field.name not in values or values[field.name] is None:
+        if field.name not in values:  # null is refused below, not read as a default
             if field.default is not dataclasses.MISSING:
                 kwargs[field.name] = field.default
                 continue

@@ -64,7 +64,8 @@ class Signal:
     def n_breakpoints(self, t_end: float) -> float:
         """How many :meth:`breakpoints` over ``[0, t_end]`` (a float: counted, never listed)."""
         if self.kind == "square":
-            return max(math.ceil((t_end - self.t0) / (0.5 * self.period)), 0) + 1.0
+            n = (t_end - self.t0) / (0.5 * self.period)  # inf when it overflows: refused by sim.limits
+            return max(float(math.ceil(n)) if math.isfinite(n) else n, 0.0) + 1.0
         return float(len(self.breakpoints(t_end)))
 
     def integral(self, t_end: float) -> float:
@@ -83,7 +84,7 @@ def signal_from_config(cfg: Mapping[str, Any] | None, key: str) -> Signal:
     values = {}
     for name, rule in (("amplitude", None), ("offset", None), ("t0", "nonnegative"),
                        ("period", "positive"), ("area", None), ("width", "positive")):
-        if cfg.get(name) is not None:
+        if name in cfg:  # null is refused, not read as the default (amplitude=null dropped the step)
             values[name] = checked(f"{key}.{name}", cfg[name], rule)
     unknown = set(cfg) - set(values) - {"kind", "amplitude", "offset", "t0", "period", "area", "width", "reason"}
     if unknown:

@@ -35,12 +35,20 @@ def integration_method(name: str, actuator) -> str:
     return "LSODA" if getattr(actuator, "stiff", False) else "RK45"
 
 
+def unresolved_line(exc: BaseException) -> str:
+    """An interpolation that does not resolve (``sim.t_end='${nope}'``) as one line naming the key
+    that holds it (OmegaConf's ``full_key``, on the message's second line otherwise)."""
+    first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+    key = getattr(exc, "full_key", None)
+    return f"{key}: does not resolve: {first}" if key else f"config does not resolve: {first}"
+
+
 def _plain(cfg) -> dict:
     if isinstance(cfg, DictConfig):
         try:
             out = OmegaConf.to_container(cfg, resolve=True)
         except Exception as exc:  # an interpolation that cannot resolve
-            raise ConfigError(f"config does not resolve: {exc}".splitlines()[0]) from None
+            raise ConfigError(unresolved_line(exc)) from None
         out.pop("hydra", None)
         return out
     return dict(cfg)
@@ -76,21 +84,28 @@ def limits(sim: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
+def _ceil(x: float) -> float:
+    """``ceil`` of a count that may have overflowed to inf (``sim.t_end=1e308``): inf stays inf,
+    to be refused by the limit it exceeds (``math.ceil(inf)`` raises)."""
+    return float(math.ceil(x)) if math.isfinite(x) else x
+
+
 def _count_pieces(t_end: float, signals: dict[str, Signal], noise_ts: dict[str, float],
                   controller_ts: float | None) -> list[tuple[str, float]]:
     """``(key, held pieces it asks for)`` over ``[0, t_end]``, largest first: what
     :meth:`pipeline.sim.simulate.ClosedLoop.breakpoints` would list (an upper bound)."""
     out = [(f"{key}.period", sig.n_breakpoints(t_end)) for key, sig in signals.items()]
-    out += [(f"{key}.sample_time", math.ceil(t_end / ts) + 1.0) for key, ts in noise_ts.items()]
+    out += [(f"{key}.sample_time", _ceil(t_end / ts) + 1.0) for key, ts in noise_ts.items()]
     if controller_ts:
-        out.append(("controller.sample_time", math.ceil(t_end / controller_ts) + 1.0))
+        out.append(("controller.sample_time", _ceil(t_end / controller_ts) + 1.0))
     return sorted(out, key=lambda kv: -kv[1])
 
 
 def check_work(t_end: float, dt_out: float, max_step: float, pieces: list[tuple[str, float]],
                lim: dict[str, float]) -> None:
     """Refuse, before anything runs, a run asking for more than ``sim.limits``, naming the key."""
-    samples = math.floor(t_end / dt_out) + 1.0
+    ratio = t_end / dt_out  # inf when it overflows (sim.t_end=1e308): refused below, not floored
+    samples = (math.floor(ratio) if math.isfinite(ratio) else ratio) + 1.0
     if samples > lim["samples"]:
         raise ConfigError(f"sim.dt_out={dt_out:g} with sim.t_end={t_end:g} asks for {samples:.3g} trajectory "
                           f"samples, more than sim.limits.samples={lim['samples']:g}; use a larger sim.dt_out "
@@ -304,9 +319,11 @@ def config_error():
     """Hydra's composition errors (unknown key, unknown choice, bad override syntax) as a
     one-line :class:`ConfigError`, for callers of the Python API."""
     from hydra.errors import HydraException
-    from omegaconf.errors import OmegaConfBaseException
+    from omegaconf.errors import InterpolationResolutionError, OmegaConfBaseException
 
     try:
         yield
     except (HydraException, OmegaConfBaseException) as exc:
+        if isinstance(exc, InterpolationResolutionError):
+            raise ConfigError(unresolved_line(exc)) from exc
         raise ConfigError(str(exc).strip().splitlines()[0]) from exc

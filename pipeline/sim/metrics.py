@@ -90,8 +90,9 @@ def compute_metrics(result, setup, cfg: Mapping[str, Any]) -> dict:
     angle, ref = plant.angle_state, plant.reference_state
     if angle:
         a = _column(traj, angle)
-        m[f"peak_abs_{angle}_deg"] = float(np.degrees(np.max(np.abs(a))))
-        m[f"final_{angle}_deg"] = float(np.degrees(a[-1]))
+        with np.errstate(over="ignore"):  # a start of 1e308 rad (solver_failed at 0): inf, written null
+            m[f"peak_abs_{angle}_deg"] = float(np.degrees(np.max(np.abs(a))))
+            m[f"final_{angle}_deg"] = float(np.degrees(a[-1]))
         m[f"settling_time_{angle}"] = settling_time(t, a, 0.0, math.radians(cfg["angle_band_deg"]))
     if ref:
         s = _column(traj, ref)

@@ -98,8 +98,14 @@ def perturbed_params(params, fraction: float, seed: int, keys: Sequence[str]):
     The factors come from ``numpy.random.default_rng(seed)``, drawn in the order of
     ``keys``: one seed is one perturbed plant, reproducible on any machine.
     """
-    factors = np.random.default_rng(seed).uniform(1.0 - fraction, 1.0 + fraction, len(keys))
+    factors = perturbation_factors(fraction, seed, len(keys))
     return replace(params, **{k: float(getattr(params, k) * f) for k, f in zip(keys, factors)})
+
+
+def perturbation_factors(fraction: float, seed: int, n: int) -> np.ndarray:
+    """The ``n`` factors :func:`perturbed_params` scales by (its keys in order), as drawn: a
+    parameter whose nominal value is 0 (the two-wheel ``Jw``, ``fw``) stays 0 whatever its factor."""
+    return np.random.default_rng(seed).uniform(1.0 - fraction, 1.0 + fraction, n)
 
 
 def perturbation(plant_cfg: Mapping[str, Any]) -> tuple[float, int, tuple[str, ...]] | None:
