@@ -26,20 +26,36 @@ __all__ = ["run", "linearize", "compose", "scenarios", "ConfigError", "RunRecord
 
 
 def _overrides(scenario: str | None, overrides) -> list[str]:
+    """``scenario=<name>`` and the overrides, flat; arguments of the wrong type are a ``TypeError``
+    naming the argument (a programming error, not a config value), an empty name a ``ConfigError``."""
+    if scenario is not None and not isinstance(scenario, str):
+        raise TypeError(f"scenario must be a scenario name (a str) or None, got {scenario!r}")
+    if scenario is not None and not scenario.strip():
+        from pipeline.core.validation import ConfigError
+
+        raise ConfigError(f"scenario: {scenario!r} is not a scenario name (None: the ad-hoc run)")
     flat: list[str] = []
     for o in overrides:
-        flat.extend([o] if isinstance(o, str) else list(o))
-    return ([f"scenario={scenario}"] if scenario else []) + flat
+        items = [o] if isinstance(o, str) else list(o) if isinstance(o, (list, tuple)) else None
+        if items is None or not all(isinstance(x, str) for x in items):
+            raise TypeError(f"overrides must be 'key=value' strings (or lists of them), got {o!r}")
+        flat.extend(items)
+    return ([f"scenario={scenario}"] if scenario is not None else []) + flat
 
 
 def compose(scenario: str | None = None, *overrides, config_name: str = "config"):
     """The resolved config ``python -m pipeline.run scenario=<scenario> <overrides>`` sees, as a dict."""
+    from pipeline.setup.config import check_root_keys, to_plain
     from pipeline.setup.config import compose as hydra_compose
-    from pipeline.setup.config import to_plain
     from pipeline.setup.scenario import config_error
 
-    with config_error():
-        return to_plain(hydra_compose(_overrides(scenario, overrides), config_name=config_name))
+    if not isinstance(config_name, str):
+        raise TypeError(f"config_name must be a root config's name (a str), got {config_name!r}")
+    flat = _overrides(scenario, overrides)
+    with config_error(flat):
+        cfg = hydra_compose(flat, config_name=config_name)
+        check_root_keys(cfg, config_name)  # +t_end=5 is refused, as on the command line
+        return to_plain(cfg)
 
 
 def run(scenario: str | None = None, *overrides):

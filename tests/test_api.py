@@ -83,3 +83,35 @@ def test_every_command_answers_help_without_a_traceback(name, capsys, monkeypatc
     assert code in (0, None), out.err
     assert "Traceback" not in out.out + out.err
     assert out.out.strip()
+
+
+# -- found by the bad-input audit (session 7) ------------------------------------------------------
+
+@pytest.mark.parametrize("call, words", [
+    # a key Hydra adds at the root, which nothing reads: the command line refused it, the API ran t_end=20
+    (lambda: pipeline.run("fig09_step_reference", "+t_end=5"), "unknown top-level key(s): t_end"),
+    (lambda: pipeline.linearize("fig06_lqr_linear_theta5", "+t_end=5"), "unknown top-level key(s): t_end"),
+    # Hydra's plain ValueError for a group given a number, which named nothing
+    (lambda: pipeline.run("fig09_step_reference", "sim=5"), "sim=5: Config group override must be a string"),
+    (lambda: pipeline.run("fig09_step_reference", "sim.t_end=["), "override 'sim.t_end=['"),
+    (lambda: pipeline.run("fig09_step_reference", "sim.t_end='${nope}'"), "sim.t_end: does not resolve"),
+    (lambda: pipeline.run(""), "scenario: '' is not a scenario name"),  # was the ad-hoc run
+])
+def test_the_api_names_the_key(call, words):
+    with pytest.raises(pipeline.ConfigError) as info:
+        call()
+    assert words in str(info.value) and "\n" not in str(info.value), str(info.value)
+
+
+@pytest.mark.parametrize("call, argument", [
+    (lambda: pipeline.run(5), "scenario"),                         # was Hydra's ValueError about a group
+    (lambda: pipeline.run(["fig09_step_reference"]), "scenario"),  # was a run of the list's first name
+    (lambda: pipeline.run("fig09_step_reference", 5), "overrides"),  # was "'int' object is not iterable"
+    (lambda: pipeline.run("fig09_step_reference", None), "overrides"),
+    (lambda: pipeline.run("fig09_step_reference", {"sim.t_end": 1}), "overrides"),  # was a parse error of 'sim.t_end'
+    (lambda: pipeline.linearize("fig06_lqr_linear_theta5", ["controller=lqr", 3]), "overrides"),
+    (lambda: pipeline.compose("fig09_step_reference", config_name=5), "config_name"),  # was an AttributeError
+])
+def test_arguments_of_the_wrong_type_are_a_type_error_naming_the_argument(call, argument):
+    with pytest.raises(TypeError, match=f"^{argument} must be"):
+        call()

@@ -322,3 +322,28 @@ def test_an_interpolation_that_resolves_is_kept_as_typed(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "${deg:10}" in (out / "overrides.yaml").read_text()
     assert "theta: 0.17453292519943" in (out / "config.yaml").read_text()  # resolved: 10 deg in rad
+
+
+def test_rows_on_a_breakpoint_are_found_without_a_rows_by_pieces_matrix():
+    """fig12 with sim.t_end=1e4 (1e5 rows, 1e5 noise pieces, within sim.limits) was killed by the
+    machine: the compiled engine built the rows x breakpoints distance matrix (80 GB). The rows near a
+    breakpoint are those the matrix found; and a run of 2000 pieces stays small (the matrix: 32 MB)."""
+    import tracemalloc
+
+    from pipeline.sim.compiled import near_edges
+
+    rng = np.random.default_rng(0)
+    edges = np.unique(np.round(rng.uniform(0, 10, 50), 3))
+    t = np.sort(np.concatenate((rng.uniform(0, 10, 200), edges[::3], edges[::5] + 5e-10, [0.0, 10.0])))
+    matrix = np.flatnonzero(np.min(np.abs(t[:, None] - edges[None, :]), axis=1) < 1e-9)
+    assert list(near_edges(t, edges, 1e-9)) == list(matrix) and matrix.size >= len(edges[::3])
+    s = build_setup(compose(["scenario=fig12_noise_x_square", "sim.t_end=200", "sim.dt_out=0.1"])).setup
+    simulate(replace(s, t_end=1.0))  # compiled before the measurement
+    tracemalloc.start()
+    try:
+        res = simulate(s)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert res.engine == "compiled" and len(res.trajectory) == 2001
+    assert peak < 16e6, f"{peak / 1e6:.0f} MB"  # measured: under 1 MB

@@ -31,6 +31,10 @@ BAD = [
     # a key added at the root composes (Hydra's +) but nothing reads it: was a run with the horizon unchanged
     ("+t_end=5", ("unknown top-level key(s): t_end", "sim")),
     ("++foo.bar=1", ("unknown top-level key(s): foo",)),
+    # found by the bad-input audit (session 7): Hydra's plain ValueErrors were all "a config group: ..."
+    ("sim.t_end=" + "9" * 5000, ("override sim.t_end=999", "(5010 characters)", "4300 digits")),
+    ("plant.perturbation.params.x=5", ("plant.perturbation.params.x=5", "invalid literal for int()")),
+    ("controller.name=[a]", ("controller.name must be one of",)),  # was an internal TypeError (unhashable)
 ]
 
 
@@ -42,13 +46,27 @@ def test_the_analyses_refuse_a_stray_root_key_too(tmp_path, module, override):
     assert not (tmp_path / "new").exists()
 
 
-@pytest.mark.parametrize("override, words", BAD, ids=[b[0] for b in BAD])
+@pytest.mark.parametrize("override, words", BAD, ids=[b[0][:40] for b in BAD])
 def test_a_run_that_does_not_compose_says_so_in_one_line(tmp_path, override, words):
     out = tmp_path / "new" / "run"
     proc = in_process("pipeline.cli.run", "scenario=fig09_step_reference", override, f"hydra.run.dir={out}")
     one_line(proc, *words)
     assert "HYDRA_FULL_ERROR" not in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize("mode, run_dir, words", [
+    # found by the bad-input audit (session 7): each was "hydra.run.dir: internal: ..."
+    ("run", "{tmp}/new/deeper/" + "x" * 300, ("hydra.run.dir: cannot create", "File name too long")),
+    ("run", "'${{nope}}'", ("hydra.run.dir: does not resolve: Interpolation key 'nope' not found",)),
+    ("sweep", "'${{nope}}'", ("hydra.sweep.dir: does not resolve",)),
+], ids=["too-long", "run-interpolation", "sweep-interpolation"])
+def test_a_run_directory_that_cannot_be_made_is_one_line(tmp_path, mode, run_dir, words):
+    args = ["-m"] if mode == "sweep" else []
+    proc = in_process("pipeline.cli.run", *args, "scenario=fig09_step_reference", "sim.t_end=0.1",
+                      f"hydra.{mode}.dir={run_dir.format(tmp=tmp_path)}")
+    one_line(proc, *words)
+    assert not (tmp_path / "new").exists()  # the parents made before the name was refused go too
 
 
 def test_a_sweep_with_a_job_that_does_not_compose_leaves_nothing(tmp_path):

@@ -144,6 +144,13 @@ def claim(out: Path) -> None:
     out = Path(os.path.abspath(out))
     if out in _CREATED:
         return
+    try:
+        _claim(out)
+    except OSError as exc:  # a name the file system refuses (too long), a parent it cannot read
+        raise ConfigError(f"hydra.run.dir: cannot create {out}: {exc.strerror or exc}") from None
+
+
+def _claim(out: Path) -> None:
     if out.exists() or out.is_symlink():
         if not out.is_dir():
             raise ConfigError(f"hydra.run.dir: {out} exists and is not a directory")
@@ -157,8 +164,15 @@ def claim(out: Path) -> None:
     except FileExistsError:  # another process made it in between: it is not ours
         _CREATED[out] = None
         return
-    except OSError as exc:
-        raise ConfigError(f"hydra.run.dir: cannot create {out}: {exc.strerror or exc}") from None
+    except OSError:  # the parents made before the last step failed go again
+        for d in out.parents:
+            if not d.is_relative_to(top) or not d.exists():
+                continue
+            try:
+                d.rmdir()
+            except OSError:
+                break
+        raise
     _CREATED[out] = top
 
 
@@ -371,6 +385,16 @@ def exit_status() -> int:
     return _STATUS["code"]
 
 
+def _resolved_dir(config: DictConfig, mode: str) -> str:
+    """``hydra.<mode>.dir``; one that does not resolve (``hydra.run.dir='${nope}'``) is a ConfigError naming it."""
+    from omegaconf.errors import OmegaConfBaseException
+
+    try:
+        return str(config.hydra[mode].dir)
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"hydra.{mode}.dir: does not resolve: {str(exc).splitlines()[0]}") from None
+
+
 class RunDirs(Callback):
     """Hydra callback (``hydra.callbacks.run_dirs`` in conf/config.yaml).
 
@@ -384,7 +408,7 @@ class RunDirs(Callback):
 
         try:
             HydraConfig.instance().set_config(config)  # for ${hydra:...} in the directory name
-            claim(Path(str(config.hydra.run.dir)))
+            claim(Path(str(_resolved_dir(config, "run"))))
         except ConfigError as exc:
             print(f"error: {exc}", file=sys.stderr)
             sys.exit(2)
@@ -397,7 +421,7 @@ class RunDirs(Callback):
 
         try:
             HydraConfig.instance().set_config(config)
-            root = Path(os.path.abspath(str(config.hydra.sweep.dir)))
+            root = Path(os.path.abspath(str(_resolved_dir(config, "sweep"))))
             existing = []
             if root.is_dir():
                 existing = [str(p) for p in root.rglob("*") if p.is_dir()]
@@ -561,14 +585,6 @@ def _overrides_of(args, kwargs) -> list[str]:
     return [str(o) for o in found]
 
 
-def _group_value_not_a_name(override: str) -> bool:
-    """``sim=5``: a top-level key (a config group) set to a number or boolean, not an option name."""
-    key, sep, value = override.partition("=")
-    if not sep or "." in key or key.startswith(("hydra", "+", "~")):
-        return False
-    return value.strip().lower() in ("true", "false", "null") or value.replace(".", "", 1).lstrip("-").isdigit()
-
-
 @contextlib.contextmanager
 def _composition_errors_in_one_line():
     """Within the block, a config that does not compose ends the command with one line, exit 2.
@@ -584,6 +600,7 @@ def _composition_errors_in_one_line():
     except ImportError:  # pragma: no cover - another Hydra layout
         yield
         return
+    from pipeline.setup.config import group_value_line
 
     def one_line(in_sweep: bool):
         def make(fn):
@@ -597,8 +614,7 @@ def _composition_errors_in_one_line():
                         _abandon_sweep()
                     line = composition_line(exc)
                     if type(exc) is ValueError:  # Hydra's message names no override: name the groups given a non-name
-                        groups = [o for o in _overrides_of(args, kwargs) if _group_value_not_a_name(o)]
-                        line = f"{', '.join(groups) or 'a config group'}: {line} (a group takes one of its option names)"
+                        line = group_value_line(_overrides_of(args, kwargs), line)
                     print(f"error: {line}", file=sys.stderr)
                     sys.exit(2)
             return wrapped

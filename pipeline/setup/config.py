@@ -152,6 +152,39 @@ def check_root_keys(cfg, config_name: str = "config") -> None:
                           f"{', '.join(sorted(root_keys(config_name) - {'hydra'}))}")
 
 
+def _group_value_not_a_name(override: str) -> bool:
+    """``sim=5``: a top-level key (a config group) set to a number or boolean, not an option name."""
+    key, sep, value = override.partition("=")
+    if not sep or "." in key or key.startswith(("hydra", "+", "~")):
+        return False
+    return value.strip().lower() in ("true", "false", "null") or value.replace(".", "", 1).lstrip("-").isdigit()
+
+
+def group_value_line(overrides: list[str], message: str) -> str:
+    """A plain ``ValueError`` of Hydra's composition, which names no override, as one line naming
+    them: a config group set to a number (``sim=5``: "Config group override must be a string or a
+    list"), else the overrides that do not parse alone (a 5000-digit number: Python's int limit),
+    else every override (``controller.Q.x=5``: a list index that is not a number)."""
+    groups = [o for o in overrides if _group_value_not_a_name(o)]
+    if groups and "Config group override" in message:
+        return f"{', '.join(groups)}: {message} (a group takes one of its option names)"
+    named = _unparsable(overrides) or [o for o in overrides if not o.startswith("hydra.")] or overrides
+    shown = [o if len(o) <= 80 else f"{o[:60]}... ({len(o)} characters)" for o in named]
+    return f"override {', '.join(shown)}: {message}"
+
+
+def _unparsable(overrides: list[str]) -> list[str]:
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parser, bad = OverridesParser.create(), []
+    for o in overrides:
+        try:
+            parser.parse_override(o)
+        except Exception:  # noqa: BLE001 - whatever the parser raises, this override is the one
+            bad.append(o)
+    return bad
+
+
 def scenario_names() -> list[str]:
     """Every scenario config, by file name."""
     return sorted(p.stem for p in (CONF_DIR / "scenario").glob("*.yaml"))

@@ -315,15 +315,24 @@ def linearization_report(cfg) -> dict:
 
 
 @contextmanager
-def config_error():
-    """Hydra's composition errors (unknown key, unknown choice, bad override syntax) as a
-    one-line :class:`ConfigError`, for callers of the Python API."""
+def config_error(overrides: list[str] = ()):
+    """Hydra's composition errors (unknown key, unknown choice, bad override syntax, a group set to
+    a number) as a one-line :class:`ConfigError`, for callers of the Python API."""
     from hydra.errors import HydraException
     from omegaconf.errors import InterpolationResolutionError, OmegaConfBaseException
+
+    from pipeline.setup.config import group_value_line
 
     try:
         yield
     except (HydraException, OmegaConfBaseException) as exc:
         if isinstance(exc, InterpolationResolutionError):
             raise ConfigError(unresolved_line(exc)) from exc
-        raise ConfigError(str(exc).strip().splitlines()[0]) from exc
+        line = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        override = getattr(exc, "override", None)  # a parse error names the override, not the key
+        raise ConfigError(f"override {override!r}: {line}" if override and override not in line else line) from exc
+    except ValueError as exc:
+        if type(exc) is not ValueError:  # a ConfigError, or another library's own error: as it is
+            raise
+        # composing runs no task: Hydra's check of a group override's value (`sim=5`) is the plain one
+        raise ConfigError(group_value_line(list(overrides), str(exc).strip().splitlines()[0])) from exc

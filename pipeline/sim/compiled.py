@@ -665,6 +665,18 @@ def out_ranges(t_out: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.nda
     return first, end
 
 
+def near_edges(t: np.ndarray, edges: np.ndarray, tol: float) -> np.ndarray:
+    """Indices of the rows ``t`` within ``tol`` of a breakpoint (``edges`` sorted, as
+    ``ClosedLoop.breakpoints`` gives them): the nearest edge on either side by ``searchsorted``, not
+    the rows x edges distance matrix, which for a long noisy run (fig12, ``sim.t_end=1e4``: 1e5 rows,
+    1e5 noise pieces) asked for 80 GB."""
+    if not t.size or not edges.size:
+        return np.zeros(0, dtype=np.int64)
+    i = np.searchsorted(edges, t)
+    below, above = edges[np.maximum(i - 1, 0)], edges[np.minimum(i, edges.size - 1)]
+    return np.flatnonzero(np.minimum(np.abs(t - below), np.abs(t - above)) < tol)
+
+
 def _or_miss(miss):
     """``make`` for :func:`~pipeline.core.patching.replaced`: a cache read that fails returns ``miss()``."""
     def make(read):
@@ -752,7 +764,7 @@ def simulate_compiled(s):
     # the signals at each row, as ClosedLoop.piece gives them at the row's time: the piece's
     # values, except on a breakpoint (within rounding), where piece(t) itself decides
     r_row, u_row, off_row = rs[piece_of], us[piece_of], offs[piece_of]
-    near = np.flatnonzero(np.min(np.abs(t[:, None] - edges[None, :]), axis=1) < 1e-9) if n else []
+    near = near_edges(t, edges, 1e-9)
     for i in near:
         o, r_row[i], u_row[i] = loop.piece(float(t[i]))
         if o is not None:

@@ -29,9 +29,7 @@ def register(name: str, keys: tuple[str, ...] = ()):
 
 def build_controller(ctrl_cfg: Mapping[str, Any], plant_cfg: Mapping[str, Any], model: Plant) -> Controller:
     """Build ``controller.*`` against ``model`` (the nominal plant model)."""
-    name = ctrl_cfg.get("name")
-    if name not in CONTROLLERS:
-        raise ConfigError(f"controller.name must be one of {', '.join(CONTROLLERS)}; got {name!r}")
+    name = choice("controller.name", ctrl_cfg.get("name"), list(CONTROLLERS))  # a list: unhashable in a dict
     # a key the law does not read (a typo, a gain of another controller) would be ignored in silence
     unknown = set(map(str, ctrl_cfg)) - KEYS[name] - {"name"}
     if unknown:
