@@ -65,6 +65,8 @@ def test_no_readable_case_is_exit_2_and_nothing_written(tmp_path, capsys, sweeps
 
 @pytest.mark.parametrize("file, content, said", [
     ("metrics.json", "{bad", "metrics.json is unreadable"),
+    # found by the bad-input audit (session 7): a RecursionError traceback
+    ("metrics.json", '{"outcome": "ok", "x": ' + '{"a": ' * 5000 + "1" + "}" * 5001, "metrics.json is unreadable"),
     ("metrics.json", "[1, 2]", "metrics.json is not a JSON object"),
     ("overrides.yaml", "a: [", "while parsing"),
     ("overrides.yaml", "a: 1", "overrides.yaml is not a list"),
@@ -85,3 +87,47 @@ def test_a_damaged_run_job_is_left_out_in_one_line(tmp_path, capsys, file, conte
     assert len(err) == 1 and f"{sweep / '0'}: left out: " in err[0] and said in err[0], err
     table = pd.read_csv(sweep / "summary.csv")
     assert list(table.job) == [1] and list(table["controller.c1"]) == [12]
+
+
+# -- found by the bad-input audit (session 7) ------------------------------------------------------
+
+def _run_sweep(root, run_json: str, overrides: str = "- controller.c1=12\n"):
+    for job in ("0", "1"):
+        d = root / job
+        d.mkdir(parents=True)
+        (d / "metrics.json").write_text('{"outcome": "ok", "t_final": 2.0}')
+        (d / "overrides.yaml").write_text(overrides)
+        (d / "run.json").write_text(run_json)
+
+
+def test_a_run_json_not_written_by_a_command_falls_back_on_the_files(tmp_path, capsys):
+    """``"command": 5`` (a run.json written by hand) was a TypeError traceback; the job's files decide."""
+    _run_sweep(tmp_path / "sweep", '{"command": 5}')
+    assert collect_cli.main([str(tmp_path / "sweep")]) == 0
+    assert "pipeline.run, 2 row(s)" in capsys.readouterr().out
+
+
+def test_an_override_value_beyond_the_int_digit_limit_is_kept_as_text(tmp_path, capsys):
+    """An overrides.yaml value of 5000 digits: YAML's int() raised ValueError, the whole collect ended
+    ('error: Exceeds the limit ...', naming nothing; pipeline.sweep: a traceback)."""
+    from pipeline.cli import sweep as sweep_cli
+
+    _run_sweep(tmp_path / "sweep", '{"command": ["python", "-m", "pipeline.cli.run"]}', f"- a={'9' * 5000}\n")
+    for main in (collect_cli.main, sweep_cli.main):
+        assert main([str(tmp_path / "sweep")]) == 0
+        table = pd.read_csv(tmp_path / "sweep" / "summary.csv", dtype={"a": str})
+        assert list(table["a"]) == ["9" * 5000] * 2
+
+
+def test_run_json_names_the_command_that_wrote_it(tmp_path):
+    """It named pipeline.cli.common (the wrapper that checks root keys) since that check came in:
+    collect found the app only from the files, and a job with a damaged metrics.json counted as
+    another command's ('holds jobs of more than one command')."""
+    import json
+
+    from tests.conftest import in_process
+
+    out = tmp_path / "run"
+    assert in_process("pipeline.run", "scenario=fig09_step_reference", "sim.t_end=0.1",
+                      f"hydra.run.dir={out}").returncode == 0
+    assert json.loads((out / "run.json").read_text())["command"][:3] == ["python", "-m", "pipeline.cli.run"]

@@ -32,7 +32,7 @@ def _flat(d: dict, prefix: str = "") -> dict[str, Any]:
 def _value(text: str):
     try:
         return yaml.safe_load(text)
-    except yaml.YAMLError:
+    except (yaml.YAMLError, ValueError):  # ValueError: an integer beyond Python's 4300 digits
         return text
 
 

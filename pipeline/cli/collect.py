@@ -32,8 +32,10 @@ def job_app(run_json: Path) -> str:
     """The app of one job directory (its ``run.json``): ``run``, ``roa``, ``robustness`` or the module."""
     try:
         command = json.loads(run_json.read_text()).get("command") or []
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError, AttributeError, RecursionError):
         command = []
+    if not isinstance(command, list) or not all(isinstance(c, str) for c in command):
+        command = []  # a run.json not written by a command ("command": 5): the files decide
     module = command[2] if len(command) > 2 and command[1] == "-m" else None
     if module in APPS:
         return APPS[module]

@@ -474,6 +474,8 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
         check_root_keys(cfg, config_name)  # a stray +key=value at the root: refused, not ignored
         return task(cfg, out, overrides)
 
+    checked.__module__ = task.__module__  # run.json's command names the command, not this module
+
     def app(cfg: DictConfig) -> None:
         guarded(checked)(cfg)
 

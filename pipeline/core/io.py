@@ -33,7 +33,7 @@ def read_summary(path: Path, required: tuple[str, ...] = ()) -> dict:
     """A JSON object with the ``required`` keys, as a command wrote it; else ``ValueError`` naming the file."""
     try:
         data = json.loads(Path(path).read_text())
-    except (OSError, ValueError) as exc:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+    except (OSError, ValueError, RecursionError) as exc:  # JSONDecodeError, UnicodeDecodeError; nested too deep
         raise ValueError(f"{Path(path).name} is unreadable ({exc})") from None
     if not isinstance(data, dict):
         raise ValueError(f"{Path(path).name} is not a JSON object")
