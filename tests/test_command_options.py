@@ -75,3 +75,64 @@ def test_a_tolerance_below_the_float_spacing_ends():
     b = brackets[0]
     assert b.lo < boundary <= b.hi and b.hi - b.lo <= 2 * abs(boundary) * 2.0 ** -52
     assert len(calls) < 80  # about log2(40 / spacing) rounds, not for ever
+
+
+# -- found by the bad-input audit (session 7) ------------------------------------------------------
+
+@pytest.mark.parametrize("argv, words", [
+    (["--jobs", "abc"], "argument --jobs: invalid int value: 'abc' (see python -m pipeline.report --help)"),
+    (["--nope"], "unrecognized arguments: --nope"),
+    (["--figure", "nope"], "--figure: unknown figure 'nope'"),  # was printed on stdout
+    (["--figure", ""], "--figure: unknown figure ''"),           # was the whole report, built
+])
+def test_report_options_in_one_line(tmp_path, argv, words):
+    """argparse printed its usage line before the error: two lines; the unknown figure went to stdout."""
+    from tests.conftest import in_process
+
+    out, cache = tmp_path / "out", tmp_path / "cache"
+    proc = in_process("pipeline.report.__main__", *argv, "--out", str(out), "--cache", str(cache))
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0], lines
+    assert not out.exists() and not cache.exists()
+
+
+@pytest.mark.parametrize("module, argv, words", [
+    ("pipeline.supply_voltage", ["--tol", "abc"], "argument --tol: invalid float value"),
+    ("pipeline.supply_voltage", ["--scenarios", "fig09_step_reference", "+t_end=5"],
+     "unknown top-level key(s): t_end"),                                       # was ignored: a whole table
+    ("pipeline.supply_voltage", ["--scenarios", "fig09_step_reference", "sim=5"],
+     "sim=5: Config group override must be a string"),                        # was "ValueError: ..."
+    ("pipeline.run_all", ["--nope"], "unrecognized arguments: --nope (see python -m pipeline.run_all --help)"),
+    ("pipeline.sweep", [], "the following arguments are required: multirun_dir"),
+    ("pipeline.sweep", ["{tmp}"], "multirun_dir: no metrics.json under"),     # was exit 1
+    ("pipeline.collect", [], "the following arguments are required: sweep_dir"),
+    ("pipeline.report.golden", ["nope"], "figures: unknown nope"),            # was exit 0, nothing checked
+    ("pipeline.report.golden", ["--write", "nope"], "figures: unknown nope"),
+    ("pipeline.run", ["--cfg", "nope"], "argument --cfg/-c: invalid choice: 'nope'"),  # Hydra's own parser
+])
+def test_argparse_commands_in_one_line(tmp_path, module, argv, words):
+    from tests.conftest import in_process
+
+    out = tmp_path / "sv"
+    argv = [a.format(tmp=tmp_path) for a in argv] + (["--out", str(out)] if module == "pipeline.supply_voltage" else [])
+    before = sorted(tmp_path.rglob("*"))
+    proc = in_process(module, *argv)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0], lines
+    assert sorted(tmp_path.rglob("*")) == before
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--repeat", "0"], "--repeat must be an integer >= 1"),       # was a best time of inf
+    (["--n-jobs", "0"], "--n-jobs must be an integer >= 1"),
+    (["--verify", "abc"], "--verify must be 'all' or an integer >= 0"),  # was int('abc') minutes in
+    (["--verify", "-3"], "--verify must be 'all' or an integer >= 0"),
+    (["--out", "{tmp}"], "is a directory"),                             # was a failed write at the end
+    (["--out", "{f}/bench.json"], "--out: cannot write to"),
+])
+def test_bench_refuses_its_options_before_it_runs(tmp_path, a_file, argv, words):
+    """Refused before the first benchmark: each of these used to fail at its first use or at the end."""
+    from pipeline.cli import bench
+
+    code, lines = _run(bench.main, [x.format(tmp=tmp_path, f=a_file) for x in argv] + ["--no-doc"])
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0], lines

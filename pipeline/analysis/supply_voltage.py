@@ -37,8 +37,8 @@ from concurrent.futures import ProcessPoolExecutor
 import pandas as pd
 
 from pipeline.core.validation import ConfigError
-from pipeline.setup.config import compose, conf_settings
-from pipeline.setup.scenario import run
+from pipeline.setup.config import check_root_keys, compose, conf_settings
+from pipeline.setup.scenario import config_error, run
 
 #: the command's defaults (scenarios, actuators, tol, lower, jobs, out): conf/supply_voltage.yaml
 DEFAULTS = conf_settings("supply_voltage.yaml")
@@ -55,7 +55,11 @@ def overrides_for(scenario: str, actuator: str, overrides=(), v_max: float | Non
 
 
 def _run(scenario: str, actuator: str, overrides: tuple[str, ...], v_max: float | None) -> dict:
-    _, metrics, built = run(compose(overrides_for(scenario, actuator, overrides, v_max)))
+    over = overrides_for(scenario, actuator, overrides, v_max)
+    with config_error(over):  # a command line Hydra cannot compose (sim=5): one ConfigError naming it
+        cfg = compose(over)
+    check_root_keys(cfg)  # +t_end=5 is refused, as by pipeline.run (it was ignored)
+    _, metrics, built = run(cfg)
     return {**metrics, "figure": built.cfg["scenario"].get("figure"),
             "actuator_info": built.setup.actuator.describe()}
 

@@ -29,7 +29,6 @@ The numbers also replace the generated block of ``docs/performance.md``, dated, 
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import platform
@@ -44,7 +43,9 @@ import numpy as np
 
 from pipeline.analysis.roa import grid_axes, grid_starts
 from pipeline.core import interrupt
-from pipeline.core.io import write_atomic, write_json
+from pipeline.core.arguments import ArgumentParser
+from pipeline.core.io import writable_dir, write_atomic, write_json
+from pipeline.core.validation import ConfigError, integer, n_jobs
 from pipeline.setup.config import compose
 from pipeline.setup.scenario import build_setup
 from pipeline.sim.batch import DT, Runs, simulate_batch, simulate_each
@@ -457,9 +458,21 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def _check_options(a) -> None:
+    """``--repeat`` >= 1, ``--n-jobs`` a worker count, ``--verify`` ``all`` or a count, ``--out`` a file
+    whose directory can be made and written into; else a ConfigError naming the option."""
+    integer("--repeat", a.repeat, 1)
+    n_jobs("--n-jobs", a.n_jobs)
+    if a.verify != "all" and not a.verify.isdigit():
+        raise ConfigError(f"--verify must be 'all' or an integer >= 0, got {a.verify!r}")
+    if a.out.is_dir():
+        raise ConfigError(f"--out: {a.out} is a directory; --out names the JSON file to write")
+    writable_dir(a.out.parent, "--out")
+
+
 @interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m pipeline.bench", description=__doc__.splitlines()[0])
+    ap = ArgumentParser(prog="python -m pipeline.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=OUT)
     ap.add_argument("--repeat", type=int, default=5, help="repeats of the single run (best is kept)")
     ap.add_argument("--n-jobs", type=int, default=2)
@@ -469,6 +482,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--report-only", action="store_true", help="only the cold/warm report (make bench-report)")
     ap.add_argument("--no-doc", action="store_true", help="do not update docs/performance.md")
     a = ap.parse_args(argv)
+    try:  # before minutes of benchmarks: a bad option used to fail at its first use, or at the end
+        _check_options(a)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     t0 = time.perf_counter()
     result: dict = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                                 "platform": platform.platform(),

@@ -92,9 +92,9 @@ def collect(root: Path) -> tuple[str, int]:
 
 @interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
-    import argparse
+    from pipeline.core.arguments import ArgumentParser
 
-    ap = argparse.ArgumentParser(prog="pendulum-repro collect",
+    ap = ArgumentParser(prog="pendulum-repro collect",
                                  description="Rebuild a finished sweep's summary.csv (and figures, shards merged) "
                                              "from its job directories; the app (run, roa, robustness) is detected.")
     ap.add_argument("sweep_dir", type=Path, help="a finished multirun's directory (hydra.sweep.dir)")

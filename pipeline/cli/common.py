@@ -39,6 +39,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline.core import interrupt
+from pipeline.core.arguments import one_line_errors
 from pipeline.core.io import write_atomic, write_json
 from pipeline.core.patching import replaced
 from pipeline.core.validation import ConfigError
@@ -489,7 +490,7 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
                        for a in sys.argv[1:])
         with interrupt.one_line("the jobs that finished are kept, the one interrupted removed" if multirun
                                 else "nothing written"), \
-                _composed_once(sys.argv[1:]), _composition_errors_in_one_line():
+                _composed_once(sys.argv[1:]), _composition_errors_in_one_line(), one_line_errors():
             try:
                 app()
             except KeyboardInterrupt:

@@ -21,9 +21,9 @@ OUT = Path("outputs/runs")
 
 @interrupt.command(f"the scenarios that finished are in {OUT}/, the one interrupted is left as it was")
 def main(argv: list[str] | None = None) -> int:
-    import argparse
+    from pipeline.core.arguments import ArgumentParser
 
-    ap = argparse.ArgumentParser(prog="python -m pipeline.run_all", description=__doc__.splitlines()[0])
+    ap = ArgumentParser(prog="python -m pipeline.run_all", description=__doc__.splitlines()[0])
     ap.add_argument("scenarios", nargs="*", help="scenario names (default: every scenario of conf/scenario/)")
     names = ap.parse_args(argv).scenarios or scenario_names()
     unknown = sorted(set(names) - set(scenario_names()))

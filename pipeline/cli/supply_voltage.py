@@ -5,13 +5,14 @@ overrides apply to every run (e.g. ``actuator.reflect_inertia=true``).
 """
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
 
 from pipeline.analysis.supply_voltage import DEFAULTS, min_supply_voltage_table
+from pipeline.cli.common import failure_line
 from pipeline.core import interrupt
+from pipeline.core.arguments import ArgumentParser
 from pipeline.core.io import writable_dir, write_atomic, write_json
 from pipeline.core.validation import ConfigError
 from pipeline.setup.config import CONF_DIR, scenario_names
@@ -30,7 +31,7 @@ def _check_names(scenarios, actuators) -> None:
 
 @interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m pipeline.supply_voltage", description=__doc__.splitlines()[0])
+    ap = ArgumentParser(prog="python -m pipeline.supply_voltage", description=__doc__.splitlines()[0])
     d = DEFAULTS  # conf/supply_voltage.yaml
     ap.add_argument("--scenarios", nargs="+", default=list(d["scenarios"]))
     ap.add_argument("--actuators", nargs="+", default=list(d["actuators"]))
@@ -59,10 +60,10 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except Exception as exc:  # a malformed override: Hydra's own error, in one line
+    except Exception as exc:  # noqa: BLE001 - a bug, said as one: bad input is a ConfigError above
         if interrupt.SIGNALLED:  # Ctrl-C, turned into another exception on its way
             raise
-        print(f"error: {type(exc).__name__}: {str(exc).splitlines()[0]}", file=sys.stderr)
+        print(f"error: {failure_line(exc)}", file=sys.stderr)
         return 2
     write_atomic(a.out / "min_supply_voltage.csv", table.to_csv(index=False, float_format="%.6g"))
     write_json(a.out / "min_supply_voltage.json", {

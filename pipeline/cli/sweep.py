@@ -12,9 +12,9 @@ from pipeline.core.io import write_atomic
 
 @interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
-    import argparse
+    from pipeline.core.arguments import ArgumentParser
 
-    ap = argparse.ArgumentParser(prog="python -m pipeline.sweep", description=__doc__.splitlines()[0])
+    ap = ArgumentParser(prog="python -m pipeline.sweep", description=__doc__.splitlines()[0])
     ap.add_argument("multirun_dir", type=Path, help="a Hydra multirun directory (outputs/multirun/<time>/)")
     root = ap.parse_args(argv).multirun_dir
     if not root.is_dir():
@@ -22,8 +22,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     table = write_summary(root)
     if not len(table):
-        print(f"error: no metrics.json under {root}", file=sys.stderr)
-        return 1
+        print(f"error: multirun_dir: no metrics.json under {root}; nothing written", file=sys.stderr)
+        return 2
     print(f"{len(table)} job(s) -> {root / 'summary.csv'}")
     return 0
 

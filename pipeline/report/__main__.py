@@ -1,11 +1,11 @@
 """``python -m pipeline.report [--figure ID] [--jobs N] [--out DIR] [--cache DIR] [--force]``."""
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 from pipeline.core import interrupt
+from pipeline.core.arguments import ArgumentParser
 from pipeline.report import stamp
 from pipeline.report.paths import CACHE_DIR, OUT_DIR
 
@@ -34,14 +34,14 @@ def _refused(args) -> int:
 
 @interrupt.command("the runs finished so far stay in the cache; the report is rebuilt in full by the next build")
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m pipeline.report", description=__doc__)
+    p = ArgumentParser(prog="python -m pipeline.report", description=__doc__)
     p.add_argument("--out", type=Path, default=OUT_DIR, help="report directory (default %(default)s)")
     p.add_argument("--cache", type=Path, default=CACHE_DIR, help="run cache (default %(default)s)")
     p.add_argument("--jobs", type=int, default=None, help="parallel simulations (default: all cores)")
     p.add_argument("--figure", metavar="ID", help="re-render one figure (e.g. fig09) into OUT/figures/ and stop")
     p.add_argument("--force", action="store_true", help="rebuild even if the build stamp says nothing changed")
     args = p.parse_args(argv)
-    if args.figure:
+    if args.figure is not None:  # --figure "" is an unknown figure, not the whole report
         from pipeline.report.report import build_one_figure
 
         return _refused(args) or build_one_figure(args.figure, args.out, args.cache, args.jobs)

@@ -35,7 +35,6 @@ multiple of its tolerance).
 """
 from __future__ import annotations
 
-import argparse
 import contextlib
 import copy
 import ctypes
@@ -53,6 +52,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from pipeline.core.arguments import ArgumentParser
 from pipeline.core.io import write_json
 from pipeline.report.report import Context
 
@@ -886,13 +886,19 @@ def check(only: list[str] | None = None, noise: bool = False) -> int:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m pipeline.report.golden")
+    p = ArgumentParser(prog="python -m pipeline.report.golden")
     p.add_argument("figures", nargs="*", help="figure ids (default: all)")
     p.add_argument("--write", action="store_true",
                    help="regenerate tests/golden/*.json: data and measured tolerances (make baselines)")
     p.add_argument("--noise", action="store_true",
                    help="check: also rerun every perturbation and show its worst difference in tolerances")
     args = p.parse_args(argv)
+    known = [item.id for item in items()]
+    unknown = [f for f in args.figures if f not in known]
+    if unknown:  # was skipped in silence: exit 0 having checked (or written) nothing
+        print(f"error: figures: unknown {', '.join(unknown)}; under regression are {', '.join(known)}",
+              file=sys.stderr)
+        return 2
     if args.write:
         write_all(only=args.figures or None)
         return 0

@@ -10,6 +10,7 @@ the others go on; finally the templates are rendered (``index.html``,
 from __future__ import annotations
 
 import importlib
+import sys
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -384,7 +385,7 @@ def build_one_figure(figure_id: str, out: Path | str = OUT_DIR, cache_dir: Path 
     load_items()
     items = {f.id: f for f in reg.FIGURES}
     if figure_id not in items:
-        progress(f"error: unknown figure {figure_id!r}; figures are {', '.join(items)}")
+        print(f"error: --figure: unknown figure {figure_id!r}; figures are {', '.join(items)}", file=sys.stderr)
         return 2
     with Runner(cache_dir, n_jobs=n_jobs, progress=progress) as runner:
         entry = build_figure(Context(runner), items[figure_id], Path(out))
