@@ -254,6 +254,7 @@ def test_narrow_impulse_at_a_later_time_through_the_motor():
 def test_dt_out_longer_than_t_end_is_refused():
     refused(["sim.dt_out=100"], "sim.dt_out")
     refused(["sim.rtol=1e-20"], "sim.rtol")
+    refused(["sim.rtol=1e308"], "sim.rtol=1e+308 must be < 1")  # audit 7: it ran, and 'fell' at 0.12 s
 
 
 def test_legal_but_degenerate_sizes_are_noted():

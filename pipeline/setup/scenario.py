@@ -194,6 +194,8 @@ def build_setup(cfg) -> Built:
     rtol = checked("sim.rtol", sim.get("rtol", 1e-7), "positive")
     if rtol < MIN_RTOL:
         raise ConfigError(f"sim.rtol={rtol:g} is below scipy's floor {MIN_RTOL:.3g} (it would be raised silently)")
+    if rtol >= 1:  # an error of 100 % controls nothing: fig09 with rtol=1e308 'fell' at 0.12 s
+        raise ConfigError(f"sim.rtol={rtol:g} must be < 1 (a relative tolerance of 100 % or more controls nothing)")
     stop_on_fall = flag("sim.stop_on_fall", sim.get("stop_on_fall", True))
 
     sig = mapping("signals", c.get("signals"), ("reference", "input", "noise", "pwm"))
