@@ -96,3 +96,10 @@ def test_a_study_of_a_plant_with_a_zero_parameter_records_the_drawn_factors():
         drawn = perturbation_factors(0.2, seed, len(columns))
         assert list(table.loc[seed, columns]) == list(drawn)
         assert all(0.8 <= f <= 1.2 for f in drawn)
+
+
+def test_noise_seeds_beyond_int64_are_refused():
+    """A noise study's seeds are seed + i * channels: a seed of 1e30 ended in numpy's OverflowError."""
+    _refused(robustness.study, compose(["scenario=fig12_noise_x_square", "robustness.study=noise",
+                                        "signals.noise.x.seed=1e30"], config_name="robustness"),
+             "signals.noise.x.seed=1000000000000000019884624838656: with robustness.n=200 the noise seeds")
