@@ -131,3 +131,16 @@ def test_run_json_names_the_command_that_wrote_it(tmp_path):
     assert in_process("pipeline.run", "scenario=fig09_step_reference", "sim.t_end=0.1",
                       f"hydra.run.dir={out}").returncode == 0
     assert json.loads((out / "run.json").read_text())["command"][:3] == ["python", "-m", "pipeline.cli.run"]
+
+
+def test_a_summary_that_cannot_be_written_is_one_line(tmp_path, capsys):
+    """summary.csv a directory: write_atomic's IsADirectoryError was a traceback (collect and sweep)."""
+    from pipeline.cli import sweep as sweep_cli
+
+    _run_sweep(tmp_path / "sweep", '{"command": ["python", "-m", "pipeline.cli.run"]}')
+    (tmp_path / "sweep" / "summary.csv").mkdir()
+    for main, key in ((collect_cli.main, "sweep_dir"), (sweep_cli.main, "multirun_dir")):
+        assert main([str(tmp_path / "sweep")]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"error: {key}: cannot write summary.csv in "), err
+        assert "Is a directory" in err[0] and not any(p.name.endswith(".tmp") for p in (tmp_path / "sweep").iterdir())

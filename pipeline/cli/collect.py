@@ -21,6 +21,7 @@ from pathlib import Path
 
 from pipeline.cli.common import MARKER
 from pipeline.core import interrupt
+from pipeline.core.io import write_failure
 
 #: the command a job's run.json names -> the app whose summary is rebuilt
 APPS = {"pipeline.cli.run": "run", "pipeline.cli.roa": "roa", "pipeline.cli.robustness": "robustness"}
@@ -103,6 +104,9 @@ def main(argv: list[str] | None = None) -> int:
         app, rows = collect(root)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # summary.csv a directory, a full disk: the summary cannot be written
+        print(f"error: sweep_dir: {write_failure(root, exc)}", file=sys.stderr)
         return 2
     if not rows:  # jobs there, but no case complete (e.g. every case misses a shard; reported above)
         print(f"error: sweep_dir: no complete case of pipeline.{app} under {root}; nothing written",

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from pipeline.analysis.sweep import collect
 from pipeline.core import interrupt
-from pipeline.core.io import write_atomic
+from pipeline.core.io import write_atomic, write_failure
 
 
 @interrupt.command("nothing written")
@@ -20,7 +20,11 @@ def main(argv: list[str] | None = None) -> int:
     if not root.is_dir():
         print(f"error: multirun_dir: {root} is not a directory", file=sys.stderr)
         return 2
-    table = write_summary(root)
+    try:
+        table = write_summary(root)
+    except OSError as exc:  # summary.csv a directory, a full disk
+        print(f"error: multirun_dir: {write_failure(root, exc)}", file=sys.stderr)
+        return 2
     if not len(table):
         print(f"error: multirun_dir: no metrics.json under {root}; nothing written", file=sys.stderr)
         return 2

@@ -109,6 +109,15 @@ def write_atomic(path: Path, text: str) -> None:
         raise
 
 
+def write_failure(root: Path, exc: OSError) -> str:
+    """A failed write under ``root`` as the rest of an error line: the file that could not be
+    written (not :func:`write_atomic`'s temporary name) and why."""
+    name = Path(exc.filename2 or exc.filename or root).name
+    if name.startswith(".") and name.endswith(".tmp"):  # write_atomic's .<name>.<random>.tmp
+        name = name[1:].rsplit(".", 2)[0]
+    return f"cannot write {name} in {root}: {exc.strerror or exc}"
+
+
 def write_json(path: Path, obj: Any) -> None:
     write_atomic(path, json.dumps(_jsonable(obj), indent=2, allow_nan=False) + "\n")
 
