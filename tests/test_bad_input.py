@@ -43,6 +43,7 @@ def assert_refused(proc: subprocess.CompletedProcess, key: str, out: Path) -> No
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2, proc.stderr
     assert len(lines) == 1 and lines[0].startswith("error: ") and key in lines[0], proc.stderr
+    assert "internal" not in lines[0], lines[0]  # a bad value, not a bug
     assert not out.exists() or not any(out.iterdir())
 
 
@@ -253,6 +254,7 @@ def test_narrow_impulse_at_a_later_time_through_the_motor():
 def test_dt_out_longer_than_t_end_is_refused():
     refused(["sim.dt_out=100"], "sim.dt_out")
     refused(["sim.rtol=1e-20"], "sim.rtol")
+    refused(["sim.rtol=1e308"], "sim.rtol=1e+308 must be < 1")  # audit 7: it ran, and 'fell' at 0.12 s
 
 
 def test_legal_but_degenerate_sizes_are_noted():
@@ -290,3 +292,59 @@ def test_loose_types_are_refused(overrides, key):
 def test_real_booleans_are_accepted():
     assert build_setup(compose(["sim.stop_on_fall=false"])).setup.stop_on_fall is False
     assert math.isfinite(build_setup(compose([])).setup.fall_angle)
+
+
+# --- found by the bad-input audit (session 7) ---------------------------------------------------
+
+@pytest.mark.parametrize("args,key", [
+    # an interpolation that fails: the override list itself was resolved (internal InterpolationKeyError)
+    (["sim.t_end='${nope}'"], "sim.t_end: does not resolve"),
+    (["plant.params.M='${deg:abc}'"], "plant.params.M: does not resolve"),
+    (["plant.params.M='${plant.params.M}'"], "plant.params.M: does not resolve"),
+    # a horizon whose sample count overflows: math.floor(inf) was an internal OverflowError
+    (["sim.t_end=1e308"], "sim.limits.samples"),
+    (["scenario=fig10_square_reference", "sim.t_end=1e308", "sim.dt_out=1e302"], "signals.reference.period"),
+    (["scenario=fig12_noise_x_square", "sim.t_end=1e308", "sim.dt_out=1e302"], "signals.noise.x.sample_time"),
+    # null read as the code's default: the step of fig09 vanished (outcome ok, the cart never moved)
+    (["signals.reference.amplitude=null"], "signals.reference.amplitude must be a number, got None"),
+    (["signals.reference.t0=null"], "signals.reference.t0 must be a number"),
+    (["actuator=dc_motor_lqr", "actuator.motor.Ra=null"], "actuator.motor.Ra must be a number, got None"),
+], ids=["interp-missing", "interp-resolver", "interp-recursive", "t_end-overflow", "square-overflow",
+        "noise-overflow", "signal-null", "t0-null", "motor-null"])
+def test_audit_run_refusals(tmp_path, args, key):
+    out = tmp_path / "run"
+    assert_refused(cli("pipeline.cli.run", "scenario=fig09_step_reference", *args, out=out, real=False), key, out)
+
+
+def test_an_interpolation_that_resolves_is_kept_as_typed(tmp_path):
+    out = tmp_path / "run"
+    proc = cli("pipeline.cli.run", "scenario=fig09_step_reference", "sim.t_end=0.5",
+               "plant.initial_state.theta='${deg:10}'", out=out, real=False)
+    assert proc.returncode == 0, proc.stderr
+    assert "${deg:10}" in (out / "overrides.yaml").read_text()
+    assert "theta: 0.17453292519943" in (out / "config.yaml").read_text()  # resolved: 10 deg in rad
+
+
+def test_rows_on_a_breakpoint_are_found_without_a_rows_by_pieces_matrix():
+    """fig12 with sim.t_end=1e4 (1e5 rows, 1e5 noise pieces, within sim.limits) was killed by the
+    machine: the compiled engine built the rows x breakpoints distance matrix (80 GB). The rows near a
+    breakpoint are those the matrix found; and a run of 2000 pieces stays small (the matrix: 32 MB)."""
+    import tracemalloc
+
+    from pipeline.sim.compiled import near_edges
+
+    rng = np.random.default_rng(0)
+    edges = np.unique(np.round(rng.uniform(0, 10, 50), 3))
+    t = np.sort(np.concatenate((rng.uniform(0, 10, 200), edges[::3], edges[::5] + 5e-10, [0.0, 10.0])))
+    matrix = np.flatnonzero(np.min(np.abs(t[:, None] - edges[None, :]), axis=1) < 1e-9)
+    assert list(near_edges(t, edges, 1e-9)) == list(matrix) and matrix.size >= len(edges[::3])
+    s = build_setup(compose(["scenario=fig12_noise_x_square", "sim.t_end=200", "sim.dt_out=0.1"])).setup
+    simulate(replace(s, t_end=1.0))  # compiled before the measurement
+    tracemalloc.start()
+    try:
+        res = simulate(s)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert res.engine == "compiled" and len(res.trajectory) == 2001
+    assert peak < 16e6, f"{peak / 1e6:.0f} MB"  # measured: under 1 MB

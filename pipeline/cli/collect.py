@@ -21,6 +21,7 @@ from pathlib import Path
 
 from pipeline.cli.common import MARKER
 from pipeline.core import interrupt
+from pipeline.core.io import write_failure
 
 #: the command a job's run.json names -> the app whose summary is rebuilt
 APPS = {"pipeline.cli.run": "run", "pipeline.cli.roa": "roa", "pipeline.cli.robustness": "robustness"}
@@ -32,8 +33,10 @@ def job_app(run_json: Path) -> str:
     """The app of one job directory (its ``run.json``): ``run``, ``roa``, ``robustness`` or the module."""
     try:
         command = json.loads(run_json.read_text()).get("command") or []
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError, AttributeError, RecursionError):
         command = []
+    if not isinstance(command, list) or not all(isinstance(c, str) for c in command):
+        command = []  # a run.json not written by a command ("command": 5): the files decide
     module = command[2] if len(command) > 2 and command[1] == "-m" else None
     if module in APPS:
         return APPS[module]
@@ -90,9 +93,9 @@ def collect(root: Path) -> tuple[str, int]:
 
 @interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
-    import argparse
+    from pipeline.core.arguments import ArgumentParser
 
-    ap = argparse.ArgumentParser(prog="pendulum-repro collect",
+    ap = ArgumentParser(prog="pendulum-repro collect",
                                  description="Rebuild a finished sweep's summary.csv (and figures, shards merged) "
                                              "from its job directories; the app (run, roa, robustness) is detected.")
     ap.add_argument("sweep_dir", type=Path, help="a finished multirun's directory (hydra.sweep.dir)")
@@ -101,6 +104,9 @@ def main(argv: list[str] | None = None) -> int:
         app, rows = collect(root)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # summary.csv a directory, a full disk: the summary cannot be written
+        print(f"error: sweep_dir: {write_failure(root, exc)}", file=sys.stderr)
         return 2
     if not rows:  # jobs there, but no case complete (e.g. every case misses a shard; reported above)
         print(f"error: sweep_dir: no complete case of pipeline.{app} under {root}; nothing written",

@@ -7,23 +7,27 @@ from pathlib import Path
 
 from pipeline.analysis.sweep import collect
 from pipeline.core import interrupt
-from pipeline.core.io import write_atomic
+from pipeline.core.io import write_atomic, write_failure
 
 
 @interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
-    import argparse
+    from pipeline.core.arguments import ArgumentParser
 
-    ap = argparse.ArgumentParser(prog="python -m pipeline.sweep", description=__doc__.splitlines()[0])
+    ap = ArgumentParser(prog="python -m pipeline.sweep", description=__doc__.splitlines()[0])
     ap.add_argument("multirun_dir", type=Path, help="a Hydra multirun directory (outputs/multirun/<time>/)")
     root = ap.parse_args(argv).multirun_dir
     if not root.is_dir():
         print(f"error: multirun_dir: {root} is not a directory", file=sys.stderr)
         return 2
-    table = write_summary(root)
+    try:
+        table = write_summary(root)
+    except OSError as exc:  # summary.csv a directory, a full disk
+        print(f"error: multirun_dir: {write_failure(root, exc)}", file=sys.stderr)
+        return 2
     if not len(table):
-        print(f"error: no metrics.json under {root}", file=sys.stderr)
-        return 1
+        print(f"error: multirun_dir: no metrics.json under {root}; nothing written", file=sys.stderr)
+        return 2
     print(f"{len(table)} job(s) -> {root / 'summary.csv'}")
     return 0
 

@@ -33,7 +33,7 @@ def read_summary(path: Path, required: tuple[str, ...] = ()) -> dict:
     """A JSON object with the ``required`` keys, as a command wrote it; else ``ValueError`` naming the file."""
     try:
         data = json.loads(Path(path).read_text())
-    except (OSError, ValueError) as exc:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+    except (OSError, ValueError, RecursionError) as exc:  # JSONDecodeError, UnicodeDecodeError; nested too deep
         raise ValueError(f"{Path(path).name} is unreadable ({exc})") from None
     if not isinstance(data, dict):
         raise ValueError(f"{Path(path).name} is not a JSON object")
@@ -107,6 +107,15 @@ def write_atomic(path: Path, text: str) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_failure(root: Path, exc: OSError) -> str:
+    """A failed write under ``root`` as the rest of an error line: the file that could not be
+    written (not :func:`write_atomic`'s temporary name) and why."""
+    name = Path(exc.filename2 or exc.filename or root).name
+    if name.startswith(".") and name.endswith(".tmp"):  # write_atomic's .<name>.<random>.tmp
+        name = name[1:].rsplit(".", 2)[0]
+    return f"cannot write {name} in {root}: {exc.strerror or exc}"
 
 
 def write_json(path: Path, obj: Any) -> None:
