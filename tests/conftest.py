@@ -1,6 +1,7 @@
 """Shared fixtures: composed configs and cached scenario runs (each scenario simulates once),
-a command run in this process (:func:`in_process`), and the compiled engine's machine code built
-once for all pytest-xdist workers (:func:`_compiled_engine_built_once`). docs/testing.md."""
+a command run in this process (:func:`in_process`), every ``conf/`` file read once per process
+(:func:`_conf_files_read_once`), and the compiled engine's machine code built once for all
+pytest-xdist workers (:func:`_compiled_engine_built_once`). docs/testing.md."""
 from __future__ import annotations
 
 import contextlib
@@ -16,8 +17,9 @@ import sys
 
 import pytest
 
+from pipeline.core.patching import replaced
 from pipeline.model.plants import build_model
-from pipeline.setup.config import compose
+from pipeline.setup.config import _memoized, compose
 from pipeline.setup.scenario import run
 
 # A shell's background job (`make test &`, nohup) starts with SIGINT ignored, and every process it
@@ -72,6 +74,46 @@ def in_process(module: str, *args: str) -> subprocess.CompletedProcess:
         err.write(f"{code}\n")
         code = 1
     return subprocess.CompletedProcess([sys.executable, "-m", module, *args], code, out.getvalue(), err.getvalue())
+
+
+#: the open suite-wide memo of Hydra's config reads (:func:`_conf_files_read_once`); None: lifted
+_CONF_MEMO: dict = {"stack": None}
+
+
+def _open_conf_memo() -> None:
+    if _CONF_MEMO["stack"] is None:
+        stack = contextlib.ExitStack()
+        stack.enter_context(replaced("hydra._internal.config_repository", "ConfigRepository", "load_config",
+                                     _memoized))
+        _CONF_MEMO["stack"] = stack
+
+
+def _close_conf_memo() -> None:
+    stack, _CONF_MEMO["stack"] = _CONF_MEMO["stack"], None
+    if stack is not None:
+        stack.close()
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _conf_files_read_once():
+    """For the whole session, every Hydra composition in this process -- ``compose()``'s and those of the
+    commands' Hydra apps run :func:`in_process` -- reads each config file once: the memo of
+    ``pipeline.setup.config.composition_session`` (``_memoized``: Hydra's own loads, handed out as deep
+    copies, keyed on the search path), about a third of a composition's CPU. Only the memo: the session's
+    one Hydra initialisation saves nothing more and would make a Hydra app in the process refuse to start
+    (``GlobalHydra is already initialized``). ``conf/`` does not change while the suite runs; a test that
+    must see Hydra read the files itself takes :func:`conf_files_read_by_hydra`."""
+    _open_conf_memo()
+    yield
+    _close_conf_memo()
+
+
+@pytest.fixture
+def conf_files_read_by_hydra():
+    """The suite's memo of config reads lifted for one test (:func:`_conf_files_read_once`)."""
+    _close_conf_memo()
+    yield
+    _open_conf_memo()
 
 
 @pytest.fixture(scope="session", autouse=True)

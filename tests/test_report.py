@@ -47,7 +47,7 @@ def _error(overrides):
     return type(info.value), str(info.value)
 
 
-def test_a_composition_session_composes_what_hydra_composes():
+def test_a_composition_session_composes_what_hydra_composes(conf_files_read_by_hydra):
     from hydra._internal.config_repository import ConfigRepository
 
     from pipeline.setup.config import composition_session
@@ -64,7 +64,7 @@ def test_a_composition_session_composes_what_hydra_composes():
     assert ConfigRepository.load_config is hydra_load
 
 
-def test_a_composition_session_without_hydras_internal_composes_as_hydra_does(monkeypatch):
+def test_a_composition_session_without_hydras_internal_composes_as_hydra_does(monkeypatch, conf_files_read_by_hydra):
     import sys
 
     from hydra._internal.config_repository import ConfigRepository
