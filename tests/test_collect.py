@@ -8,19 +8,8 @@ import pandas as pd
 import pytest
 
 from pipeline.cli import collect as collect_cli
-from pipeline.cli import robustness as rob_cli
-from pipeline.cli.common import into_run_dir
 from pipeline.cli.main import main as repro
-from pipeline.setup.config import compose
 from tests.conftest import ROBUSTNESS_CASE
-
-SMALL = ["robustness.n=4", "sim.t_end=3", "robustness.progress=false", "controller=io_lyapunov"]
-CASE = ("parameters", "fig09_step_reference", "cart_pendulum", "ideal", "io_lyapunov")
-
-
-def _job(out, task, overrides, config_name):
-    out.mkdir(parents=True)
-    return into_run_dir(task, compose(overrides, config_name=config_name), out, overrides, overwrite=False)
 
 
 @pytest.mark.xdist_group("robustness_shards")
@@ -67,9 +56,11 @@ def test_bad_sweep_dir_is_one_line_exit_2(tmp_path, capsys, make, message):
     assert sorted(tmp_path.rglob("*")) == before  # nothing written
 
 
-def test_a_sweep_whose_only_case_misses_a_shard_is_exit_2(tmp_path, capsys):
-    over = [*SMALL, "robustness.shards=2", "robustness.shard=1"]
-    _job(tmp_path.joinpath(*CASE, "shard-1-of-2"), rob_cli.task, over, "robustness")
+@pytest.mark.xdist_group("robustness_shards")
+def test_a_sweep_whose_only_case_misses_a_shard_is_exit_2(tmp_path, capsys, robustness_shards):
+    # shard 1 of 2 of the shared study (tests/conftest.py) as the task wrote it, shard 0 missing
+    shard = ("shard-1-of-2",)
+    shutil.copytree(robustness_shards[1].joinpath(*ROBUSTNESS_CASE, *shard), tmp_path.joinpath(*ROBUSTNESS_CASE, *shard))
     assert collect_cli.main([str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert "shards [0] of 2 missing" in err and "no complete case of pipeline.robustness" in err

@@ -10,6 +10,7 @@ wrong piece) exceeds by orders of magnitude. Event times: the same bound on the 
 """
 from __future__ import annotations
 
+import functools
 import inspect
 import os
 import pickle
@@ -281,6 +282,7 @@ def test_batch_engines_agree_on_roa_starts(controller):
     assert list(each["outcome"]) == list(c.outcome[::12])
 
 
+@functools.cache  # two tests take the noise, params and io_edge cases: composed and built once
 def _kind_case(name):
     """``(setup, runs, dt)`` of one plant x actuator x controller case the compiled batch kernel has."""
     from pipeline.model.plants import perturbation, perturbed_params

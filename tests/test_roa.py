@@ -1,7 +1,9 @@
 """Region of attraction: the recovery rule, symmetry of the cart's region, the CLI outputs."""
 from __future__ import annotations
 
+import functools
 import json
+import shutil
 
 import numpy as np
 import pandas as pd
@@ -110,14 +112,32 @@ def test_bad_shard_is_a_config_error(override, key):
     assert "\n" not in str(err.value)
 
 
-def test_two_shards_merged_equal_one_run(tmp_path):
-    args = ["controller=io_lyapunov", *SMALL]
-    whole = tmp_path / "whole"
-    roa_cli.task(compose(args, config_name="roa"), whole, args)
-    case = tmp_path / "sweep" / "cart_pendulum" / "ideal" / "io_lyapunov"
+IO_LYAPUNOV = ["controller=io_lyapunov", *SMALL]
+
+
+@pytest.fixture(scope="module")
+def io_lyapunov_tasks(tmp_path_factory):
+    """``(whole, case)``: the task of IO_LYAPUNOV run whole into ``whole``, and as shards 0 and 1 of 2 under
+    ``case`` (``<sweep>/cart_pendulum/ideal/io_lyapunov``), not merged. Computed once: a test merges a copy
+    (its users are one xdist group, ``roa_io_lyapunov_tasks``)."""
+    root = tmp_path_factory.mktemp("roa_io_lyapunov")
+    whole = root / "whole"
+    roa_cli.task(compose(IO_LYAPUNOV, config_name="roa"), whole, IO_LYAPUNOV)
+    case = root / "sweep" / "cart_pendulum" / "ideal" / "io_lyapunov"
     for k in range(2):
-        roa_cli.task(compose([*args, "roa.shards=2", f"roa.shard={k}"], config_name="roa"),
-                     case / f"shard-{k}-of-2", args)
+        roa_cli.task(compose([*IO_LYAPUNOV, "roa.shards=2", f"roa.shard={k}"], config_name="roa"),
+                     case / f"shard-{k}-of-2", IO_LYAPUNOV)
+    return whole, case
+
+
+@pytest.mark.xdist_group("roa_io_lyapunov_tasks")
+def test_two_shards_merged_equal_one_run(tmp_path, io_lyapunov_tasks):
+    made_whole, made_case = io_lyapunov_tasks
+    whole = tmp_path / "whole"
+    shutil.copytree(made_whole, whole)
+    case = tmp_path / "sweep" / "cart_pendulum" / "ideal" / "io_lyapunov"
+    shutil.copytree(made_case, case)
+    for k in range(2):
         assert not (case / f"shard-{k}-of-2" / "heatmap.png").exists()  # a slice: no figure of its own
     table = roa_cli.write_summary(tmp_path / "sweep")
     assert len(table) == 1 and table.n_starts[0] == 45
@@ -134,17 +154,23 @@ def test_two_shards_merged_equal_one_run(tmp_path):
     assert len(roa_cli.write_summary(tmp_path / "sweep")) == 1
 
 
-def test_a_missing_shard_leaves_the_case_out(tmp_path, capsys):
-    args = ["controller=io_lyapunov", *SMALL]
+@pytest.mark.xdist_group("roa_io_lyapunov_tasks")
+def test_a_missing_shard_leaves_the_case_out(tmp_path, capsys, io_lyapunov_tasks):
     case = tmp_path / "cart_pendulum" / "ideal" / "io_lyapunov"
-    roa_cli.task(compose([*args, "roa.shards=2", "roa.shard=1"], config_name="roa"), case / "shard-1-of-2", args)
+    shutil.copytree(io_lyapunov_tasks[1] / "shard-1-of-2", case / "shard-1-of-2")  # shard 1 only
     assert not len(roa_cli.write_summary(tmp_path))
     assert "shards [0] of 2 missing" in capsys.readouterr().err
 
 
+@functools.cache
+def _lqr_batch():
+    """The batch engine's region of the LQR on SMALL, for both engines compared below (computed once)."""
+    return roa.region_of_attraction(compose(["controller=lqr", *SMALL], config_name="roa"))
+
+
 @pytest.mark.parametrize("engine, ran", [("single", "compiled"), ("scipy", "scipy")])
 def test_one_at_a_time_engines_name_the_engine_that_ran_and_agree_with_the_batch(engine, ran):
-    batch = roa.region_of_attraction(compose(["controller=lqr", *SMALL], config_name="roa"))
+    batch = _lqr_batch()
     grid, line, summ = roa.region_of_attraction(
         compose(["controller=lqr", f"roa.engine={engine}", *SMALL], config_name="roa"))
     assert batch[2]["engine"] == "batch" and summ["engine"] == f"single ({ran})"

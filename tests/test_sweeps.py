@@ -103,17 +103,18 @@ def test_analyses_compose_with_submitit_launchers(name, launcher):
 
 def test_roa_multirun_runs_with_submitit_local(tmp_path):
     out = tmp_path / "mr"
-    # the sweep's parent in this process; submitit_local starts each job's own process, which runs the task
-    done = in_process("pipeline.roa", "-m", "hydra/launcher=submitit_local", "controller=lqr,io_lyapunov",
+    # the sweep's parent in this process; submitit_local starts each job's own process, which runs the task.
+    # Two laws without an LQR design: a job's process does not import python-control (≈ 3 CPU s each)
+    done = in_process("pipeline.roa", "-m", "hydra/launcher=submitit_local", "controller=io_linearization,io_lyapunov",
                       "sim.t_end=1", "roa.grid.theta.n=5", "roa.grid.theta_dot.n=5", "roa.line.step=${deg:10}",
                       "roa.progress=false", f"hydra.sweep.dir={out}")
     assert done.returncode == 0, done.stderr[-2000:]
     import pandas as pd
 
     table = pd.read_csv(out / "summary.csv")
-    assert sorted(table.controller) == ["io_lyapunov", "lqr"] and set(table.n_starts) == {25}
+    assert sorted(table.controller) == ["io_linearization", "io_lyapunov"] and set(table.n_starts) == {25}
     assert (out / "heatmap.png").is_file() and not (out / "failures.yaml").exists()
-    for case in ("lqr", "io_lyapunov"):
+    for case in ("io_linearization", "io_lyapunov"):
         d = out / "cart_pendulum" / "ideal" / case
         assert (d / "run.json").is_file() and (d / "roa.csv").is_file()
         assert not [p for p in d.iterdir() if p.name.startswith(".partial-")]  # staging moved, then removed
@@ -121,8 +122,9 @@ def test_roa_multirun_runs_with_submitit_local(tmp_path):
 
 def test_a_failed_job_under_submitit_local_is_listed_and_its_dir_removed(tmp_path):
     out = tmp_path / "mr"
-    # the sweep's parent in this process; submitit starts the job's own process
-    done = in_process("pipeline.roa", "-m", "hydra/launcher=submitit_local", "controller=lqr", "roa.dt=-1",
+    # the sweep's parent in this process; submitit starts the job's own process (a law without an LQR design:
+    # the job fails after building its setup, which for the LQR would import python-control first)
+    done = in_process("pipeline.roa", "-m", "hydra/launcher=submitit_local", "controller=io_lyapunov", "roa.dt=-1",
                       f"hydra.sweep.dir={out}")
     assert done.returncode == 2, done.stderr[-2000:]
     assert "roa.dt must be > 0" in (out / "failures.yaml").read_text()
