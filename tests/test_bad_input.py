@@ -74,6 +74,21 @@ def test_cli_refuses_in_one_line_and_writes_nothing(tmp_path, module, args, key)
     assert time.monotonic() - t < 30  # refused before anything runs
 
 
+@pytest.mark.parametrize("name", ['"../../escaped"', '"a/b"', '".."', '""', "null"])
+def test_a_scenario_name_that_is_not_one_path_component_is_refused(tmp_path, monkeypatch, name):
+    # scenario.name is the run directory's name (hydra.run.dir: outputs/runs/${scenario.name}/...): a
+    # quoted "../../escaped" used to put the run beside outputs/, outside outputs/runs
+    monkeypatch.chdir(tmp_path)
+    proc = in_process("pipeline.cli.run", "scenario=fig09_step_reference", f"scenario.name={name}", "sim.t_end=1")
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: scenario.name must be a plain name"), proc.stderr
+    assert not (tmp_path / "escaped").exists() and not (tmp_path / "a").exists()
+    assert not any((tmp_path / "outputs").rglob("*.json"))  # no run written anywhere under outputs/ either
+    ok = in_process("pipeline.cli.run", "scenario=fig09_step_reference", 'scenario.name="my run"', "sim.t_end=1")
+    assert ok.returncode == 0 and len(list((tmp_path / "outputs" / "runs" / "my run").glob("*/metrics.json"))) == 1
+
+
 def test_cli_records_a_start_past_the_fall_angle(tmp_path):
     import json
 

@@ -123,6 +123,15 @@ def choice(key: str, value: Any, options: Sequence[str]) -> str:
     return value
 
 
+def plain_name(key: str, value: Any) -> str:
+    """A name that is one path component (``scenario.name`` is the run directory's, in
+    ``hydra.run.dir``): a non-empty string without ``/``, ``\\`` or NUL that is not ``.`` or ``..``,
+    so a quoted ``"../../x"`` cannot put a run outside ``outputs/runs``."""
+    if not isinstance(value, str) or not value.strip() or value in (".", "..") or any(c in value for c in "/\\\0"):
+        raise ConfigError(f"{key} must be a plain name (one path component: no '/', '\\', '.' or '..'), got {value!r}")
+    return value
+
+
 def flag(key: str, value: Any) -> bool:
     """A real boolean (YAML/Hydra ``true``/``false``): ``'false'``, ``maybe`` or ``0`` are refused,
     so a quoted ``'false'`` is never read as true."""

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from pipeline.core.validation import ConfigError, checked, choice, flag, mapping, number
+from pipeline.core.validation import ConfigError, checked, choice, flag, mapping, number, plain_name
 from pipeline.model.actuators import build_actuator
 from pipeline.model.controllers import build_controller
 from pipeline.model.plants import build_model, build_sim_plant
@@ -179,6 +179,9 @@ def build_setup(cfg) -> Built:
     has checked the run's size against ``sim.limits``.
     """
     c = _plain(cfg)
+    scenario = mapping("scenario", c.get("scenario"))
+    if "name" in scenario:  # the run directory's name (hydra.run.dir): refused before the run writes there
+        plain_name("scenario.name", scenario["name"])
     plant_cfg = mapping("plant", c.get("plant"))
     sim = mapping("sim", c.get("sim"), SIM_KEYS)
     t_end = checked("sim.t_end", sim.get("t_end"), "positive")
