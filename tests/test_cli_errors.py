@@ -123,3 +123,19 @@ def test_a_signal_turned_into_an_import_error_is_still_the_signal(tmp_path, sig,
     assert proc.returncode == code, proc.stderr
     assert proc.stderr.strip() == message and "ImportError" not in proc.stderr
     assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize("mode", ["-m", "hydra.mode=MULTIRUN"])
+def test_a_signal_turned_into_an_import_error_in_a_multirun_job_is_the_multirun_s_interrupt(tmp_path, mode):
+    # Ctrl-C landing in a lazy import of a multirun's job (seen under load in
+    # test_interrupt.py's multirun case): it printed the single run's line and left the sweep behind
+    from tests.test_runs import crashing
+
+    sweep = tmp_path / "new" / "sweep"
+    proc = crashing(tmp_path, SIGNAL_IN_AN_IMPORT.format(sig="SIGINT"), mode, "scenario=fig09_step_reference",
+                    f"hydra.sweep.dir={sweep}")
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.strip().splitlines()[-1] == ("error: interrupted; the jobs that finished are kept, "
+                                                    "the one interrupted removed"), proc.stderr
+    assert "ImportError" not in proc.stderr and "Traceback" not in proc.stderr
+    assert not sweep.exists()  # no job finished: nothing of the sweep's is left, multirun.yaml included

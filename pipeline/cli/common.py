@@ -315,6 +315,8 @@ def guarded(task: Callable[[DictConfig, Path, list[str]], object]) -> Callable[[
         except Exception as exc:  # noqa: BLE001 - every failure becomes one line
             if interrupt.SIGNALLED:  # the signal, turned into another exception on its way
                 if interrupt.SIGNALLED[-1] == signal.SIGINT:
+                    if multirun:  # the multirun's own line and clean-up (main), as for the interrupt itself
+                        raise interrupt.Interrupted() from None
                     _interrupted()
                 sys.exit(128 + interrupt.SIGNALLED[-1])
             line = failure_line(exc)
