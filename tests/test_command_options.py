@@ -102,6 +102,10 @@ def test_report_options_in_one_line(tmp_path, argv, words):
      "unknown top-level key(s): t_end"),                                       # was ignored: a whole table
     ("pipeline.supply_voltage", ["--scenarios", "fig09_step_reference", "sim=5"],
      "sim=5: Config group override must be a string"),                        # was "ValueError: ..."
+    ("pipeline.supply_voltage", ["--scenarios", "fig09_step_reference", "actuator=ideal"],
+     "actuator=ideal: each row's actuator is chosen with --actuators"),      # was "actuator=dc_motor_lqr reports ..."
+    ("pipeline.supply_voltage", ["--scenarios", "fig09_step_reference", "scenario=fig10_square_reference"],
+     "each row's scenario is chosen with --scenarios"),                       # every row would have run fig10
     ("pipeline.run_all", ["--nope"], "unrecognized arguments: --nope (see python -m pipeline.run_all --help)"),
     ("pipeline.sweep", [], "the following arguments are required: multirun_dir"),
     ("pipeline.sweep", ["{tmp}"], "multirun_dir: no metrics.json under"),     # was exit 1
