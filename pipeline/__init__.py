@@ -45,17 +45,14 @@ def _overrides(scenario: str | None, overrides) -> list[str]:
 
 def compose(scenario: str | None = None, *overrides, config_name: str = "config"):
     """The resolved config ``python -m pipeline.run scenario=<scenario> <overrides>`` sees, as a dict."""
-    from pipeline.setup.config import check_root_keys, to_plain
-    from pipeline.setup.config import compose as hydra_compose
-    from pipeline.setup.scenario import config_error
+    from pipeline.setup.config import to_plain
+    from pipeline.setup.scenario import composed, config_error
 
     if not isinstance(config_name, str):
         raise TypeError(f"config_name must be a root config's name (a str), got {config_name!r}")
     flat = _overrides(scenario, overrides)
-    with config_error(flat):
-        cfg = hydra_compose(flat, config_name=config_name)
-        check_root_keys(cfg, config_name)  # +t_end=5 is refused, as on the command line
-        return to_plain(cfg)
+    with config_error(flat):  # resolving too: sim.t_end='${nope}' is one line naming the key
+        return to_plain(composed(flat, config_name))  # +t_end=5 refused, as on the command line
 
 
 def run(scenario: str | None = None, *overrides):

@@ -37,8 +37,8 @@ from concurrent.futures import ProcessPoolExecutor
 import pandas as pd
 
 from pipeline.core.validation import ConfigError
-from pipeline.setup.config import check_root_keys, compose, conf_settings
-from pipeline.setup.scenario import config_error, run
+from pipeline.setup.config import conf_settings
+from pipeline.setup.scenario import composed, run
 
 #: the command's defaults (scenarios, actuators, tol, lower, jobs, out): conf/supply_voltage.yaml
 DEFAULTS = conf_settings("supply_voltage.yaml")
@@ -55,11 +55,8 @@ def overrides_for(scenario: str, actuator: str, overrides=(), v_max: float | Non
 
 
 def _run(scenario: str, actuator: str, overrides: tuple[str, ...], v_max: float | None) -> dict:
-    over = overrides_for(scenario, actuator, overrides, v_max)
-    with config_error(over):  # a command line Hydra cannot compose (sim=5): one ConfigError naming it
-        cfg = compose(over)
-    check_root_keys(cfg)  # +t_end=5 is refused, as by pipeline.run (it was ignored)
-    _, metrics, built = run(cfg)
+    # sim=5 is one ConfigError naming it, +t_end=5 is refused, as by pipeline.run (it was ignored)
+    _, metrics, built = run(composed(overrides_for(scenario, actuator, overrides, v_max)))
     return {**metrics, "figure": built.cfg["scenario"].get("figure"),
             "actuator_info": built.setup.actuator.describe()}
 
@@ -184,9 +181,20 @@ def _table(tasks, overrides, tol, lower, pool) -> list[dict]:
     return rows
 
 
+def check_no_group_choice(overrides) -> None:
+    """``actuator=<name>`` or ``scenario=<name>`` among the overrides would replace every row's own
+    choice (:func:`overrides_for` puts the row's first), and the error or table would name the row's."""
+    for o in overrides:
+        group = o.split("=", 1)[0].lstrip("+~")
+        if group in ("actuator", "scenario"):
+            raise ConfigError(f"{o}: each row's {group} is chosen with --{group}s (the table's {group}s), "
+                              f"not by an override")
+
+
 def min_supply_voltage_table(scenarios, actuators, overrides, tol: float, jobs: int, lower: float) -> pd.DataFrame:
     """The table (one row per scenario and actuator variant) as a DataFrame. The rows are
     bisected together, one voltage per row and round, the round's runs in ``jobs`` processes."""
+    check_no_group_choice(overrides)
     tasks = [(s, a) for a in actuators for s in scenarios]
     if jobs > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:

@@ -29,15 +29,6 @@ def _check_names(scenarios, actuators) -> None:
             raise ConfigError(f"--actuators: unknown actuator {a!r}; options are {', '.join(options)}")
 
 
-def _check_no_group_choice(overrides) -> None:
-    """``actuator=<name>`` or ``scenario=<name>`` among the overrides would replace every row's own
-    choice (``--actuators``, ``--scenarios``), and the error or table would name the option's value."""
-    for o in overrides:
-        group = o.split("=", 1)[0].lstrip("+~")
-        if group in ("actuator", "scenario"):
-            raise ConfigError(f"{o}: each row's {group} is chosen with --{group}s, not by an override")
-
-
 @interrupt.command("nothing written")
 def main(argv: list[str] | None = None) -> int:
     ap = ArgumentParser(prog="python -m pipeline.supply_voltage", description=__doc__.splitlines()[0])
@@ -65,7 +56,6 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--jobs must be >= 1, got {a.jobs}")
         writable_dir(a.out, "--out")
         _check_names(a.scenarios, a.actuators)
-        _check_no_group_choice(a.overrides)
         table = min_supply_voltage_table(a.scenarios, a.actuators, a.overrides, a.tol, a.jobs, a.lower)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)

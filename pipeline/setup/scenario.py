@@ -341,3 +341,13 @@ def config_error(overrides: list[str] = ()):
             raise
         # composing runs no task: Hydra's check of a group override's value (`sim=5`) is the plain one
         raise ConfigError(group_value_line(list(overrides), str(exc).strip().splitlines()[0])) from exc
+
+
+def composed(overrides: list[str], config_name: str = "config") -> DictConfig:
+    """The config of ``overrides`` as a command sees it: a composition error is one :class:`ConfigError`
+    naming the override (:func:`config_error`), and a top-level key no config defines is refused
+    (``+t_end=5``; ``pipeline.setup.config.check_root_keys``), as on the command line."""
+    with config_error(overrides):
+        cfg = _config.compose(overrides, config_name=config_name)
+    _config.check_root_keys(cfg, config_name)
+    return cfg
