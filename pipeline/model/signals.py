@@ -64,8 +64,7 @@ class Signal:
     def n_breakpoints(self, t_end: float) -> float:
         """How many :meth:`breakpoints` over ``[0, t_end]`` (a float: counted, never listed)."""
         if self.kind == "square":
-            n = (t_end - self.t0) / (0.5 * self.period)  # inf when it overflows: refused by sim.limits
-            return max(float(math.ceil(n)) if math.isfinite(n) else n, 0.0) + 1.0
+            return max(ceil_count((t_end - self.t0) / (0.5 * self.period)), 0.0) + 1.0
         return float(len(self.breakpoints(t_end)))
 
     def integral(self, t_end: float) -> float:
@@ -73,6 +72,12 @@ class Signal:
         if self.kind == "impulse" and t_end >= self.t0:
             return self.area * min(1.0, (t_end - self.t0) / self.width)
         raise NotImplementedError(self.kind)
+
+
+def ceil_count(x: float) -> float:
+    """``ceil`` of a count of pieces that may have overflowed to inf (``sim.t_end=1e308``): inf stays
+    inf, to be refused by the ``sim.limits`` it exceeds (``math.ceil(inf)`` raises)."""
+    return float(math.ceil(x)) if math.isfinite(x) else x
 
 
 def signal_from_config(cfg: Mapping[str, Any] | None, key: str) -> Signal:

@@ -18,7 +18,7 @@ from pipeline.core.validation import ConfigError, checked, choice, flag, mapping
 from pipeline.model.actuators import build_actuator
 from pipeline.model.controllers import build_controller
 from pipeline.model.plants import build_model, build_sim_plant
-from pipeline.model.signals import Signal, noise_from_config, signal_from_config
+from pipeline.model.signals import Signal, ceil_count, noise_from_config, signal_from_config
 from pipeline.setup import config as _config  # noqa: F401  (registers the ${deg:} resolver)
 from pipeline.sim.metrics import compute_metrics
 from pipeline.sim.metrics import settings as metric_settings
@@ -84,20 +84,14 @@ def limits(sim: Mapping[str, Any]) -> dict[str, float]:
     return out
 
 
-def _ceil(x: float) -> float:
-    """``ceil`` of a count that may have overflowed to inf (``sim.t_end=1e308``): inf stays inf,
-    to be refused by the limit it exceeds (``math.ceil(inf)`` raises)."""
-    return float(math.ceil(x)) if math.isfinite(x) else x
-
-
 def _count_pieces(t_end: float, signals: dict[str, Signal], noise_ts: dict[str, float],
                   controller_ts: float | None) -> list[tuple[str, float]]:
     """``(key, held pieces it asks for)`` over ``[0, t_end]``, largest first: what
     :meth:`pipeline.sim.simulate.ClosedLoop.breakpoints` would list (an upper bound)."""
     out = [(f"{key}.period", sig.n_breakpoints(t_end)) for key, sig in signals.items()]
-    out += [(f"{key}.sample_time", _ceil(t_end / ts) + 1.0) for key, ts in noise_ts.items()]
+    out += [(f"{key}.sample_time", ceil_count(t_end / ts) + 1.0) for key, ts in noise_ts.items()]
     if controller_ts:
-        out.append(("controller.sample_time", _ceil(t_end / controller_ts) + 1.0))
+        out.append(("controller.sample_time", ceil_count(t_end / controller_ts) + 1.0))
     return sorted(out, key=lambda kv: -kv[1])
 
 
