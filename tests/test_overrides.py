@@ -39,7 +39,7 @@ PROBES = {
     "sim.atol": 1e-5, "sim.method": "RK23", "sim.fall_angle_deg": 1.0, "sim.engine": "scipy",
     "sim.batch_engine": "numpy", "plant.model": None, "plant.linear_model": None, "controller.linear_model": None,
     "controller.sample_time": 0.004, "controller.discretization": "dlqr", "controller.variant": "4.18",
-    "actuator.v_max": 5.0, "actuator.variant": "mine", "actuator.source": "mine",
+    "actuator.v_max": 5.0, "actuator.variant": "mine", "actuator.source": "mine", "actuator.force_limit": 1.0,
     "plant.perturbation.fraction": 0.02, "plant.perturbation.seed": 1, "plant.perturbation.params": "[M]",
 }
 OTHER = {"nonlinear": "linear", "linear": "nonlinear", "printed": "recomputed", "recomputed": "printed"}

@@ -62,7 +62,8 @@ class Actuator:
         return {"name": self.name}
 
     def compiled_form(self, n_inputs: int) -> tuple[str, tuple] | None:
-        """``(kind, parameters)`` for the compiled engines, which carry the kinds ``ideal``, ``pwm``
+        """``(kind, parameters)`` for the compiled engines, which carry the kinds ``ideal`` (force limit,
+        inf: none), ``pwm``
         (v_max, limit, mu, Vb, Vo) and ``dc_motor`` (:attr:`DCMotorLQR.drive_coefficients`, one input);
         None: no compiled form."""
         return None
@@ -72,26 +73,47 @@ class Actuator:
         return None
 
 
+def force_clip(u, limit):
+    """The command ``u`` clipped to ``+/- limit`` (``inf``: unchanged, also inf and NaN, bit for bit)."""
+    return np.minimum(np.maximum(u, -limit), limit)
+
+
 class Ideal(Actuator):
+    """``actuator=ideal``: the command reaches the plant unchanged, or clipped to ``+/- force_limit``
+    on each input (in the input's unit: N for the cart's ``F``); with a limit the applied input is
+    reported as ``<input>_applied``."""
+
     name = "ideal"
     _none = np.zeros(0)
 
+    def __init__(self, force_limit: float | None = None, input_names: tuple[str, ...] = ()):
+        self.force_limit = force_limit
+        if force_limit is not None:
+            self.output_names = tuple(f"{n}_applied" for n in input_names)
+
     def apply(self, t, xa, u_cmd, x):
-        return u_cmd, self._none, ()
+        if self.force_limit is None:
+            return u_cmd, self._none, ()
+        u = force_clip(np.asarray(u_cmd, dtype=float), self.force_limit)
+        return u, self._none, u  # the applied inputs are also the reported outputs
+
+    def describe(self):
+        return {"name": self.name, "force_limit": self.force_limit}
 
     def compiled_form(self, n_inputs):
-        return "ideal", ()
+        return "ideal", (math.inf if self.force_limit is None else float(self.force_limit),)
 
 
 Builder = Callable[[Mapping[str, Any], Plant], Actuator]
 
 
 def _ideal(cfg, model):
-    unknown = set(map(str, cfg)) - {"name"}
+    unknown = set(map(str, cfg)) - {"name", "force_limit"}
     if unknown:  # +actuator.v_max=5 on the ideal force would be ignored
         raise ConfigError(f"actuator has unknown key(s) for actuator.name=ideal: {', '.join(sorted(unknown))} "
-                          f"(it reads none; a motor is actuator=dc_motor_lqr)")
-    return Ideal()
+                          f"(it reads force_limit; a motor is actuator=dc_motor_lqr)")
+    limit = setting(cfg, "force_limit", "actuator")  # conf/actuator/ideal.yaml
+    return Ideal(None if limit is None else checked("actuator.force_limit", limit, "positive"), model.input_names)
 
 
 ACTUATORS: dict[str, Builder] = {"ideal": _ideal}

@@ -54,6 +54,7 @@ MODEL_FUNCTIONS = {
     "two_wheel.state_derivative": tw.state_derivative,
     "two_wheel.pwm_voltage": tw.pwm_voltage,
     "actuators.pwm_duty": act.pwm_duty,
+    "actuators.force_clip": act.force_clip,
     "actuators.motor_lqr_voltage": act.motor_lqr_voltage,
     "actuators.motor_drive": act.motor_drive,
 }
@@ -133,6 +134,7 @@ _tw_h = COMPILED["two_wheel.h_terms"]
 _tw_deriv = COMPILED["two_wheel.state_derivative"]
 _pwm_voltage = COMPILED["two_wheel.pwm_voltage"]
 _pwm_duty = COMPILED["actuators.pwm_duty"]
+_force_clip = COMPILED["actuators.force_clip"]
 _motor_drive = COMPILED["actuators.motor_drive"]
 _motor_voltage = COMPILED["actuators.motor_lqr_voltage"]
 
@@ -171,7 +173,7 @@ def pack(s) -> tuple:
         raise Unsupported(f"actuator {a.name}")
     kind_a = ACTUATORS[form[0]]
     ap = np.array(form[1], dtype=float) if len(form[1]) else np.zeros(1)
-    n_extra = {ACT_IDEAL: 0, ACT_PWM: m, ACT_MOTOR: 3}[kind_a]
+    n_extra = len(a.output_names)
     law = law_of(c)
     if m > MAX_INPUTS:
         raise Unsupported(f"plant {plant.name} with {m} inputs (a compiled law commands {MAX_INPUTS})")
@@ -250,7 +252,9 @@ def _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra):
     ka = ints[I_ACT]
     if ka == ACT_IDEAL:
         for i in range(m):
-            u_app[i] = u_cmd[i]
+            u_app[i] = _force_clip(u_cmd[i], ap[0])
+        for i in range(ints[I_NEXTRA]):  # with a limit: the applied inputs
+            extra[i] = u_app[i]
     elif ka == ACT_PWM:
         for i in range(m):
             u_app[i] = _pwm_voltage(_pwm_duty(u_cmd[i], ap[0], ap[1] != 0.0), ap[2], ap[3], ap[4])

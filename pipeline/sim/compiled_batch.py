@@ -51,6 +51,7 @@ _tw_h = INLINED["two_wheel.h_terms"]
 _tw_deriv = INLINED["two_wheel.state_derivative"]
 _pwm_voltage = INLINED["two_wheel.pwm_voltage"]
 _pwm_duty = INLINED["actuators.pwm_duty"]
+_force_clip = INLINED["actuators.force_clip"]
 _motor_drive = INLINED["actuators.motor_drive"]
 _motor_voltage = INLINED["actuators.motor_lqr_voltage"]
 
@@ -110,8 +111,8 @@ def _rhs(z, off, r, u_in, held, uh, kd, P, AP, C):
         va = _motor_voltage(z[4], omega, z[5], AP[1], AP[2], AP[3], AP[4])
         f0, a0, a1 = _motor_drive(omega, z[5], va, u0, AP[0], AP[5], AP[6], AP[7], AP[8])
         f1 = 0.0
-    else:
-        f0, f1 = u0, u1
+    else:  # ideal: AP[0] its force limit (inf: none)
+        f0, f1 = _force_clip(u0, AP[0]), _force_clip(u1, AP[0])
     if cart:
         d0, d1, d2, d3 = _cp_deriv(z[1], z[3], f2, g2, f4, g4, f0)
     else:
