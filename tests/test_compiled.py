@@ -99,8 +99,45 @@ BUILTIN_LAWS = ("lqr", "io_linearization", "io_lyapunov", "none")
 
 
 def _laws():
-    return {c: compiled.law_of(build_setup(compose("fig11_release_10deg", [f"controller={c}"])).setup.controller)
-            for c in BUILTIN_LAWS}
+    return {c: law for c, (law, _, _) in _parts().items()}
+
+
+@functools.cache
+def _law_setup(c):
+    return build_setup(compose("fig11_release_10deg", [f"controller={c}"])).setup
+
+
+@functools.cache
+def _parts():
+    """Per built-in law, the compiled parts of Fig. 11's loop (cart-pendulum, ideal actuator) under it."""
+    return {c: compiled.parts(_law_setup(c)) for c in BUILTIN_LAWS}
+
+
+#: a loop per built-in plant and actuator (the cart's ideal actuator is _parts' own)
+LOOPS = {"two_wheel+pwm": ("tw_balance_tilt5",), "linear": ("fig06_lqr_linear_theta5",),
+         "motor": ("fig09_step_reference", "actuator=dc_motor_lqr")}
+
+
+@functools.cache
+def _loop_setup(name):
+    scenario, *more = LOOPS[name]
+    return build_setup(compose(scenario, more)).setup
+
+
+def _loop_parts(name):
+    return compiled.parts(_loop_setup(name))
+
+
+def _kd(name):
+    """The batch kernel's sizes of a case of _parts (a law's name) or LOOPS: those its runs take."""
+    from pipeline.sim import compiled_batch
+
+    return compiled_batch.pack_kinds(_loop_setup(name) if name in LOOPS else _law_setup(name))
+
+
+def _fns(found):
+    law, plant, actuator = found
+    return law.output, law.margin, law.update, plant.derivative, actuator.apply
 
 
 def test_the_cache_directory_is_keyed_on_every_file_the_machine_code_holds(tmp_path, monkeypatch):
@@ -112,23 +149,28 @@ def test_the_cache_directory_is_keyed_on_every_file_the_machine_code_holds(tmp_p
 
     sources = set(compiled.SOURCES)
     dispatchers = [d for m in (compiled, compiled_batch, batch_reference) for d in _jitted(m)]
-    assert len(dispatchers) > 20
+    assert len(dispatchers) > 15  # the engines' own helpers and the reference kernel's model functions
     for d in dispatchers:
         assert Path(inspect.getsourcefile(d.py_func)).resolve() in sources, d.py_func.__qualname__
     keys = set()
-    for name, law in _laws().items():
-        key = kernels.tree_key(law.output, law.margin, law.update)
+    cases = {**_parts(), **{name: _loop_parts(name) for name in LOOPS}}
+    for name, found in cases.items():
+        key = kernels.tree_key(*_fns(found))
         keys.add(key)
-        for kernel in (*compiled.kernels_for(law), *compiled_batch.kernels_for(law)):
+        for kernel in (*compiled.kernels_for(*found), compiled_batch.kernels_for(*found, _kd(name))):
             assert kernel.py_func.__qualname__.split("__")[1].startswith(key), (name, kernel.py_func.__qualname__)
-            for callee in ("LAW", "MARGIN", "UPDATE"):  # the law's functions, compiled under the same key
+            for callee in ("LAW", "MARGIN", "UPDATE", "DERIV", "APPLY"):  # compiled under the same key
                 f = kernel.py_func.__globals__[callee]
                 assert key in f.py_func.__qualname__ or f.py_func.__name__.startswith("_no_"), (name, callee)
-    assert len(keys) == len(BUILTIN_LAWS)  # one kernel per law, none shared
-    assert Path(cp.__file__).resolve() in sources and Path(fl.__file__).resolve() in sources
-    for fn in compiled.MODEL_FUNCTIONS.values():  # and any Python function a model function calls
-        for name in fn.__code__.co_names:
-            used = fn.__globals__.get(name)
+        # the key covers the files of everything the plant's and actuator's functions call
+        for fn in _fns(found)[3:]:
+            files = {Path(inspect.getsourcefile(f)).resolve() for f in kernels._tree(fn)}
+            assert Path(inspect.getsourcefile(fn)).resolve() in files and len(files) >= 1
+    assert len(keys) == len(cases)  # one kernel per law, plant and actuator, none shared
+    assert Path(cp.__file__).resolve() in sources and Path(fl.__file__).resolve() in sources  # the reference's
+    for fn in (batch_reference._affine, batch_reference._lyap):
+        for name in fn.py_func.__code__.co_names:  # and any Python function the reference's model functions call
+            used = fn.py_func.__globals__.get(name)
             if inspect.isfunction(used) or isinstance(used, Dispatcher):
                 assert Path(inspect.getsourcefile(getattr(used, "py_func", used))).resolve() in sources, name
     assert compiled.CACHE_DIR.name == compiled.source_key()
@@ -166,9 +208,9 @@ def test_a_damaged_cache_entry_is_compiled_again(tmp_path):
     shutil.copytree(compiled.CACHE_DIR, copy, ignore=shutil.ignore_patterns("*.lock"))
     from pipeline.sim.kernels import tree_key
 
-    law = compiled.law_of(build_setup(compose("fig09_step_reference")).setup.controller)
-    # the cheapest of the engine's two kernels, for that run's law
-    (entry,) = copy.glob(f"sim_*/compiled._row_signals__{tree_key(law.output, law.margin, law.update)}-*.nbc")
+    found = compiled.parts(build_setup(compose("fig09_step_reference")).setup)
+    # the cheapest of the engine's two kernels, for that run's law, plant and actuator
+    (entry,) = copy.glob(f"sim_*/compiled._row_signals__{tree_key(*_fns(found))}-*.nbc")
     size = entry.stat().st_size
     entry.write_bytes(entry.read_bytes()[:1000])
     done = subprocess.run([sys.executable, "-c", RUN_ONE], capture_output=True, text=True, timeout=300,
@@ -189,11 +231,28 @@ def test_a_damaged_cache_entry_is_compiled_again(tmp_path):
 
 def test_compiled_code_is_the_model_functions():
     """One definition per equation: the engine compiles the model modules' own functions."""
+    from pipeline.model.plants import base as plants_base
+    from pipeline.sim import compiled_batch
+
     modules = {"cart_pendulum": cp, "two_wheel": tw, "actuators": act}
-    for key, fn in compiled.MODEL_FUNCTIONS.items():
-        mod, name = key.split(".")
-        assert getattr(modules[mod], name) is fn
-        assert compiled.COMPILED[key].py_func is fn
+    expect = {"cart_pendulum": (cp.derivative, act.ideal_apply), "two_wheel+pwm": (tw.derivative, act.pwm_apply),
+              "linear": (plants_base.linear_derivative4, act.ideal_apply), "motor": (cp.derivative, act.motor_apply)}
+    for name, (deriv, apply) in expect.items():
+        found = _loop_parts(name) if name in LOOPS else _parts()["lqr"]
+        integrate, _ = compiled.kernels_for(*found)
+        kernel = compiled_batch.kernels_for(*found, _kd(name if name in LOOPS else "lqr"))
+        for k in (integrate, kernel):
+            g = k.py_func.__globals__
+            if "DERIV" not in g:  # the batch kernel: its run function holds them
+                g = g["_run"].py_func.__globals__
+            assert g["DERIV"].py_func.__code__ is deriv.__code__, name
+            assert g["APPLY"].py_func.__code__ is apply.__code__, name
+    # the plant's and actuator's functions call the equations' own functions by name
+    assert {"affine_terms", "state_derivative"} <= set(cp.derivative.__code__.co_names)
+    assert {"h_terms", "state_derivative"} <= set(tw.derivative.__code__.co_names)
+    assert {"motor_lqr_voltage", "motor_drive"} <= set(act.motor_apply.__code__.co_names)
+    assert {"pwm_voltage", "pwm_duty"} <= set(act.pwm_apply.__code__.co_names)
+    assert "force_clip" in act.ideal_apply.__code__.co_names
     # and the classes (the scipy path) call them: a changed function changes both paths
     src = {m: inspect.getsource(mod) for m, mod in modules.items()}
     assert "affine_terms(s, c, x[1], x[3]" in src["cart_pendulum"]
@@ -201,19 +260,18 @@ def test_compiled_code_is_the_model_functions():
     assert "motor_drive(omega, xa[1], va" in src["actuators"]
     assert "lyapunov_term(y[0] - r" in inspect.getsource(fl)
     # the controllers' laws: the engines compile the laws' own code, and the functions they call
-    for name, law in _laws().items():
-        integrate, _ = compiled.kernels_for(law)
-        assert integrate.py_func.__globals__["LAW"].py_func.__code__ is law.output.__code__, name
+    for name, found in _parts().items():
+        integrate, _ = compiled.kernels_for(*found)
+        assert integrate.py_func.__globals__["LAW"].py_func.__code__ is found[0].output.__code__, name
     fl_law = _laws()["io_lyapunov"].output
     assert fl_law is fl.lyapunov_law and "affine_terms" in fl_law.__code__.co_names
-    (made,) = [k for k in compiled.kernels_for(_laws()["io_lyapunov"])[:1]]
-    assert made.py_func.__globals__["LAW"].py_func.__globals__["affine_terms"].py_func.__code__ \
-        is cp.affine_terms.__code__
-    # the batch kernel and make bench's reference kernel compile the same objects
-    from pipeline.sim import batch_reference, compiled_batch
+    made, _ = compiled.kernels_for(*_parts()["io_lyapunov"])
+    for callee in ("LAW", "DERIV"):  # the law and the plant call the same affine_terms (4.4)
+        assert made.py_func.__globals__[callee].py_func.__globals__["affine_terms"].py_func.__code__ \
+            is cp.affine_terms.__code__
+    # make bench's reference kernel compiles the same objects
+    from pipeline.sim import batch_reference
 
-    for key, fn in compiled_batch.INLINED.items():
-        assert fn.py_func is compiled.MODEL_FUNCTIONS[key]
     assert batch_reference._affine.py_func is cp.affine_terms and batch_reference._lyap.py_func is fl.lyapunov_term
     # no equation typed a second time in the engines
     for engine in map(inspect.getsource, (compiled, compiled_batch, batch_reference)):
@@ -222,8 +280,10 @@ def test_compiled_code_is_the_model_functions():
 
 
 def test_the_engines_name_no_model_class():
-    """The engines are generic over the controllers' protocol (CompiledLaw) and the plants' and
-    actuators' compiled_form: no class of pipeline/model/ appears in them."""
+    """The engines are generic over the protocols of the controllers (CompiledLaw), plants
+    (CompiledPlant) and actuators (CompiledActuator): no class of pipeline/model/ appears in them,
+    they import no model module and have no kind codes."""
+    import ast
     import re
 
     from pipeline import model
@@ -233,10 +293,15 @@ def test_the_engines_name_no_model_class():
     for path in Path(model.__file__).parent.rglob("*.py"):
         names |= set(re.findall(r"^class (\w+)", path.read_text(), re.M))
     assert {"LQR", "ServoLQR", "OpenLoop", "IOLyapunov", "CartPendulum", "DCMotorLQR"} <= names
-    names -= {"CompiledLaw", "Controller", "Plant", "Actuator"}  # the protocol and its base classes
+    names -= {"CompiledLaw", "CompiledPlant", "CompiledActuator", "Controller", "Plant", "Actuator"}  # the protocols
     for module in (compiled, compiled_batch, kernels):
-        words = set(re.findall(r"\w+", inspect.getsource(module)))
+        source = inspect.getsource(module)
+        words = set(re.findall(r"\w+", source))
         assert not (names & words), (module.__name__, sorted(names & words))
+        imported = {n.module for n in ast.walk(ast.parse(source)) if isinstance(n, ast.ImportFrom)} | {
+            a.name for n in ast.walk(ast.parse(source)) if isinstance(n, ast.Import) for a in n.names}
+        assert not {m for m in imported if m and m.startswith("pipeline.model")}, module.__name__
+        assert not re.search(r"\b(PLANT|ACT)_[A-Z]+\b", source), module.__name__  # no kind codes
 
 
 def test_fallback_to_scipy_is_recorded():
@@ -357,6 +422,9 @@ def _kind_case(name):
     if name == "noise":  # measurement noise, one realization per run
         s = build_setup(compose("fig13_noise_x_theta_square", ["sim.t_end=4"])).setup
         return s, Runs(np.tile(s.x0, (3, 1)), noise_seeds={"x": [23341, 5, 6], "theta": [23342, 7, 8]}), 0.005
+    if name == "linear":  # the printed linear model (4.1) under its LQR
+        s = build_setup(compose("fig06_lqr_linear_theta5", ["sim.t_end=3"])).setup
+        return s, Runs(np.tile(s.x0, (3, 1)) * np.array([[1.0], [3.0], [-6.0]])), 0.005
     if name == "params":  # the true plant perturbed per run, the controller nominal
         built = build_setup(compose("fig11_release_10deg", ["sim.t_end=5"]))
         pert = perturbation({"name": "cart_pendulum", "perturbation": {"fraction": 0.2, "seed": 0}})
@@ -370,7 +438,8 @@ def _kind_case(name):
     return s, Runs(x0), 0.005
 
 
-@pytest.mark.parametrize("name", ["tw_balance_tilt5", "tw_balance_tilt5_zoh", "motor", "noise", "params", "io_edge"])
+@pytest.mark.parametrize("name", ["tw_balance_tilt5", "tw_balance_tilt5_zoh", "motor", "noise", "params", "io_edge",
+                                  "linear"])
 def test_batch_engines_agree_on_every_kind(name):
     """Every plant, actuator and controller kind of the compiled batch kernel (and per-run noise
     and plant parameters): the numpy batch's outcomes run by run, states and event times to rounding."""
@@ -396,24 +465,24 @@ def test_batch_engines_agree_on_every_kind(name):
     assert c.run_steps == q.run_steps
 
 
-@pytest.mark.parametrize("name", ["noise", "params", "io_edge"])
-def test_cart_kernel_is_the_every_kind_kernel(name, monkeypatch):
-    """The cart-pendulum specialisation (the plant's and actuator's kind codes compile-time
-    constants; for io_edge's (4.7) on its own model, also the model terms shared with the plant)
-    gives what the every-kind kernel gives, bit for bit: it is the same function compiled again,
-    not a second copy of the step."""
+def test_the_shared_terms_kernel_is_the_plain_kernel(monkeypatch):
+    """For io_edge's (4.7) on its own model, the kernel that hands the law the plant's own numbers
+    (the model terms shared with the plant, computed once) gives what the kernel that evaluates
+    both gives, bit for bit: it is the same function compiled again, not a second copy of the step."""
     from pipeline.sim import compiled_batch
     from pipeline.sim.batch import simulate_batch
 
-    s, runs, dt = _kind_case(name)
-    every, cart = compiled_batch.kernels_for(compiled.law_of(s.controller))
-    assert cart.py_func.__code__ is every.py_func.__code__ is compiled_batch._batch.__code__
-    run_every, run_cart = (k.py_func.__globals__["_run"] for k in (every, cart))
-    assert run_every.py_func.__code__ is run_cart.py_func.__code__ is compiled_batch._run.__code__
-    assert (run_every.py_func.__globals__["FIXED"], run_cart.py_func.__globals__["FIXED"]) == (False, True)
-    assert all(compiled_batch.pack_kinds(s)[k] == compiled_batch.CART_KINDS[k] for k in compiled_batch.FIXED_KINDS)
-    c = simulate_batch(s, runs, dt, record=True, engine="compiled")
-    monkeypatch.setattr(compiled_batch, "kernels_for", lambda law, shared_terms=0: (every, every))
+    s, runs, dt = _kind_case("io_edge")
+    found = compiled.parts(s)
+    kd = compiled_batch.pack_kinds(s)
+    shared, plain = (compiled_batch.kernels_for(*found, kd, flag) for flag in (True, False))
+    assert shared is not plain and shared.py_func.__code__ is plain.py_func.__code__ is compiled_batch._batch.__code__
+    run_shared, run_plain = (k.py_func.__globals__["_run"] for k in (shared, plain))
+    assert run_shared.py_func.__code__ is run_plain.py_func.__code__ is compiled_batch._run.__code__
+    assert (run_shared.py_func.__globals__["SHARED"], run_plain.py_func.__globals__["SHARED"]) == (True, False)
+    c = simulate_batch(s, runs, dt, record=True, engine="compiled")  # takes the shared kernel
+    original = compiled_batch.kernels_for
+    monkeypatch.setattr(compiled_batch, "kernels_for", lambda *args: original(*args[:4], False))
     g = simulate_batch(s, runs, dt, record=True, engine="compiled")
     assert list(c.outcome) == list(g.outcome)
     for a, b in ((c.z_final, g.z_final), (c.t_event, g.t_event), (c.peak_abs_angle, g.peak_abs_angle), (c.rec, g.rec)):

@@ -58,9 +58,9 @@ def test_the_batch_engines_clip_alike():
 def test_no_limit_is_the_identity_bit_for_bit():
     """``force_limit: null`` clips to +/- inf in the compiled engines: every float, signed zeros,
     infinities and NaN come through unchanged; the scipy path hands the command on as it is."""
-    from pipeline.sim import compiled
+    import numba
 
-    clip = compiled.COMPILED["actuators.force_clip"]
+    clip = numba.njit(act.force_clip)
     rng = np.random.default_rng(0)
     values = np.concatenate((rng.standard_normal(1000) * 10.0 ** rng.integers(-300, 300, 1000),
                              [0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, -5e-324, 1.7976931348623157e308]))

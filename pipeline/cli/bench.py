@@ -415,7 +415,7 @@ REPORTED = (
     ("compile_single_cpu_seconds", "compiling the single-run engine from an empty cache, fresh process, CPU time",
      "s"),
     ("compile_batch_cpu_seconds", "the same, the cart batch kernel", "s"),
-    ("compile_batch_generic_cpu_seconds", "the same, the every-kind batch kernel", "s"),
+    ("compile_batch_generic_cpu_seconds", "the same, the two-wheel batch kernel", "s"),
     ("compile_reference_cpu_seconds", "the same, `make bench`'s reference kernel", "s"),
     ("compile_all_cpu_seconds", "the four together: what a fresh clone's first report and tests share once "
      "(imports of four processes included)", "s"),

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -34,6 +34,29 @@ from pipeline.model.plants import checked_model
 from pipeline.model.plants.base import LinearPlant, Plant
 from pipeline.model.plants.dc_motor import DCMotor, DCMotorParams, torque_integrator_system, torque_output
 from pipeline.model.plants.two_wheel import pwm_voltage
+
+
+@dataclass(frozen=True)
+class CompiledActuator:
+    """An actuator as the compiled engines run it (docs/extending.md), like a controller's
+    :class:`~pipeline.model.controllers.base.CompiledLaw` and a plant's
+    :class:`~pipeline.model.plants.base.CompiledPlant`.
+
+    - ``apply(x, xa0, xa1, u0, u1, p) -> (f0, f1, dxa0, dxa1, out0, out1, out2)``: the inputs applied
+      to the plant (``f1 = 0.0`` for a one-input plant), the derivatives of the actuator's own states,
+      and the values of its ``output_names`` (as many as it has, the rest 0.0). ``x``: the plant state
+      in its first entries (indexable), ``xa0, xa1``: the actuator's states (0.0 where it has none),
+      ``u0, u1``: the command (``u1 = 0.0`` for one input), ``p``: :attr:`params` as a tuple. A plain
+      module-level Python function of floats, compiled with numba like a law.
+    - ``params``: its numbers, flat; ``n_states``: 0, 1 or 2.
+    """
+
+    apply: Callable
+    params: tuple[float, ...]
+    n_states: int = 0
+
+    def __post_init__(self):
+        object.__setattr__(self, "params", tuple(float(v) for v in self.params))
 
 
 class Actuator:
@@ -61,11 +84,10 @@ class Actuator:
     def describe(self) -> dict:
         return {"name": self.name}
 
-    def compiled_form(self, n_inputs: int) -> tuple[str, tuple] | None:
-        """``(kind, parameters)`` for the compiled engines, which carry the kinds ``ideal`` (force limit,
-        inf: none), ``pwm``
-        (v_max, limit, mu, Vb, Vo) and ``dc_motor`` (:attr:`DCMotorLQR.drive_coefficients`, one input);
-        None: no compiled form."""
+    def compiled_actuator(self, n_inputs: int) -> CompiledActuator | None:
+        """The actuator for the compiled engines (:class:`CompiledActuator`) driving a plant of
+        ``n_inputs`` inputs; None: it has none, and its runs are integrated by scipy (single runs) or
+        the numpy batch, with a note saying so."""
         return None
 
     def linearization(self) -> dict | None:
@@ -100,8 +122,14 @@ class Ideal(Actuator):
     def describe(self):
         return {"name": self.name, "force_limit": self.force_limit}
 
-    def compiled_form(self, n_inputs):
-        return "ideal", (math.inf if self.force_limit is None else float(self.force_limit),)
+    def compiled_actuator(self, n_inputs):
+        return CompiledActuator(ideal_apply, (math.inf if self.force_limit is None else self.force_limit,))
+
+
+def ideal_apply(x, xa0, xa1, u0, u1, p):
+    """The ideal actuator's :class:`CompiledActuator` form: the command clipped to ``+/- p[0]``."""
+    f0, f1 = force_clip(u0, p[0]), force_clip(u1, p[0])
+    return f0, f1, 0.0, 0.0, f0, f1, 0.0
 
 
 Builder = Callable[[Mapping[str, Any], Plant], Actuator]
@@ -170,8 +198,16 @@ class PWMDriver(Actuator):
         return {"name": self.name, "mu": self.mu, "Vb": self.Vb, "Vo": self.Vo, "limit": self.limit,
                 "v_max": self.v_max}
 
-    def compiled_form(self, n_inputs):
-        return "pwm", (self.v_max, float(self.limit), self.mu, self.Vb, self.Vo)
+    def compiled_actuator(self, n_inputs):
+        return CompiledActuator(pwm_apply, (self.v_max, float(self.limit), self.mu, self.Vb, self.Vo))
+
+
+def pwm_apply(x, xa0, xa1, u0, u1, p):
+    """The PWM driver's :class:`CompiledActuator` form, ``p = (v_max, limit, mu, Vb, Vo)``: (7) of each
+    command's duty."""
+    f0 = pwm_voltage(pwm_duty(u0, p[0], p[1] != 0.0), p[2], p[3], p[4])
+    f1 = pwm_voltage(pwm_duty(u1, p[0], p[1] != 0.0), p[2], p[3], p[4])
+    return f0, f1, 0.0, 0.0, f0, f1, 0.0
 
 
 @register("pwm_driver")
@@ -216,6 +252,15 @@ def motor_drive(omega, ia, va, f_cmd, n, a_omega, a_ia, b_va, Kt):
     dia = a_omega * omega + a_ia * ia + b_va * va   # (3.35); omega is the cart's
     tau = Kt * ia
     return n * tau, tau - f_cmd / n, dia
+
+
+def motor_apply(x, xa0, xa1, u0, u1, p):
+    """The motor LQR's :class:`CompiledActuator` form, ``p = (speed state's index,``
+    :attr:`DCMotorLQR.drive_coefficients` ``)``: state ``(z, ia)``, outputs ``(Va, ia, F_delivered)``."""
+    omega = p[1] * x[int(p[0])]
+    va = motor_lqr_voltage(xa0, omega, xa1, p[2], p[3], p[4], p[5])
+    force, dz, dia = motor_drive(omega, xa1, va, u0, p[1], p[6], p[7], p[8], p[9])
+    return force, 0.0, dz, dia, va, xa1, force
 
 
 class DCMotorLQR(Actuator):
@@ -265,8 +310,10 @@ class DCMotorLQR(Actuator):
         and :func:`motor_drive` take after the state (from ``_k``, so a refreshed gain counts)."""
         return (self.n, *self._k, math.inf if self.v_max is None else float(self.v_max), *self._row)
 
-    def compiled_form(self, n_inputs):
-        return ("dc_motor", self.drive_coefficients) if n_inputs == 1 else None
+    def compiled_actuator(self, n_inputs):
+        if n_inputs != 1:
+            return None
+        return CompiledActuator(motor_apply, (self.speed_index, *self.drive_coefficients), 2)
 
     def plant_for(self, plant: Plant) -> Plant:
         if not self.reflect_inertia:

@@ -26,16 +26,14 @@ def single() -> None:
         run(compose([f"scenario={scenario}", *more, "sim.t_end=0.1", "sim.engine=compiled"]))
 
 
-def _batch(scenario: str, cart: bool, *more: str) -> None:
+def _batch(scenario: str, *more: str) -> None:
     """Two starts of ``scenario`` through the compiled batch kernel, recorded and not (two
-    specialisations); ``cart``: the loop the cart kernel takes (``compiled_batch.CART_KINDS``)."""
+    specialisations)."""
     from pipeline.sim import compiled_batch  # numba: only when a warm-up runs
 
     s = build_setup(compose([f"scenario={scenario}", *more, "sim.t_end=0.1"])).setup
     runs = Runs(np.array([s.x0, s.x0]))
-    kd = compiled_batch.pack_kinds(s)
-    if compiled_batch.batch_supports(s, runs) is not None or cart != all(
-            kd[k] == compiled_batch.CART_KINDS[k] for k in compiled_batch.FIXED_KINDS):
+    if compiled_batch.batch_supports(s, runs) is not None:
         raise RuntimeError(f"warm-up {scenario} no longer reaches the kernel it stands for")
     for record in (False, True):
         simulate_batch(s, runs, record=record, engine="compiled")
@@ -44,12 +42,12 @@ def _batch(scenario: str, cart: bool, *more: str) -> None:
 def batch() -> None:
     """The cart-pendulum's batch kernel of each cart law (every cart ROA and Monte Carlo)."""
     for scenario, *more in CART_LAWS:
-        _batch(scenario, True, *more)
+        _batch(scenario, *more)
 
 
 def batch_generic() -> None:
-    """The every-kind batch kernel of the servo LQR (the two-wheel loops)."""
-    _batch("tw_balance_tilt5", cart=False)
+    """The batch kernel of the two-wheel loop (servo LQR, PWM driver)."""
+    _batch("tw_balance_tilt5")
 
 
 def reference() -> None:

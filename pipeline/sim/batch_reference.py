@@ -86,10 +86,11 @@ def reference_batch(setup, x0: np.ndarray, dt: float, n_jobs: int) -> dict:
     """Integrate the starts ``x0`` (``(N, 4)``) of a cart-pendulum + ideal actuator + (4.19)
     ``setup`` with the reference kernel on ``n_jobs`` threads: wall and CPU seconds, run-steps
     and the outcome code of every run (``pipeline.sim.batch.EVENTS`` order)."""
-    ints, pp, _, _, _, cpar = compiled.pack(setup)
-    if (ints[compiled.I_PLANT], ints[compiled.I_ACT], setup.controller.name) != (
-            compiled.PLANT_CART, compiled.ACT_IDEAL, "io_lyapunov") or setup.noise:
+    law, plant, actuator = compiled.parts(setup)
+    if (plant.derivative, setup.actuator.name, setup.controller.name) != (cp.derivative, "ideal", "io_lyapunov") \
+            or actuator.params[0] != math.inf or setup.noise:
         raise ValueError("the reference kernel is the cart-pendulum under (4.19), ideal actuator, no noise")
+    pp, cpar = plant.params, law.params
     n_steps = batch_steps(setup.t_end, dt)
     rs = np.array([setup.reference((k + 0.5) * dt) for k in range(n_steps)], dtype=float)
     z0 = np.ascontiguousarray(x0, dtype=float)

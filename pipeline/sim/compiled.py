@@ -1,12 +1,11 @@
 """The compiled closed-loop engine (``sim.engine: compiled``): numba, cached on disk.
 
-The controller is the model's own: its :meth:`~pipeline.model.controllers.base.Controller.compiled_law`
-hands the engine plain functions and a flat parameter tuple, and the engine compiles one kernel per
-law (:mod:`pipeline.sim.kernels`), which calls it directly; it names no controller class. The plant
-and the actuator are packed into kind codes and flat float arrays (their ``compiled_form``,
-:func:`pack`), and the kernel evaluates each kind from the model's own module-level equation
-functions (``cart_pendulum.affine_terms``, ``two_wheel.state_derivative``, ``actuators.motor_drive``,
-...), compiled here with ``numba.njit`` -- no second copy; ``A x + B u`` uses the matrices the model built.
+The controller, the plant and the actuator are the model's own: each hands the engine plain functions
+and a flat parameter tuple (``compiled_law()``, ``compiled_plant()``, ``compiled_actuator()``: the
+protocols :class:`~pipeline.model.controllers.base.CompiledLaw`,
+:class:`~pipeline.model.plants.base.CompiledPlant`, :class:`~pipeline.model.actuators.CompiledActuator`),
+and the engine compiles one kernel per law, plant and actuator (:mod:`pipeline.sim.kernels`), which
+calls them directly. It imports no model module and names no model class.
 
 The machine code is cached on disk (``.cache/numba`` in the project, or ``$NUMBA_CACHE_DIR``): a
 fresh clone compiles each law's kernel once.
@@ -27,7 +26,6 @@ from __future__ import annotations
 import contextlib
 import functools
 import hashlib
-import inspect
 import math
 import os
 import sys
@@ -38,37 +36,17 @@ import numpy as np
 
 from pipeline.core.code_cache import default_base, safe_cache_dir
 from pipeline.core.patching import replaced
-from pipeline.model import actuators as act
-from pipeline.model.controllers import base as controllers
-from pipeline.model.controllers import feedback_linearization as fl
-from pipeline.model.controllers import lqr, servo_lqr
-from pipeline.model.plants import cart_pendulum as cp
-from pipeline.model.plants import two_wheel as tw
 from pipeline.sim.loop import BLOWUP, ClosedLoop, SimResult, frame, narrow_pulses
 
-#: the model functions the engine compiles: the model's own objects (tests check identity)
-MODEL_FUNCTIONS = {
-    "cart_pendulum.affine_terms": cp.affine_terms,
-    "cart_pendulum.state_derivative": cp.state_derivative,
-    "two_wheel.h_terms": tw.h_terms,
-    "two_wheel.state_derivative": tw.state_derivative,
-    "two_wheel.pwm_voltage": tw.pwm_voltage,
-    "actuators.pwm_duty": act.pwm_duty,
-    "actuators.force_clip": act.force_clip,
-    "actuators.motor_lqr_voltage": act.motor_lqr_voltage,
-    "actuators.motor_drive": act.motor_drive,
-}
-#: the modules of the built-in controllers' compiled laws (each law's kernel is also keyed on its own
-#: files, :func:`pipeline.sim.kernels.tree_key`; these are here so that the cache directory is too)
-LAW_MODULES = (controllers, lqr, servo_lqr, fl)
-
 _SIM = Path(__file__).resolve().parent
-#: every file whose code ends up in the engines' machine code: the kernel modules and the modules of
-#: the model functions they compile (tests/test_compiled.py checks that every jitted function's file is here)
+#: every file whose code ends up in the engines' machine code under numba's own names: the kernel
+#: modules, and the two model files whose functions make bench's reference kernel inlines
+#: (batch_reference; tests/test_compiled.py checks that every jitted function's file is here). The
+#: kernels of a law, plant and actuator are named after a digest of their own files instead
+#: (:func:`pipeline.sim.kernels.tree_key`).
 SOURCES = tuple(sorted({_SIM / "compiled.py", _SIM / "compiled_batch.py", _SIM / "batch_reference.py",
-                        _SIM / "kernels.py",
-                        *(Path(inspect.getsourcefile(f)).resolve() for f in MODEL_FUNCTIONS.values()),
-                        *(Path(inspect.getsourcefile(m)).resolve() for m in LAW_MODULES)}))
+                        _SIM / "kernels.py", _SIM.parent / "model" / "plants" / "cart_pendulum.py",
+                        _SIM.parent / "model" / "controllers" / "feedback_linearization.py"}))
 
 
 def source_key(files=SOURCES) -> str:
@@ -127,62 +105,43 @@ from pipeline.sim import kernels  # noqa: E402 - imports numba, after its cache 
 
 _jit = numba.njit(cache=True, error_model="numpy")  # float division: IEEE inf/NaN, no Python check
 
-COMPILED = {k: _jit(f) for k, f in MODEL_FUNCTIONS.items()}
-_cp_affine = COMPILED["cart_pendulum.affine_terms"]
-_cp_deriv = COMPILED["cart_pendulum.state_derivative"]
-_tw_h = COMPILED["two_wheel.h_terms"]
-_tw_deriv = COMPILED["two_wheel.state_derivative"]
-_pwm_voltage = COMPILED["two_wheel.pwm_voltage"]
-_pwm_duty = COMPILED["actuators.pwm_duty"]
-_force_clip = COMPILED["actuators.force_clip"]
-_motor_drive = COMPILED["actuators.motor_drive"]
-_motor_voltage = COMPILED["actuators.motor_lqr_voltage"]
-
-# kind codes of the plants and actuators (their compiled_form's kind)
-PLANT_CART, PLANT_TWO_WHEEL, PLANT_LINEAR = 0, 1, 2
-PLANTS = {"cart_pendulum": PLANT_CART, "two_wheel": PLANT_TWO_WHEEL, "linear": PLANT_LINEAR}
-ACT_IDEAL, ACT_PWM, ACT_MOTOR = 0, 1, 2
-ACTUATORS = {"ideal": ACT_IDEAL, "pwm": ACT_PWM, "dc_motor": ACT_MOTOR}
-# ints layout (I_SING: the law has a singularity margin)
-I_PLANT, I_ACT, I_SING, I_NP, I_NA, I_NC, I_M, I_ANGLE, I_SPEED, I_NEXTRA = range(10)
-#: the most plant inputs a compiled law commands (CompiledLaw.output's two values)
-MAX_INPUTS = 2
+# ints layout (I_SING: the law has a singularity margin; I_NEXTRA: the actuator's outputs)
+I_SING, I_NP, I_NA, I_NC, I_M, I_ANGLE, I_NEXTRA = range(7)
+#: the most plant inputs a compiled law commands (CompiledLaw.output's two values), the most actuator
+#: states and outputs a CompiledActuator has
+MAX_INPUTS, MAX_ACTUATOR_STATES, MAX_OUTPUTS = 2, 2, 3
 
 
 class Unsupported(Exception):
     """The setup has a part the compiled engine does not know: integrate it with scipy."""
 
 
-def pack(s) -> tuple:
-    """``(ints, pp, pA, pB, ap, cpar)`` of a :class:`~pipeline.sim.loop.Setup` (``cpar``: its
-    controller's law parameters), or :class:`Unsupported`."""
-    plant, a, c = s.plant, s.actuator, s.controller
-    n_p, m = plant.n_states, plant.n_inputs
-    pA, pB = np.zeros((1, 1)), np.zeros((1, 1))
-    pp = np.zeros(1)
-    form = plant.compiled_form()
-    if form is None or form[0] not in PLANTS:
-        raise Unsupported(f"plant {plant.name}")
-    kind_p = PLANTS[form[0]]
-    if kind_p == PLANT_LINEAR:
-        pA, pB = (np.ascontiguousarray(v, dtype=float) for v in form[1])
-    else:
-        pp = np.array(form[1], dtype=float)
-    form = a.compiled_form(m)
-    if form is None or form[0] not in ACTUATORS:
-        raise Unsupported(f"actuator {a.name}")
-    kind_a = ACTUATORS[form[0]]
-    ap = np.array(form[1], dtype=float) if len(form[1]) else np.zeros(1)
-    n_extra = len(a.output_names)
-    law = law_of(c)
+def parts(s) -> tuple:
+    """``(law, plant, actuator)``: the setup's :class:`~pipeline.model.controllers.base.CompiledLaw`,
+    :class:`~pipeline.model.plants.base.CompiledPlant` and :class:`~pipeline.model.actuators.CompiledActuator`,
+    or :class:`Unsupported` naming the part that has none."""
+    plant, a, m = s.plant, s.actuator, s.plant.n_inputs
     if m > MAX_INPUTS:
         raise Unsupported(f"plant {plant.name} with {m} inputs (a compiled law commands {MAX_INPUTS})")
+    fp = plant.compiled_plant()
+    if fp is None or fp.n_states != plant.n_states:
+        raise Unsupported(f"plant {plant.name}")
+    fa = a.compiled_actuator(m)
+    if fa is None or fa.n_states != a.n_states or a.n_states > MAX_ACTUATOR_STATES \
+            or len(a.output_names) > MAX_OUTPUTS:
+        raise Unsupported(f"actuator {a.name}")
+    return law_of(s.controller), fp, fa
+
+
+def pack(s, found=None) -> tuple:
+    """``(ints, pp, ap, cpar)`` of a :class:`~pipeline.sim.loop.Setup`: the layout ``I_*``, the plant's
+    and the actuator's parameter tuples, the law's parameters (``found``: its :func:`parts`)."""
+    law, fp, fa = parts(s) if found is None else found
+    plant, c = s.plant, s.controller
     angle = plant.index(plant.angle_state) if plant.angle_state else -1
-    speed = int(a.speed_index) if kind_a == ACT_MOTOR else 0
-    ints = np.array([kind_p, kind_a, int(law.margin is not None), n_p, a.n_states, c.n_states, m, angle, speed,
-                     n_extra], dtype=np.int64)
-    return (ints, np.ascontiguousarray(pp, dtype=float), pA, pB, np.ascontiguousarray(ap, dtype=float),
-            np.array(law.params or (0.0,), dtype=float))
+    ints = np.array([int(law.margin is not None), plant.n_states, fa.n_states, c.n_states, plant.n_inputs, angle,
+                     len(s.actuator.output_names)], dtype=np.int64)
+    return ints, fp.params or (0.0,), fa.params or (0.0,), np.array(law.params or (0.0,), dtype=float)
 
 
 def law_of(c):
@@ -204,7 +163,7 @@ def supports(s) -> str | None:
     if narrow_pulses(s):
         return "an impulse narrower than MIN_PULSE_WIDTH (delivered as a jump by the scipy path)"
     try:
-        pack(s)
+        parts(s)
     except Unsupported as exc:
         return f"{exc} has no compiled form"
     return None
@@ -212,9 +171,9 @@ def supports(s) -> str | None:
 
 # --- the closed loop -----------------------------------------------------------------------
 
-# The law's functions, compile-time constants of each copy of the templates below (kernels_for);
-# None here: the templates are never compiled as they are.
-LAW = MARGIN = UPDATE = None
+# The law's, plant's and actuator's functions, compile-time constants of each copy of the templates
+# below (kernels_for); None here: the templates are never compiled as they are.
+LAW = MARGIN = UPDATE = DERIV = APPLY = None
 
 
 @_jit
@@ -229,7 +188,7 @@ def _no_update(y, xc, r, p):
 
 def _command(y, xc, r, M, m, u):
     """The law's command into ``u`` (``y`` the measured plant state, ``xc`` the controller's state)."""
-    u0, u1 = LAW(y, xc, r, M[5])
+    u0, u1 = LAW(y, xc, r, M[3])
     u[0] = u0
     if m > 1:
         u[1] = u1
@@ -237,7 +196,7 @@ def _command(y, xc, r, M, m, u):
 
 def _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra):
     """Closed-loop derivative into ``dz``; also the measured state, command, applied input, outputs."""
-    ints, pp, pA, pB, ap = M[0], M[1], M[2], M[3], M[4]
+    ints, pp, ap = M[0], M[1], M[2]
     n_p, na, nc, m = ints[I_NP], ints[I_NA], ints[I_NC], ints[I_M]
     for i in range(n_p):
         y[i] = z[i] + off[i]
@@ -249,42 +208,27 @@ def _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra):
         _command(y, xc, r, M, m, u_cmd)
     for i in range(m):
         u_cmd[i] += u_in
-    ka = ints[I_ACT]
-    if ka == ACT_IDEAL:
-        for i in range(m):
-            u_app[i] = _force_clip(u_cmd[i], ap[0])
-        for i in range(ints[I_NEXTRA]):  # with a limit: the applied inputs
-            extra[i] = u_app[i]
-    elif ka == ACT_PWM:
-        for i in range(m):
-            u_app[i] = _pwm_voltage(_pwm_duty(u_cmd[i], ap[0], ap[1] != 0.0), ap[2], ap[3], ap[4])
-            extra[i] = u_app[i]
-    else:
-        omega = ap[0] * z[ints[I_SPEED]]
-        va = _motor_voltage(z[n_p], omega, z[n_p + 1], ap[1], ap[2], ap[3], ap[4])
-        force, dzm, dia = _motor_drive(omega, z[n_p + 1], va, u_cmd[0], ap[0], ap[5], ap[6], ap[7], ap[8])
-        u_app[0] = force
-        dz[n_p], dz[n_p + 1] = dzm, dia
-        extra[0], extra[1], extra[2] = va, z[n_p + 1], force
-    kp = ints[I_PLANT]
-    if kp == PLANT_CART:
-        s, c = math.sin(z[2]), math.cos(z[2])
-        f2, g2, f4, g4 = _cp_affine(s, c, z[1], z[3], pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6])
-        dz[0], dz[1], dz[2], dz[3] = _cp_deriv(z[1], z[3], f2, g2, f4, g4, u_app[0])
-    elif kp == PLANT_TWO_WHEEL:
-        b, h1, h2 = _tw_h(math.cos(z[1]), pp[0], pp[1], pp[2], pp[4])
-        dz[0], dz[1], dz[2], dz[3] = _tw_deriv(math.sin(z[1]), b, h1, h2, z[2], z[3], u_app[0] + u_app[1],
-                                               pp[0], pp[1], pp[3], pp[4], pp[5], pp[6], pp[7])
-    else:
-        for i in range(n_p):
-            acc = 0.0
-            for j in range(n_p):
-                acc += pA[i, j] * z[j]
-            for j in range(m):
-                acc += pB[i, j] * u_app[j]
-            dz[i] = acc
+    f0, f1, da0, da1, e0, e1, e2 = APPLY(z, z[n_p] if na else 0.0, z[n_p + 1] if na > 1 else 0.0, u_cmd[0],
+                                         u_cmd[1] if m > 1 else 0.0, ap)
+    u_app[0] = f0
+    if m > 1:
+        u_app[1] = f1
+    if na:
+        dz[n_p] = da0
+    if na > 1:
+        dz[n_p + 1] = da1
+    ne = ints[I_NEXTRA]
+    if ne:
+        extra[0] = e0
+    if ne > 1:
+        extra[1] = e1
+    if ne > 2:
+        extra[2] = e2
+    d = DERIV(z, f0, f1, pp)
+    for i in range(n_p):
+        dz[i] = d[i]
     if nc:  # the controller's internal state
-        dz[n_p + na] = UPDATE(y, xc, r, M[5])
+        dz[n_p + na] = UPDATE(y, xc, r, M[3])
 
 
 def _margins(z, off, M, fall_angle, y):
@@ -297,7 +241,7 @@ def _margins(z, off, M, fall_angle, y):
         big = max(big, abs(v))
     for i in range(n_p):
         y[i] = z[i] + off[i]
-    return fall, BLOWUP - big, MARGIN(y, M[5]) if ints[I_SING] else 1.0
+    return fall, BLOWUP - big, MARGIN(y, M[3]) if ints[I_SING] else 1.0
 
 
 @_jit
@@ -626,18 +570,18 @@ _TEMPLATES = {"_command": (_command, {"inline": "always"}), "_loop": (_loop, {})
               "_integrate": (_integrate, {}), "_row_signals": (_row_signals, {})}
 
 
-def kernels_for(law) -> tuple:
-    """``(integrate, row_signals)``: the engine's kernels with ``law`` (a
-    :class:`~pipeline.model.controllers.base.CompiledLaw`) compiled in, made once per law and process."""
-    fns = (law.output, law.margin, law.update)
+def kernels_for(law, plant, actuator) -> tuple:
+    """``(integrate, row_signals)``: the engine's kernels with ``law``'s, ``plant``'s and ``actuator``'s
+    functions (their :func:`parts`) compiled in, made once per law, plant and actuator and process."""
+    fns = (law.output, law.margin, law.update, plant.derivative, actuator.apply)
     return _kernels(fns, kernels.tree_key(*fns))
 
 
 @functools.cache
 def _kernels(fns, key):
-    output, margin, update = (None if f is None else kernels.jit_tree(f, key, False) for f in fns)
+    output, margin, update, deriv, apply = (None if f is None else kernels.jit_tree(f, key, False) for f in fns)
     made = kernels.specialise(_TEMPLATES, {"LAW": output, "MARGIN": margin or _no_margin,
-                                           "UPDATE": update or _no_update}, key)
+                                           "UPDATE": update or _no_update, "DERIV": deriv, "APPLY": apply}, key)
     return made["_integrate"], made["_row_signals"]
 
 
@@ -748,8 +692,9 @@ def _interruptible():
 
 def simulate_compiled(s):
     """:func:`pipeline.sim.simulate.simulate_scipy`'s run, integrated by the compiled engine."""
-    M = pack(s)
-    integrate, row_signals = kernels_for(law_of(s.controller))
+    found = parts(s)
+    M = pack(s, found)
+    integrate, row_signals = kernels_for(*found)
     loop = ClosedLoop(s)
     z0 = np.concatenate((s.x0, s.actuator.initial_state(s.x0), np.zeros(loop.nc))).astype(float)
     t_out = np.round(np.arange(0.0, s.t_end + 0.5 * s.dt_out, s.dt_out), 12)

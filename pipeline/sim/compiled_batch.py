@@ -10,18 +10,14 @@ on that bookkeeping -- on the *same* meminfos from every thread. Here the setup'
 unpacked once per run into tuples (plant ``P``, actuator ``AP``, controller ``C``, gain ``K``, kind
 codes ``kd``), the closed-loop state is a ``NZ``-tuple, and every per-step function takes and
 returns only floats and tuples: nothing is counted, nothing allocated, and LLVM sees plain
-arithmetic. The controller's law (its ``compiled_law``) is compiled into the kernel, one kernel per
-law (:mod:`pipeline.sim.kernels`); the plant's and actuator's kind codes stay runtime values (one
-kernel per law for every plant x actuator, cached on disk), with one specialisation: for the
-cart-pendulum with the ideal actuator, the same run function compiled again with the plant's and
-actuator's codes constants (the cart kernel, :func:`kernels_for`), since run-time codes keep every kind's code in the
-step (docs/engines.md).
+arithmetic. The controller's law, the plant's equations and the actuator (their ``compiled_law``,
+``compiled_plant``, ``compiled_actuator``) are compiled into the kernel, one kernel per law, plant
+and actuator (:mod:`pipeline.sim.kernels`), and so are the loop's sizes (the layout ``K_*``): the
+compiler sees the one loop the kernel integrates, nothing to dispatch on (docs/engines.md).
 
 The equations are the model's own module-level functions, compiled inline: no second copy.
-Supported: the cart-pendulum and the two-wheeled pendulum (4 plant states), the ideal, PWM and
-DC-motor actuators, any controller with a compiled law of at most one internal state; anything
-else (a linear plant, per-run parameters of one) runs on the numpy batch (:func:`batch_supports`
-says why).
+Supported: any plant of 4 states, actuator of at most 2 states and controller with a compiled law of
+at most one internal state; anything else runs on the numpy batch (:func:`batch_supports` says why).
 """
 from __future__ import annotations
 
@@ -29,7 +25,6 @@ import functools
 import math
 import sys
 import time
-from dataclasses import replace
 
 import numba
 import numpy as np
@@ -40,88 +35,49 @@ from pipeline.sim import kernels
 from pipeline.sim.loop import BLOWUP, ClosedLoop
 from pipeline.sim.runs import EVENTS, BatchNoise, BatchResult, batch_steps, breakpoints_on_grid, record_buffer
 
-_jit = numba.njit(cache=True, error_model="numpy")  # float division: IEEE inf/NaN, no Python check
 _inline = numba.njit(cache=True, error_model="numpy", inline="always")
 
-#: the model's own equation functions (compiled.MODEL_FUNCTIONS), compiled inline into the kernel
-INLINED = {k: _inline(f) for k, f in cm.MODEL_FUNCTIONS.items()}
-_cp_affine = INLINED["cart_pendulum.affine_terms"]
-_cp_deriv = INLINED["cart_pendulum.state_derivative"]
-_tw_h = INLINED["two_wheel.h_terms"]
-_tw_deriv = INLINED["two_wheel.state_derivative"]
-_pwm_voltage = INLINED["two_wheel.pwm_voltage"]
-_pwm_duty = INLINED["actuators.pwm_duty"]
-_force_clip = INLINED["actuators.force_clip"]
-_motor_drive = INLINED["actuators.motor_drive"]
-_motor_voltage = INLINED["actuators.motor_lqr_voltage"]
-
-PLANT_CART, PLANT_TWO_WHEEL = cm.PLANT_CART, cm.PLANT_TWO_WHEEL
-ACT_IDEAL, ACT_PWM, ACT_MOTOR = cm.ACT_IDEAL, cm.ACT_PWM, cm.ACT_MOTOR
-#: tuple sizes: closed-loop state (4 plant + 2 motor + 1 controller state), plant and actuator parameters
-NZ, NP, NA = 7, 8, 9
-# kind-code tuple layout (K_SING: the law has a singularity margin)
-K_PLANT, K_ACT, K_SING, K_NA, K_NC, K_M, K_SPEED, K_ANGLE = range(8)
+#: the closed-loop state tuple: 4 plant states + 2 actuator states + 1 controller state
+NZ = 7
+# the loop's sizes (KD, a compile-time constant of each kernel; K_SING: the law has a singularity margin)
+K_SING, K_NA, K_NC, K_M, K_ANGLE = range(5)
 #: with a progress label, a batch goes in at least this many slices of its runs, a line after each
 PROGRESS_CHUNKS = 10
 #: a batch goes in slices of its runs of at most about this many run-steps, with or without progress:
 #: the kernel holds the interpreter, so a signal's handler (Ctrl-C) runs only between two slices, and
 #: a slice of this size takes a fraction of a second (docs/performance.md: wall µs per run-step)
 SLICE_RUN_STEPS = 2_000_000
-#: the one specialisation (the cart kernel, :func:`kernels_for`): the kind codes it fixes at compile time -- the
-#: cart-pendulum (its angle the third state), the ideal actuator (no state), a controller without a
-#: state; the entries -1 stay run-time values (whether the law has a margin, the inputs; the motor's
-#: speed state, which the ideal actuator does not read)
-CART_KINDS = (PLANT_CART, ACT_IDEAL, -1, 0, 0, -1, -1, 2)
-FIXED_KINDS = tuple(k for k, v in enumerate(CART_KINDS) if v >= 0)
-FIXED = False  # see _run
 #: the shared-terms kernel (see _kernels_for): compile-time constants of its copies
 SHARED, MODEL_AT, MODEL_LEN = False, 0, 0
+#: zeros of the plant's parameter count (a compile-time constant of each kernel: the tuple's length)
+P0 = ()
 
 
 # --- the closed loop on tuples -----------------------------------------------------------------
 
-# The law's functions, compile-time constants of each copy of the templates below (_kernels_for);
-# None here: the templates are never compiled as they are.
-LAW = MARGIN = UPDATE = None
+# The law's, plant's and actuator's functions and the loop's sizes, compile-time constants of each
+# copy of the templates below (_kernels_for); None here: the templates are never compiled as they are.
+LAW = MARGIN = UPDATE = DERIV = APPLY = KD = None
 
 
-def _rhs(z, off, r, u_in, held, uh, kd, P, AP, C):
+def _rhs(z, off, r, u_in, held, uh, P, AP, C):
     """The closed loop's derivative (an ``NZ``-tuple): :func:`pipeline.sim.compiled._loop` on tuples."""
     y = (z[0], z[1], z[2], z[3]) if SHARED else (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
-    na, nc = kd[K_NA], kd[K_NC]
+    na, nc = KD[K_NA], KD[K_NC]
     xc = z[4 + na] if nc else 0.0
-    cart = kd[K_PLANT] == PLANT_CART
-    f2 = g2 = f4 = g4 = 0.0
-    if cart:
-        f2, g2, f4, g4 = _cp_affine(math.sin(z[2]), math.cos(z[2]), z[1], z[3], P[0], P[1], P[2], P[3], P[4], P[5],
-                                    P[6])
     if held:
         u0, u1 = uh
     else:
         u0, u1 = LAW(y, xc, r, C)
     u0 += u_in
     u1 += u_in
-    ka = kd[K_ACT]
-    a0 = a1 = 0.0  # the actuator's state derivatives
-    if ka == ACT_PWM:
-        f0 = _pwm_voltage(_pwm_duty(u0, AP[0], AP[1] != 0.0), AP[2], AP[3], AP[4])
-        f1 = _pwm_voltage(_pwm_duty(u1, AP[0], AP[1] != 0.0), AP[2], AP[3], AP[4])
-    elif ka == ACT_MOTOR:
-        omega = AP[0] * z[kd[K_SPEED]]
-        va = _motor_voltage(z[4], omega, z[5], AP[1], AP[2], AP[3], AP[4])
-        f0, a0, a1 = _motor_drive(omega, z[5], va, u0, AP[0], AP[5], AP[6], AP[7], AP[8])
-        f1 = 0.0
-    else:  # ideal: AP[0] its force limit (inf: none)
-        f0, f1 = _force_clip(u0, AP[0]), _force_clip(u1, AP[0])
-    if cart:
-        d0, d1, d2, d3 = _cp_deriv(z[1], z[3], f2, g2, f4, g4, f0)
-    else:
-        b, h1, h2 = _tw_h(math.cos(z[1]), P[0], P[1], P[2], P[4])
-        d0, d1, d2, d3 = _tw_deriv(math.sin(z[1]), b, h1, h2, z[2], z[3], f0 + f1, P[0], P[1], P[3], P[4],
-                                   P[5], P[6], P[7])
+    f0, f1, a0, a1, _, _, _ = APPLY(z, z[4], z[5], u0, u1, AP)
+    d0, d1, d2, d3 = DERIV(z, f0, f1, P)
     integ = UPDATE(y, xc, r, C) if nc else 0.0  # the controller's internal state
     if na == 2:
         return d0, d1, d2, d3, a0, a1, integ
+    if na == 1:
+        return d0, d1, d2, d3, a0, integ, 0.0
     return d0, d1, d2, d3, integ, 0.0, 0.0
 
 
@@ -131,14 +87,14 @@ def _axpy(z, a, k):
             z[5] + a * k[5], z[6] + a * k[6])
 
 
-def _rk4(z, h, off, r, u_in, held, uh, kd, P, AP, C):
+def _rk4(z, h, off, r, u_in, held, uh, P, AP, C):
     """One classical RK4 step (pipeline.sim.batch._rk4, the same operations in the same order) with
     the signals held over it. The four stages are one loop around one call of :func:`_rhs`: the
     right-hand side is compiled once, not four times (the compile time is mostly its size)."""
     k1 = k2 = k3 = k4 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     zi = z
     for stage in range(4):
-        k = _rhs(zi, off, r, u_in, held, uh, kd, P, AP, C)
+        k = _rhs(zi, off, r, u_in, held, uh, P, AP, C)
         if stage == 0:
             k1, zi = k, _axpy(z, 0.5 * h, k)
         elif stage == 1:
@@ -154,11 +110,11 @@ def _rk4(z, h, off, r, u_in, held, uh, kd, P, AP, C):
             z[6] + w * (k1[6] + 2.0 * (k2[6] + k3[6]) + k4[6]))
 
 
-def _margins(z, off, kd, C, fall_angle):
+def _margins(z, off, C, fall_angle):
     """``(fall margin, singularity margin)`` of one state (pipeline.sim.batch._margins)."""
-    angle = kd[K_ANGLE]
+    angle = KD[K_ANGLE]
     fall = 1.0 if angle < 0 else fall_angle - abs(z[angle])
-    if kd[K_SING]:
+    if KD[K_SING]:
         return fall, MARGIN((z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3]), C)
     return fall, 1.0
 
@@ -170,13 +126,13 @@ def _crossing(m0, m1):
     return min(max(f, 0.0), 1.0)
 
 
-def _events(m0_fall, m0_sing, z1, off, kd, C, fall_angle):
+def _events(m0_fall, m0_sing, z1, off, C, fall_angle):
     """pipeline.sim.batch._events for one run: ``(code, fraction, fall margin, singularity margin)``."""
-    m1_fall, m1_sing = _margins(z1, off, kd, C, fall_angle)
+    m1_fall, m1_sing = _margins(z1, off, C, fall_angle)
     for v in z1:
         if not abs(v) < BLOWUP:  # also NaN
             return 3, 1.0, m1_fall, m1_sing
-    has_sing = kd[K_SING] != 0
+    has_sing = KD[K_SING] != 0
     f_fall = _crossing(m0_fall, m1_fall) if m1_fall <= 0 else np.inf
     f_sing = _crossing(m0_sing, m1_sing) if has_sing and m1_sing <= 0 else np.inf
     if f_sing < f_fall:
@@ -186,16 +142,15 @@ def _events(m0_fall, m0_sing, z1, off, kd, C, fall_angle):
     return 0, min(f_fall, f_sing), m1_fall, m1_sing
 
 
-def _batch(i0, i1, z0, pp_runs, kd, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
+def _batch(i0, i1, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
            fall_angle, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
-    """Runs ``i0 .. i1 - 1`` of a batch (see :func:`batch_compiled`), in parallel (``_run``: every kind,
-    or the cart-pendulum's specialisation)."""
+    """Runs ``i0 .. i1 - 1`` of a batch (see :func:`batch_compiled`), in parallel."""
     for i in numba.prange(i0, i1):
-        _run(i, z0, pp_runs, kd, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+        _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
              n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
 
 
-def _run(i, z0, pp_runs, kd, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
          n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
     """Run ``i`` of :func:`_batch` (a function of its own: the parallel loop's analysis stays out of it).
 
@@ -203,20 +158,16 @@ def _run(i, z0, pp_runs, kd, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, no
     (``lvl < 0``) or re-takes the step that had an event in ``n_sub`` sub-steps, the one holding
     the first event again, ``depth`` levels (``lvl`` the level, ``j`` the sub-step), as
     pipeline.sim.batch._refine does -- so the step is compiled once.
-
-    :data:`FIXED` is a compile-time constant: False in ``_run``, True in ``_run_cart``, the same
-    function compiled a second time with the kind codes :data:`CART_KINDS` fixes as constants.
     """
-    if FIXED:
-        kd = (CART_KINDS[K_PLANT], CART_KINDS[K_ACT], kd[K_SING], CART_KINDS[K_NA], CART_KINDS[K_NC], kd[K_M],
-              kd[K_SPEED], CART_KINDS[K_ANGLE])
-    angle = kd[K_ANGLE]
-    has_sing = kd[K_SING] != 0
+    angle = KD[K_ANGLE]
+    has_sing = KD[K_SING] != 0
     nz = out_z.shape[1]
     n_noise, width = (0 if SHARED else noise_idx.size), noise.shape[2]
     held = sample_every > 0
     pr = pp_runs[i]
-    P = (pr[0], pr[1], pr[2], pr[3], pr[4], pr[5], pr[6], pr[7])
+    P = P0  # the run's plant parameters, as a tuple of P0's length
+    for q in range(len(P0)):
+        P = tuple_setitem(P, q, pr[q])
     if SHARED:  # the law's model is this plant: its numbers the plant's own, so LLVM computes their terms once
         for q in range(MODEL_LEN):
             C = tuple_setitem(C, MODEL_AT + q, P[q])
@@ -252,7 +203,7 @@ def _run(i, z0, pp_runs, kd, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, no
                         o3 = v
                 off = (o0, o1, o2, o3)
             if k < 0:
-                mf, ms = _margins(z, off, kd, C, fall_angle)
+                mf, ms = _margins(z, off, C, fall_angle)
                 if has_sing and ms <= 0:
                     code, t_ev = 2, 0.0
                     break
@@ -264,10 +215,10 @@ def _run(i, z0, pp_runs, kd, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, no
             r, u_in = rs[k], us[k]
             if held and k % sample_every == 0:
                 y = (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
-                uh = LAW(y, z[4 + kd[K_NA]] if kd[K_NC] else 0.0, r, C)
+                uh = LAW(y, z[4 + KD[K_NA]] if KD[K_NC] else 0.0, r, C)
             zin, a_f, a_s, hh = z, mf, ms, dt
-        z1 = _rk4(zin, hh, off, r, u_in, held, uh, kd, P, AP, C)
-        c1, f1, b_f, b_s = _events(a_f, a_s, z1, off, kd, C, fall_angle)
+        z1 = _rk4(zin, hh, off, r, u_in, held, uh, P, AP, C)
+        c1, f1, b_f, b_s = _events(a_f, a_s, z1, off, C, fall_angle)
         if lvl < 0:
             steps += 1
             if c1 == 0:
@@ -312,32 +263,30 @@ _TEMPLATES = {"_rhs": (_rhs, _INLINE), "_rk4": (_rk4, _INLINE), "_margins": (_ma
               "_events": (_events, _INLINE), "_run": (_run, {})}
 
 
-def kernels_for(law, shared_terms: int = 0):
-    """``(every kind, cart-pendulum)``: the batch kernels with ``law`` (a
-    :class:`~pipeline.model.controllers.base.CompiledLaw`) compiled in, made once per law and process.
+def kernels_for(law, plant, actuator, kd: tuple, shared: bool = False):
+    """The batch kernel with ``law``'s, ``plant``'s and ``actuator``'s functions (their
+    :func:`pipeline.sim.compiled.parts`) and the loop's sizes ``kd`` (layout ``K_*``, :func:`pack_kinds`)
+    compiled in, made once per such loop and process.
 
-    ``shared_terms`` (> 0: the plant's parameter count): the cart-pendulum kernel for a law whose
-    model is the simulated plant (``law.model_at``, its numbers equal the plant's) measuring the true
-    state. The law is then handed the plant's own numbers and state, so that the compiler computes
-    the model terms the law and the plant both evaluate once (``affine_terms`` (4.4) in (4.7),
-    (4.19)): the same values, one evaluation fewer per step."""
-    fns = (law.output, law.margin, law.update)
-    return _kernels(fns, kernels.tree_key(*fns), law.model_at if shared_terms else None, shared_terms)
+    ``shared``: for a law whose model is the simulated plant (``law.model_at``, its numbers equal
+    the plant's) measuring the true state. The law is then handed the plant's own numbers and state,
+    so that the compiler computes the model terms the law and the plant both evaluate once
+    (``affine_terms`` (4.4) in (4.7), (4.19)): the same values, one evaluation fewer per step."""
+    fns = (law.output, law.margin, law.update, plant.derivative, actuator.apply)
+    return _kernels(fns, kernels.tree_key(*fns), tuple(kd), len(plant.params),
+                    law.model_at if shared else None)
 
 
 @functools.cache
-def _kernels(fns, key, model_at, model_len):
-    output, margin, update = (None if f is None else kernels.jit_tree(f, key, True) for f in fns)
-    law = {"LAW": output, "MARGIN": margin or _no_margin, "UPDATE": update or _no_update}
-    every = kernels.specialise({**_TEMPLATES, "_batch": (_batch, _PARALLEL)}, law, key)
-    fixed = {"FIXED": True}
-    tag = key + "_cart"
+def _kernels(fns, key, kd, n_params, model_at):
+    output, margin, update, deriv, apply = (None if f is None else kernels.jit_tree(f, key, True) for f in fns)
+    constants = {"LAW": output, "MARGIN": margin or _no_margin, "UPDATE": update or _no_update, "DERIV": deriv,
+                 "APPLY": apply, "KD": kd, "P0": (0.0,) * n_params}
+    tag = f"{key}_{''.join(str(k + 1) for k in kd)}_{n_params}"  # the sizes: -1 (no angle) as 0
     if model_at is not None:
-        fixed.update(SHARED=True, MODEL_AT=model_at, MODEL_LEN=model_len)
-        tag = f"{key}_cart_shared{model_at}_{model_len}"
-    templates = {k: (f, o, fixed) for k, (f, o) in _TEMPLATES.items()}
-    cart = kernels.specialise({**templates, "_batch": (_batch, _PARALLEL)}, law, tag)
-    return every["_batch"], cart["_batch"]
+        constants.update(SHARED=True, MODEL_AT=model_at, MODEL_LEN=n_params)
+        tag += f"_shared{model_at}"
+    return kernels.specialise({**_TEMPLATES, "_batch": (_batch, _PARALLEL)}, constants, tag)["_batch"]
 
 
 @_inline
@@ -350,18 +299,10 @@ def _no_update(y, xc, r, p):
     return 0.0
 
 
-def _padded(values, n: int) -> tuple:
-    v = [float(x) for x in np.ravel(values)]
-    if len(v) > n:
-        raise cm.Unsupported(f"{len(v)} parameters (the batch kernel holds {n})")
-    return tuple(v + [0.0] * (n - len(v)))
-
-
 def pack_kinds(setup, ints=None) -> tuple:
-    """The kernel's kind-code tuple (layout ``K_*``) of a setup (``ints``: its :func:`pipeline.sim.compiled.pack`)."""
+    """The loop's sizes (layout ``K_*``) of a setup (``ints``: its :func:`pipeline.sim.compiled.pack`)."""
     ints = cm.pack(setup)[0] if ints is None else ints
-    return tuple(int(ints[i]) for i in (cm.I_PLANT, cm.I_ACT, cm.I_SING, cm.I_NA, cm.I_NC, cm.I_M, cm.I_SPEED,
-                                        cm.I_ANGLE))
+    return tuple(int(ints[i]) for i in (cm.I_SING, cm.I_NA, cm.I_NC, cm.I_M, cm.I_ANGLE))
 
 
 def batch_supports(setup, runs) -> str | None:
@@ -370,10 +311,8 @@ def batch_supports(setup, runs) -> str | None:
     if why:
         return why
     ints = cm.pack(setup)[0]
-    if ints[cm.I_PLANT] not in (PLANT_CART, PLANT_TWO_WHEEL):
-        return "a linear plant (the batch kernel has the nonlinear plants only)"
-    if ints[cm.I_NP] != 4 or ints[cm.I_NA] not in (0, 2) or ints[cm.I_NC] > 1:
-        return "a closed loop larger than the batch kernel's state"
+    if ints[cm.I_NP] != 4 or ints[cm.I_NA] + ints[cm.I_NC] > NZ - 4 or ints[cm.I_NC] > 1:
+        return "a closed loop larger than the batch kernel's state (4 plant states, 3 more)"
     return None
 
 
@@ -405,13 +344,14 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
         if abs(q - round(q)) > 1e-6:
             raise ValueError(f"batch dt = {dt:g} s does not divide the controller's sample time")
         sample_every = int(round(q))
-    ints, pp, _, _, ap, cpar = cm.pack(setup)
+    found = cm.parts(setup)
+    law, plant, actuator = found
+    ints, pp, ap, _ = cm.pack(setup, found)
     kd = pack_kinds(setup, ints)
-    law = cm.law_of(setup.controller)
     if runs.params is not None:
-        pp_runs = np.array([_padded(cm.pack(replace(setup, plant=runs.make_plant(p)))[1], NP) for p in runs.params])
+        pp_runs = np.array([runs.make_plant(p).compiled_plant().params for p in runs.params], dtype=float)
     else:
-        pp_runs = np.repeat(np.array(_padded(pp, NP))[None, :], n_runs, axis=0)
+        pp_runs = np.repeat(np.array(pp, dtype=float)[None, :], n_runs, axis=0)
     mids = (np.arange(n_steps) + 0.5) * dt
     rs = np.array([s.reference(t) for t in mids], dtype=float)
     us = np.array([s.input(t) for t in mids], dtype=float)
@@ -446,12 +386,11 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
     threads = numba.config.NUMBA_NUM_THREADS if n_jobs < 0 else max(1, min(n_jobs, numba.config.NUMBA_NUM_THREADS))
     numba.set_num_threads(threads)
     # the law's parameters as the law gave them (its functions see the same p on both engines)
-    pp_runs, ap, cpar = np.ascontiguousarray(pp_runs, dtype=float), _padded(ap, NA), tuple(law.params or (0.0,))
-    n_model = len(setup.plant.compiled_form()[1])
-    shared = (law.model_at is not None and not names and np.all(pp_runs[:, :n_model] == np.array(
+    pp_runs, cpar = np.ascontiguousarray(pp_runs, dtype=float), tuple(law.params or (0.0,))
+    n_model = len(plant.params)
+    shared = bool(law.model_at is not None and not names and np.all(pp_runs[:, :n_model] == np.array(
         law.params[law.model_at:law.model_at + n_model])))
-    every_kind, cart = kernels_for(law, n_model if shared else 0)
-    kernel = cart if all(kd[k] == CART_KINDS[k] for k in FIXED_KINDS) else every_kind
+    kernel = kernels_for(law, plant, actuator, kd, shared)
     cuts = np.linspace(0, n_runs, slices(n_runs, n_steps, threads, bool(progress)) + 1).round().astype(int)
     unfinished = 0
     for i0, i1 in zip(cuts[:-1], cuts[1:]):
@@ -463,9 +402,9 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
             if record:
                 rec[1:, :, i0:] = np.nan  # not integrated: as after an event
             break
-        with cm.kernel_call(kernel, f"the batch engine for {'the cart' if kernel is cart else 'every other loop'} "
-                                    "(regions of attraction, Monte Carlo)"):
-            kernel(int(i0), int(i1), z0, pp_runs, kd, ap, cpar, float(dt), n_steps, rs, us, noise_idx, noise_ts,
+        with cm.kernel_call(kernel, f"the batch engine for {setup.plant.name} + {setup.actuator.name} + "
+                                    f"{setup.controller.name} (regions of attraction, Monte Carlo)"):
+            kernel(int(i0), int(i1), z0, pp_runs, ap, cpar, float(dt), n_steps, rs, us, noise_idx, noise_ts,
                    noise, sample_every, float(s.fall_angle), int(substeps[0]), int(substeps[1]), rec_every, rec, code,
                    t_event, z_final, peak, steps)
         if progress:

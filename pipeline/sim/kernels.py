@@ -1,16 +1,17 @@
-"""One compiled kernel per law: how the engines run a model's own Python functions compiled.
+"""One compiled kernel per law, plant and actuator: how the engines run the model's own Python functions.
 
-A controller hands the engines a :class:`~pipeline.model.controllers.base.CompiledLaw`: plain
-Python functions. :func:`jit_tree` compiles such a function with every module-level Python
-function it calls by name (recursively: ``affine_terms`` inside a law), and :func:`specialise`
-compiles copies of an engine's template functions whose globals name those compiled functions,
-so the law is a compile-time constant of its kernel -- a direct call that numba inlines, no
-function pointer -- and the engine imports no model class.
+A controller, a plant and an actuator hand the engines plain Python functions
+(:class:`~pipeline.model.controllers.base.CompiledLaw`, :class:`~pipeline.model.plants.base.CompiledPlant`,
+:class:`~pipeline.model.actuators.CompiledActuator`). :func:`jit_tree` compiles such a function with
+every module-level Python function it calls by name (recursively: ``affine_terms`` inside a law or
+a plant's derivative), and :func:`specialise` compiles copies of an engine's template functions
+whose globals name those compiled functions, so they are compile-time constants of their kernel --
+direct calls that numba inlines, no function pointer -- and the engine imports no model module.
 
 numba's disk cache keys a function on its own file and name only, not on its globals: every copy
 made here is named after a digest of the source files of the whole tree it calls (:func:`tree_key`),
-so an edited law, or an edited function the law calls, compiles afresh instead of running old
-machine code, and two laws never share a cache entry.
+so an edited law or equation, or an edited function it calls, compiles afresh instead of running old
+machine code, and two loops never share a cache entry.
 """
 from __future__ import annotations
 

@@ -29,7 +29,7 @@ class CompiledLaw:
       ends ``singular``), or None;
     - ``update(y, xc, r, p) -> float``: ``d xc / dt`` of a controller with one internal state, or None;
     - ``model_at``: for a law built on a model of the plant, where in ``params`` that model's
-      parameters start (the plant's ``compiled_form`` parameters, in order); where they are the
+      parameters start (the plant's ``compiled_plant().params``, in order); where they are the
       simulated plant's and nothing is measured with noise, the batch kernel hands the law the
       plant's own numbers, and the compiler computes the terms both evaluate once. None: no model.
     """

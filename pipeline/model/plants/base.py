@@ -7,8 +7,33 @@ controller runs on any plant that provides what it needs.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
+
+
+@dataclass(frozen=True)
+class CompiledPlant:
+    """A plant's equations as the compiled engines run them (docs/extending.md), like a controller's
+    :class:`~pipeline.model.controllers.base.CompiledLaw`.
+
+    - ``derivative(x, u0, u1, p) -> tuple``: ``dx/dt``, one float per plant state. ``x`` holds the
+      plant state in its first entries (indexable: an array in the single-run engine, a tuple in the
+      batch kernel; read only ``x[0] .. x[n_states - 1]``), ``u0, u1`` the applied inputs (``u1 = 0.0``
+      for a one-input plant), ``p``: :attr:`params` as a tuple. A plain module-level Python function
+      of floats, calling module-level functions by name: the engines compile it (and them) with
+      numba into one kernel per plant, law and actuator (:mod:`pipeline.sim.kernels`).
+    - ``params``: the plant's numbers, flat.
+    - ``n_states``: the length of the tuple ``derivative`` returns.
+    """
+
+    derivative: Callable
+    params: tuple[float, ...]
+    n_states: int
+
+    def __post_init__(self):
+        object.__setattr__(self, "params", tuple(float(v) for v in self.params))
 
 
 def sin_cos(angle):
@@ -59,10 +84,9 @@ class Plant:
         (a derived quantity overflowed, a singular mass matrix); None if it is usable."""
         return None
 
-    def compiled_form(self) -> tuple[str, tuple] | None:
-        """``(kind, parameters)`` for the compiled engines, which carry the equations of the kinds
-        ``cart_pendulum`` (the 7 :func:`~pipeline.model.plants.cart_pendulum.derived` coefficients),
-        ``two_wheel`` (c1..c5, alpha, beta, fw) and ``linear`` (``(A, B)``); None: no compiled form."""
+    def compiled_plant(self) -> CompiledPlant | None:
+        """The equations for the compiled engines (:class:`CompiledPlant`); None: it has none, and
+        its runs are integrated by scipy (single runs) or the numpy batch, with a note saying so."""
         return None
 
     def fall_margin(self, x, fall_angle: float) -> float:
@@ -112,5 +136,44 @@ class LinearPlant(Plant):
     def jacobian(self, x0=None, u0=None):
         return self.A.copy(), self.B.copy()
 
-    def compiled_form(self):
-        return "linear", self.jacobian()
+    def compiled_plant(self):
+        return linear_compiled(self.A, self.B)
+
+
+def _linear_row(x, u0, u1, p, i, n, m):
+    """Row ``i`` of ``A x + B u`` (2.1); ``p`` holds A (n x n) then B (n x m), row by row."""
+    acc = 0.0
+    for j in range(n):
+        acc += p[i * n + j] * x[j]
+    acc += p[n * n + i * m] * u0
+    if m > 1:
+        acc += p[n * n + i * m + 1] * u1
+    return acc
+
+
+def linear_derivative2(x, u0, u1, p):
+    """``x_dot = A x + B u`` (2.1) of two states (the DC motor (3.36)), one or two inputs."""
+    m = (len(p) - 4) // 2
+    return _linear_row(x, u0, u1, p, 0, 2, m), _linear_row(x, u0, u1, p, 1, 2, m)
+
+
+def linear_derivative4(x, u0, u1, p):
+    """``x_dot = A x + B u`` (2.1) of four states (the linearized pendulums), one or two inputs."""
+    m = (len(p) - 16) // 4
+    return (_linear_row(x, u0, u1, p, 0, 4, m), _linear_row(x, u0, u1, p, 1, 4, m),
+            _linear_row(x, u0, u1, p, 2, 4, m), _linear_row(x, u0, u1, p, 3, 4, m))
+
+
+#: the linear plants' compiled equations by number of states (a tuple's length is fixed when compiled)
+LINEAR_DERIVATIVES = {2: linear_derivative2, 4: linear_derivative4}
+
+
+def linear_compiled(A, B) -> CompiledPlant | None:
+    """:class:`CompiledPlant` of ``x_dot = A x + B u``: A and B flat, row by row (None: a size the
+    engines have no function for, or more than two inputs)."""
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    n = A.shape[0]
+    B = B.reshape(n, -1)
+    if n not in LINEAR_DERIVATIVES or B.shape[1] > 2:
+        return None
+    return CompiledPlant(LINEAR_DERIVATIVES[n], (*A.ravel(), *B.ravel()), n)

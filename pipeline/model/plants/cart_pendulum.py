@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipeline.core.validation import param_meta
-from pipeline.model.plants.base import MIN_RELATIVE_DET, Plant, finite_and_positive, sin_cos
+from pipeline.model.plants.base import MIN_RELATIVE_DET, CompiledPlant, Plant, finite_and_positive, sin_cos
 
 
 @dataclass(frozen=True)
@@ -63,6 +63,14 @@ def state_derivative(x_dot, theta_dot, f2, g2, f4, g4, force):
     return x_dot, f2 + g2 * force, theta_dot, f4 + g4 * force
 
 
+def derivative(x, u0, u1, p):
+    """(3.29) of the state ``x`` under the force ``u0``, ``p`` = :func:`derived`'s coefficients: the
+    compiled engines' form (:class:`~pipeline.model.plants.base.CompiledPlant`)."""
+    s, c = math.sin(x[2]), math.cos(x[2])
+    f2, g2, f4, g4 = affine_terms(s, c, x[1], x[3], p[0], p[1], p[2], p[3], p[4], p[5], p[6])
+    return state_derivative(x[1], x[3], f2, g2, f4, g4, u0)
+
+
 def derived(p: CartPendulumParams) -> tuple:
     """``(alpha, beta, mu, d0, mgl, Beq, Bp)``: the parameters :func:`affine_terms` takes."""
     alpha, beta, mu = p.m * p.l, p.m * p.l ** 2 + p.J, p.m + p.M
@@ -89,8 +97,8 @@ class CartPendulum(Plant):
         self.coefficients = derived(params)
         self._alpha, self._beta, self._mu, self._d0 = self.coefficients[:4]
 
-    def compiled_form(self):
-        return "cart_pendulum", tuple(self.coefficients)
+    def compiled_plant(self):
+        return CompiledPlant(derivative, self.coefficients, 4)
 
     def degeneracy(self):
         """Overflowed derived quantities, or a mass matrix ``[[m+M, -m l cos], [-m l cos, m l^2+J]]``

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipeline.core.validation import param_meta
-from pipeline.model.plants.base import Plant
+from pipeline.model.plants.base import Plant, linear_compiled
 
 
 @dataclass(frozen=True)
@@ -115,8 +115,8 @@ class DCMotor(Plant):
             dx[0] -= load_torque / self.params.Jm
         return dx
 
-    def compiled_form(self):
-        return "linear", self.jacobian()
+    def compiled_plant(self):
+        return linear_compiled(self._A, self._B)
 
     def jacobian(self, x0=None, u0=None) -> tuple[np.ndarray, np.ndarray]:
         return self._A.copy(), self._B.copy()

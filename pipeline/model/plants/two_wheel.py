@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipeline.core.validation import param_meta
-from pipeline.model.plants.base import MIN_RELATIVE_DET, Plant, finite_and_positive, sin_cos
+from pipeline.model.plants.base import MIN_RELATIVE_DET, CompiledPlant, Plant, finite_and_positive, sin_cos
 
 
 @dataclass(frozen=True)
@@ -80,6 +80,14 @@ def state_derivative(s, b, h1, h2, x3, x4, us, c1, c2, c4, c5, alpha, beta, fw):
     return x3, x4, x3_dot, x4_dot
 
 
+def derivative(x, u0, u1, p):
+    """(21)-(28) of the state ``x`` under the voltages ``u0, u1``, ``p = (c1..c5, alpha, beta, fw)``:
+    the compiled engines' form (:class:`~pipeline.model.plants.base.CompiledPlant`)."""
+    b, h1, h2 = h_terms(math.cos(x[1]), p[0], p[1], p[2], p[4])
+    return state_derivative(math.sin(x[1]), b, h1, h2, x[2], x[3], u0 + u1, p[0], p[1], p[3], p[4], p[5], p[6],
+                            p[7])
+
+
 class TwoWheel(Plant):
     """The nonlinear state-space model (21)-(28) of the two-wheeled pendulum."""
 
@@ -101,9 +109,10 @@ class TwoWheel(Plant):
         #: the arguments of state_derivative after the input: c1, c2, c4, c5, alpha, beta, fw
         self.derivative_coefficients = (c["c1"], c["c2"], c["c4"], c["c5"], c["alpha"], c["beta"], params.fw)
 
-    def compiled_form(self):
+    def compiled_plant(self):
         k = self.c
-        return "two_wheel", (k["c1"], k["c2"], k["c3"], k["c4"], k["c5"], k["alpha"], k["beta"], self.params.fw)
+        return CompiledPlant(derivative, (k["c1"], k["c2"], k["c3"], k["c4"], k["c5"], k["alpha"], k["beta"],
+                                          self.params.fw), 4)
 
     def degeneracy(self):
         """Overflowed ``c1..c5``, or a mass matrix :meth:`mass_matrix` singular to working precision
