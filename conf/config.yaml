@@ -4,6 +4,7 @@
 defaults:
   - plant: cart_pendulum
   - actuator: ideal
+  - track: none                          # end stops of the cart's track (conf/track, docs/hardware.md)
   - controller: none
   - sim: default
   - _self_

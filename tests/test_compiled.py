@@ -76,6 +76,8 @@ def test_every_scenario_matches_scipy(name):
     ("fig11_release_10deg", ["plant.initial_state.theta=1.6"], "fallen"),   # a start past the fall angle
     ("fig09_step_reference", ["sim.t_end=1", "sim.dt_out=0.3"], "ok"),      # t_end off the grid: still a row
     ("fig11_release_10deg", ["actuator.force_limit=5", "sim.t_end=3"], "ok"),  # the force clipped
+    ("fig09_step_reference", ["track.half_length=0.3", "sim.t_end=3"], "track_limit"),    # an end stop
+    ("fig09_step_reference", ["track.half_length=0.3", "plant.initial_state.x=0.4"], "track_limit"),  # beyond one
 ])
 def test_outcomes_and_events_match_scipy(name, overrides, outcome):
     c, _ = _compare(build_setup(compose(name, overrides)).setup)

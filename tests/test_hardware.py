@@ -1,9 +1,13 @@
-"""Hardware effects on the ideal loop, each a config switch off by default (docs/hardware.md).
+"""Hardware effects, each a config switch off by default (docs/hardware.md).
 
 The actuator's force limit (``actuator.force_limit``): the applied force never exceeds it on any
-engine, the limit acts (the command exceeds it), and unset it changes nothing, bit for bit.
+engine, the limit acts (the command exceeds it), and unset it changes nothing, bit for bit. The
+track's end stops (``track.half_length``): a run ends ``track_limit`` where the endless track's run
+reaches the stop, on every engine.
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
@@ -94,3 +98,78 @@ def test_the_limit_is_an_ideal_actuator_key_only():
     with pytest.raises(ConfigError, match="actuator has unknown key"):
         _setup("actuator=dc_motor_lqr", "+actuator.force_limit=5")
     assert act.Ideal(2.0, ("v_l", "v_r")).output_names == ("v_l_applied", "v_r_applied")
+
+
+# --- track end stops (track.half_length, conf/track) -----------------------------------------------
+
+def test_no_track_by_default_and_the_ip02_preset():
+    assert math.isinf(_setup().track)
+    assert _setup("track=ip02").track == pytest.approx(0.814 / 2)
+
+
+@pytest.mark.parametrize("engine", ["compiled", "scipy"])
+def test_an_end_stop_ends_the_run_where_the_endless_track_reaches_it(engine):
+    """Fig. 9's 0.5 m step on a track with stops at +/- 0.3 m: the run ends ``track_limit`` when the
+    cart reaches 0.3 m; the same run on an endless track, integrated to that instant, is at 0.3 m
+    there (the stops change nothing before they are reached), to 100 rtol of the scale as
+    test_compiled bounds the engines' differences."""
+    stop = 0.3
+    limited, _, _ = run(compose(["scenario=fig09_step_reference", "sim.t_end=3", f"track.half_length={stop}",
+                                 f"sim.engine={engine}"]))
+    assert (limited.outcome, limited.message) == ("track_limit", "cart reached the track's end stop")
+    assert 1.0 < limited.t_event < 2.0 and limited.trajectory["t"].iloc[-1] == limited.t_event
+    endless, _, _ = run(compose(["scenario=fig09_step_reference", f"sim.t_end={limited.t_event!r}",
+                                 f"sim.engine={engine}"]))
+    assert endless.outcome == "ok"
+    tol = 100 * 1e-7
+    assert endless.trajectory["x"].iloc[-1] == pytest.approx(stop, abs=tol)
+    assert limited.trajectory["x"].iloc[-1] == pytest.approx(stop, abs=tol)
+    assert np.abs(endless.trajectory["x"].iloc[:-1]).max() < stop  # not reached before
+    # a stop 2 % nearer is reached earlier, by more than the tolerance
+    nearer, _, _ = run(compose(["scenario=fig09_step_reference", "sim.t_end=3", f"track.half_length={0.98 * stop}",
+                                f"sim.engine={engine}"]))
+    assert nearer.outcome == "track_limit" and nearer.t_event < limited.t_event - 1e3 * tol
+
+
+def test_the_batch_engines_stop_alike_and_a_start_beyond_a_stop_ends_at_once():
+    """Region-of-attraction starts on a 0.2 m track: compiled batch and numpy batch agree run by
+    run (outcome, event time, final state); a start beyond a stop is ``track_limit`` at t = 0; the
+    ROA's classes give the stops a class of their own."""
+    import pandas as pd
+
+    from pipeline.analysis.roa import CLASSES, classes
+    from pipeline.sim.batch import Runs, simulate_batch
+
+    s = _setup("controller=lqr", "track.half_length=0.2")
+    x0 = np.zeros((8, 4))
+    x0[:, 2] = np.radians([5.0, 10.0, 20.0, 30.0, -15.0, -25.0, 2.0, 0.0])
+    x0[:, 3] = [0.0, 0.5, -0.5, 0.0, 1.0, 0.0, 0.0, 0.0]
+    x0[6, 0], x0[7, 0] = 0.19, -0.25  # near a stop; beyond one
+    c = simulate_batch(s, Runs(x0), 0.005, engine="compiled")
+    q = simulate_batch(s, Runs(x0), 0.005, engine="numpy")
+    assert (c.engine, q.engine) == ("compiled", "numpy")
+    assert list(c.outcome) == list(q.outcome)
+    assert {"ok", "track_limit"} <= set(c.outcome) and c.outcome[7] == "track_limit" and c.t_event[7] == 0.0
+    assert np.allclose(c.t_event, q.t_event, rtol=1e-9, atol=1e-12, equal_nan=True)
+    assert np.allclose(c.z_final, q.z_final, rtol=1e-9, atol=1e-9, equal_nan=True)
+    stopped = c.outcome == "track_limit"
+    # the state where the event was found: the end of the refinement's finest sub-step holding it
+    # (dt / 8**3), so past the stop by at most the cart's speed times that sub-step
+    xf, vf = c.z_final[stopped & (c.t_event > 0), 0], c.z_final[stopped & (c.t_event > 0), 1]
+    past = np.abs(xf) - 0.2
+    assert xf.size >= 2 and np.all(past >= 0) and np.all(past <= np.abs(vf) * 0.005 / 8 ** 3)
+    frame = pd.DataFrame({"outcome": c.outcome, "recovered": np.zeros(len(x0), bool)})
+    assert set(np.array(CLASSES)[classes(frame)][stopped]) == {"track_limit"}
+
+
+@pytest.mark.parametrize("overrides, words", [
+    (["track.half_length=0"], "track.half_length must be > 0"),
+    (["track.half_length=-0.4"], "track.half_length must be > 0"),
+    (["track.half_length=abc"], "track.half_length must be a number"),
+    (["+track.length=1"], "track has unknown key(s): length"),
+    (["scenario=tw_balance_tilt5", "track.half_length=0.4"], "track.half_length: plant two_wheel has no cart"),
+])
+def test_a_bad_track_is_refused_naming_the_key(overrides, words):
+    with pytest.raises(ConfigError) as exc:
+        build_setup(compose(["scenario=fig11_release_10deg", *overrides]))
+    assert words in str(exc.value) and "\n" not in str(exc.value)

@@ -1,4 +1,4 @@
-"""No override is silently ignored: per scenario family, every plant, controller, actuator, sim and
+"""No override is silently ignored: per scenario family, every plant, controller, actuator, track, sim and
 signal key either changes the run (its trajectory or metrics.json) or is refused in one line naming it
 (pipeline.setup.scenario.check_overrides_read, build_setup's known-key checks). docs/bad-input.md.
 
@@ -40,6 +40,7 @@ PROBES = {
     "sim.batch_engine": "numpy", "plant.model": None, "plant.linear_model": None, "controller.linear_model": None,
     "controller.sample_time": 0.004, "controller.discretization": "dlqr", "controller.variant": "4.18",
     "actuator.v_max": 5.0, "actuator.variant": "mine", "actuator.source": "mine", "actuator.force_limit": 1.0,
+    "track.half_length": 0.001,                                          # a stop 1 mm away: every cart reaches it
     "plant.perturbation.fraction": 0.02, "plant.perturbation.seed": 1, "plant.perturbation.params": "[M]",
 }
 OTHER = {"nonlinear": "linear", "linear": "nonlinear", "printed": "recomputed", "recomputed": "printed"}
@@ -85,7 +86,7 @@ def _nominal(family: str):
 def _keys(family: str) -> list[tuple[str, str]]:
     cfg = pipeline.compose(None, *FAMILIES[family], *SHORT)
     out = []
-    for section in ("plant", "controller", "actuator", "sim"):
+    for section in ("plant", "controller", "actuator", "track", "sim"):
         for key, value in _leaves(section, cfg.get(section) or {}):
             if key not in SKIPPED and (ov := _changed(key, value)) is not None:
                 out.append((key, ov))

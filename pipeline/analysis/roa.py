@@ -51,7 +51,7 @@ ENGINES = ("auto", "batch", "single", "scipy")
 KEYS = ("grid", "line", "upright_deg", "upright_rate", "cart_settle_m", "cart_settle_rate", "engine", "dt",
         "n_jobs", "shards", "shard", "verify", "progress", "max_wall_s")
 #: heatmap colours per class of start ("ok, not settled": no event, but the pendulum is not upright or the cart not at rest)
-CLASSES = ("recovered", "ok, not settled (pendulum or cart)", "fallen", "singular", "solver_failed")
+CLASSES = ("recovered", "ok, not settled (pendulum or cart)", "fallen", "singular", "solver_failed", "track_limit")
 
 
 def rate_state(plant) -> str | None:
@@ -374,6 +374,7 @@ def verify(setup, grid: pd.DataFrame, runs: Runs, opt: dict, seed: int = 0) -> d
 def classes(frame: pd.DataFrame) -> np.ndarray:
     """Index into ``CLASSES`` for each start."""
     out = np.select([frame["recovered"].to_numpy(), frame["outcome"].to_numpy() == "ok",
-                     frame["outcome"].to_numpy() == "fallen", frame["outcome"].to_numpy() == "singular"],
-                    [0, 1, 2, 3], default=4)
+                     frame["outcome"].to_numpy() == "fallen", frame["outcome"].to_numpy() == "singular",
+                     frame["outcome"].to_numpy() == "track_limit"],
+                    [0, 1, 2, 3, 5], default=4)
     return out

@@ -10,7 +10,7 @@ import pandas as pd
 from pipeline.analysis.roa import CLASSES, classes
 from pipeline.core.io import replacing
 
-COLOURS = ("#2e7d32", "#f9a825", "#c62828", "#6a1b9a", "#212121")
+COLOURS = ("#2e7d32", "#f9a825", "#c62828", "#6a1b9a", "#212121", "#1565c0")
 
 
 def heatmap(frames: Mapping[str, pd.DataFrame], summaries: Mapping[str, dict] | None = None):
@@ -64,8 +64,11 @@ def heatmap(frames: Mapping[str, pd.DataFrame], summaries: Mapping[str, dict] | 
     if fraction_mode:
         fig.colorbar(mesh, ax=axs, label="fraction of the third axis recovered", shrink=0.8)
     else:
-        fig.legend(handles=[Patch(color=c, label=k) for c, k in zip(COLOURS, CLASSES)],
-                   loc="outside lower center", ncol=min(len(CLASSES), 2 * cols + 1), fontsize=8)  # 1 panel: 2 rows
+        # the end stop's class only where a track has them (a finite track.half_length) and a start reached one
+        stops = any((f["outcome"] == "track_limit").any() for f in frames.values())
+        shown = [(c, k) for c, k in zip(COLOURS, CLASSES) if k != "track_limit" or stops]
+        fig.legend(handles=[Patch(color=c, label=k) for c, k in shown],
+                   loc="outside lower center", ncol=min(len(shown), 2 * cols + 1), fontsize=8)  # 1 panel: 2 rows
     return fig
 
 

@@ -20,6 +20,7 @@ from pipeline.model.actuators import build_actuator
 from pipeline.model.controllers import build_controller
 from pipeline.model.plants import build_model, build_sim_plant
 from pipeline.model.signals import Signal, ceil_count, noise_from_config, signal_from_config
+from pipeline.model.track import half_length
 from pipeline.setup import config as _config  # noqa: F401  (registers the ${deg:} resolver)
 from pipeline.sim.metrics import compute_metrics
 from pipeline.sim.metrics import settings as metric_settings
@@ -256,6 +257,7 @@ def build_setup(cfg) -> Built:
         max_step=max_step,
         fall_angle=math.radians(checked("sim.fall_angle_deg", sim.get("fall_angle_deg", 90.0), "positive")),
         stop_on_fall=stop_on_fall,
+        track=half_length(c.get("track"), plant),
         max_wall_s=wall,
         engine=choice("sim.engine", sim.get("engine", "compiled"), ENGINES),
         batch_engine=choice("sim.batch_engine", sim.get("batch_engine", "compiled"), BATCH_ENGINES),

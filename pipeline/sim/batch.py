@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from pipeline.model.track import track_margin
 from pipeline.sim.loop import BLOWUP, ClosedLoop, Setup
 from pipeline.sim.runs import (  # noqa: F401
     EVENTS,
@@ -73,12 +74,15 @@ def auto_dt(setup: Setup, dt_max: float = DT, record: bool = False) -> float:
 
 
 def _margins(loop: ClosedLoop, t_sig: float, z: np.ndarray):
-    """``(fall margin, singularity margin or None)`` of every run, as :func:`simulate` tests them."""
+    """``(fall margin, singularity margin or None, end-stop margin or None)`` of every run, as
+    :func:`simulate` tests them."""
     s = loop.s
     xp = z[:loop.np_]
     fall = s.plant.fall_margin(xp, s.fall_angle)
     sing = s.controller.singularity_margin(loop.measured(t_sig, xp))
-    return np.asarray(fall, float), None if sing is None else np.asarray(sing, float)
+    stop = track_margin(xp[s.plant.index(s.plant.cart_state)], s.track) if math.isfinite(s.track) else None
+    return (np.asarray(fall, float), None if sing is None else np.asarray(sing, float),
+            None if stop is None else np.asarray(stop, float))
 
 
 def _crossing(m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
@@ -92,8 +96,10 @@ def _events(loop: ClosedLoop, t_sig: float, m0, z1: np.ndarray):
     blown = ~(np.all(np.isfinite(z1), axis=0) & (np.max(np.abs(z1), axis=0) < BLOWUP))
     f_fall = np.where(m1[0] <= 0, _crossing(m0[0], m1[0]), np.inf)
     f_sing = np.where(m1[1] <= 0, _crossing(m0[1], m1[1]), np.inf) if m1[1] is not None else np.inf
+    f_stop = np.where(m1[2] <= 0, _crossing(m0[2], m1[2]), np.inf) if m1[2] is not None else np.inf
     code = np.where(blown, 3, np.where(f_sing < f_fall, 2, np.where(np.isfinite(f_fall), 1, 0)))
-    frac = np.where(blown, 1.0, np.minimum(f_fall, f_sing))
+    code = np.where(~blown & (f_stop < np.minimum(f_fall, f_sing)), 4, code)  # the end stop strictly first
+    frac = np.where(blown, 1.0, np.minimum(np.minimum(f_fall, f_sing), f_stop))
     return code, frac, m1
 
 
@@ -120,28 +126,32 @@ def _refine(make_loop, idx, z, m0, t, dt, t_sig, u_held, n: int, depth: int):
     k = z.shape[1]
     code, frac, j_at = np.zeros(k, dtype=int), np.ones(k), np.zeros(k, dtype=int)
     z_at, z_from = z.copy(), z.copy()
-    m_from = (m0[0].copy(), None if m0[1] is None else m0[1].copy())
+    m_from = _sub(m0, slice(None), copy=True)
     for j in range(n):
         z1 = _rk4(loop, z, t + j * h, h, t_sig, u_held)
         c, f, m1 = _events(loop, t_sig, m0, z1)
         new = (code == 0) & (c > 0)
         code[new], frac[new], j_at[new], z_at[:, new], z_from[:, new] = c[new], (j + f[new]) / n, j, \
             z1[:, new], z[:, new]
-        m_from[0][new] = m0[0][new]
-        if m0[1] is not None:
-            m_from[1][new] = m0[1][new]
+        for q, v in enumerate(m_from):
+            if v is not None:
+                v[new] = m0[q][new]
         if (code > 0).all():
             break
         z, m0 = z1, m1
     found = np.flatnonzero(code > 0)
     if depth > 1 and found.size:
-        c2, f2, z2 = _refine(make_loop, idx[found], z_from[:, found],
-                             (m_from[0][found], None if m_from[1] is None else m_from[1][found]),
+        c2, f2, z2 = _refine(make_loop, idx[found], z_from[:, found], _sub(m_from, found),
                              t, h, t_sig, None if u_held is None else u_held[:, found], n, depth - 1)
         ok = c2 > 0
         g = found[ok]
         code[g], frac[g], z_at[:, g] = c2[ok], (j_at[g] + f2[ok]) / n, z2[:, ok]
     return code, frac, z_at
+
+
+def _sub(m, keep, copy: bool = False):
+    """The margins ``m`` (:func:`_margins`) of the runs ``keep``."""
+    return tuple(None if v is None else (v[keep].copy() if copy else v[keep]) for v in m)
 
 
 def _progress_printer(label: str, stream=sys.stderr):
@@ -261,8 +271,7 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
     unfinished = 0
     u_held = None
 
-    def sub(m, keep):
-        return (m[0][keep], None if m[1] is None else m[1][keep])
+    sub = _sub
 
     with np.errstate(all="ignore"):  # a diverging run is caught as an event and frozen, not warned about
         # a start already past the singularity or the fall angle (simulate's start-of-piece check)
@@ -271,6 +280,9 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
         outcome[bad] = "singular"
         outcome[~bad & (m[0] <= 0)] = "fallen"
         bad |= m[0] <= 0
+        if m[2] is not None:  # a start beyond an end stop
+            outcome[~bad & (m[2] <= 0)] = "track_limit"
+            bad |= m[2] <= 0
         t_event[bad], z_final[bad] = 0.0, z[:, bad].T
         if bad.any():
             keep = ~bad

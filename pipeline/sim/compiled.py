@@ -36,7 +36,7 @@ import numpy as np
 
 from pipeline.core.code_cache import default_base, safe_cache_dir
 from pipeline.core.patching import replaced
-from pipeline.sim.loop import BLOWUP, ClosedLoop, SimResult, frame, narrow_pulses
+from pipeline.sim.loop import BLOWUP, OUTCOMES, ClosedLoop, SimResult, frame, narrow_pulses
 
 _SIM = Path(__file__).resolve().parent
 #: every file whose code ends up in the engines' machine code under numba's own names: the kernel
@@ -105,8 +105,9 @@ from pipeline.sim import kernels  # noqa: E402 - imports numba, after its cache 
 
 _jit = numba.njit(cache=True, error_model="numpy")  # float division: IEEE inf/NaN, no Python check
 
-# ints layout (I_SING: the law has a singularity margin; I_NEXTRA: the actuator's outputs)
-I_SING, I_NP, I_NA, I_NC, I_M, I_ANGLE, I_NEXTRA = range(7)
+# ints layout (I_SING: the law has a singularity margin; I_NEXTRA: the actuator's outputs; I_CART: the
+# cart's position state where the track has end stops, else -1)
+I_SING, I_NP, I_NA, I_NC, I_M, I_ANGLE, I_NEXTRA, I_CART = range(8)
 #: the most plant inputs a compiled law commands (CompiledLaw.output's two values), the most actuator
 #: states and outputs a CompiledActuator has
 MAX_INPUTS, MAX_ACTUATOR_STATES, MAX_OUTPUTS = 2, 2, 3
@@ -134,14 +135,17 @@ def parts(s) -> tuple:
 
 
 def pack(s, found=None) -> tuple:
-    """``(ints, pp, ap, cpar)`` of a :class:`~pipeline.sim.loop.Setup`: the layout ``I_*``, the plant's
-    and the actuator's parameter tuples, the law's parameters (``found``: its :func:`parts`)."""
+    """``(ints, pp, ap, cpar, track)`` of a :class:`~pipeline.sim.loop.Setup`: the layout ``I_*``, the
+    plant's and the actuator's parameter tuples, the law's parameters (``found``: its :func:`parts`),
+    the end stops' half-length (inf: none)."""
     law, fp, fa = parts(s) if found is None else found
     plant, c = s.plant, s.controller
     angle = plant.index(plant.angle_state) if plant.angle_state else -1
+    cart = plant.index(plant.cart_state) if math.isfinite(s.track) else -1
     ints = np.array([int(law.margin is not None), plant.n_states, fa.n_states, c.n_states, plant.n_inputs, angle,
-                     len(s.actuator.output_names)], dtype=np.int64)
-    return ints, fp.params or (0.0,), fa.params or (0.0,), np.array(law.params or (0.0,), dtype=float)
+                     len(s.actuator.output_names), cart], dtype=np.int64)
+    return (ints, fp.params or (0.0,), fa.params or (0.0,), np.array(law.params or (0.0,), dtype=float),
+            float(s.track))
 
 
 def law_of(c):
@@ -232,7 +236,7 @@ def _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra):
 
 
 def _margins(z, off, M, fall_angle, y):
-    """``(fall margin, blow-up margin, singularity margin)`` of one state."""
+    """``(fall margin, blow-up margin, singularity margin, end-stop margin)`` of one state."""
     ints = M[0]
     n_p = ints[I_NP]
     fall = 1.0 if ints[I_ANGLE] < 0 else fall_angle - abs(z[ints[I_ANGLE]])
@@ -241,7 +245,8 @@ def _margins(z, off, M, fall_angle, y):
         big = max(big, abs(v))
     for i in range(n_p):
         y[i] = z[i] + off[i]
-    return fall, BLOWUP - big, MARGIN(y, M[3]) if ints[I_SING] else 1.0
+    stop = 1.0 if ints[I_CART] < 0 else M[4] - abs(z[ints[I_CART]])  # pipeline.model.track.track_margin
+    return fall, BLOWUP - big, MARGIN(y, M[3]) if ints[I_SING] else 1.0, stop
 
 
 @_jit
@@ -281,12 +286,13 @@ _P = np.array([[1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -1271510
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 # outcome codes (pipeline.sim.simulate.OUTCOMES order) and message codes (MESSAGES)
-OK, FALLEN, SINGULAR, FAILED = 0, 1, 2, 3
+OK, FALLEN, SINGULAR, FAILED, TRACK = 0, 1, 2, 3, 4
 MESSAGES = {1: "budget_start", 2: "guard", 3: "controller singular at start of piece", 4: "start_fall",
             5: "pendulum past the fall angle (on a sample)", 6: "Required step size is less than spacing "
             "between numbers.", 7: "pendulum passed the fall angle", 8: "state diverged",
             9: "cos(theta) reached the controller's guard", 10: "budget_event", 11: "non-finite state",
-            12: "pendulum passed the fall angle (run continued)"}
+            12: "pendulum passed the fall angle (run continued)", 13: "cart reached the track's end stop",
+            14: "start_track"}
 
 
 @_jit
@@ -345,6 +351,7 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
     dz = np.zeros(n)
     angle = ints[I_ANGLE]
     has_sing = ints[I_SING] != 0
+    has_stop = ints[I_CART] >= 0
     outcome, msg, t_event, fall_time = OK, 0, np.nan, np.nan
     n_rows = 0
     steps = 0
@@ -370,7 +377,7 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
             outcome, msg, t_event = FAILED, 2, a
             n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, a, z, u_held, held, k)
             break
-        g_fall, g_big, g_sing = _margins(z, off, M, fall_angle, y)
+        g_fall, g_big, g_sing, g_stop = _margins(z, off, M, fall_angle, y)
         if has_sing and g_sing <= 0:
             outcome, msg, t_event = SINGULAR, 3, a
             break
@@ -380,6 +387,10 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
                 outcome, msg, t_event = FALLEN, 4, a
                 n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, a, z, u_held, held, k)
                 break
+        if has_stop and g_stop <= 0:
+            outcome, msg, t_event = TRACK, 14, a
+            n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, a, z, u_held, held, k)
+            break
         j, i1 = first_out[k], end_out[k]
         if j < i1 and t_out[j] <= a:
             n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, a, z, u_held, held, k)
@@ -462,20 +473,24 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
             h_abs = max(h_abs, h * fac) if clipped else h * fac
             steps += 1
             # events: a sign change of a margin between the step's ends (solve_ivp's rule)
-            n_fall, n_big, n_sing = _margins(z_new, off, M, fall_angle, y)
+            n_fall, n_big, n_sing, n_stop = _margins(z_new, off, M, fall_angle, y)
             t_stop = np.inf
             kind = 0
             t_fall_root = np.inf
-            for ev in range(3):
+            for ev in range(4):
                 if ev == 0:
                     g0, g1 = g_fall, n_fall
                     if angle < 0:
                         continue
                 elif ev == 1:
                     g0, g1 = g_big, n_big
-                else:
+                elif ev == 2:
                     g0, g1 = g_sing, n_sing
                     if not has_sing:
+                        continue
+                else:
+                    g0, g1 = g_stop, n_stop
+                    if not has_stop:
                         continue
                 if not ((g0 <= 0 and g1 >= 0) or (g0 >= 0 and g1 <= 0)):
                     continue
@@ -524,13 +539,15 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
                     outcome, msg = FALLEN, 7
                 elif kind == 2:
                     outcome, msg = FAILED, 8
-                else:
+                elif kind == 3:
                     outcome, msg = SINGULAR, 9
+                else:
+                    outcome, msg = TRACK, 13
                 n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, t_stop, xq, u_held, held, k)
                 done = True
                 break
             _put(z, z_new)
-            g_fall, g_big, g_sing = n_fall, n_big, n_sing
+            g_fall, g_big, g_sing, g_stop = n_fall, n_big, n_sing, n_stop
             t = t_new
             _put(Kst[0], Kst[6])
         if done:
@@ -713,7 +730,7 @@ def simulate_compiled(s):
                    float(s.rtol), float(s.atol), float(s.max_step), float(s.fall_angle), bool(s.stop_on_fall), wall,
                    M, rows_t, rows_z, rows_u, rows_p, res)
     n = int(res[0])
-    outcome = ("ok", "fallen", "singular", "solver_failed")[int(res[1])]
+    outcome = OUTCOMES[int(res[1])]
     t_event = None if outcome == "ok" else float(res[3])
     code = int(res[2])
     budget = f"wall-clock budget sim.max_wall_s = {s.max_wall_s:g} s spent"
@@ -724,6 +741,8 @@ def simulate_compiled(s):
                    f"{'the start' if t_event == 0 else f't = {t_event:g} s'}")
     elif code == 4:
         message = "the start is already past the fall angle" if t_event == 0 else "pendulum past the fall angle"
+    elif code == 14:
+        message = "the start is beyond the track's end stop" if t_event == 0 else "cart at the track's end stop"
     else:
         message = MESSAGES.get(code, "")
     t, z, held, piece_of = rows_t[:n], rows_z[:n], rows_u[:n], rows_p[:n]

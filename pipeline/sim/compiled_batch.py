@@ -40,7 +40,7 @@ _inline = numba.njit(cache=True, error_model="numpy", inline="always")
 #: the closed-loop state tuple: 4 plant states + 2 actuator states + 1 controller state
 NZ = 7
 # the loop's sizes (KD, a compile-time constant of each kernel; K_SING: the law has a singularity margin)
-K_SING, K_NA, K_NC, K_M, K_ANGLE = range(5)
+K_SING, K_NA, K_NC, K_M, K_ANGLE, K_CART = range(6)
 #: with a progress label, a batch goes in at least this many slices of its runs, a line after each
 PROGRESS_CHUNKS = 10
 #: a batch goes in slices of its runs of at most about this many run-steps, with or without progress:
@@ -110,13 +110,14 @@ def _rk4(z, h, off, r, u_in, held, uh, P, AP, C):
             z[6] + w * (k1[6] + 2.0 * (k2[6] + k3[6]) + k4[6]))
 
 
-def _margins(z, off, C, fall_angle):
-    """``(fall margin, singularity margin)`` of one state (pipeline.sim.batch._margins)."""
-    angle = KD[K_ANGLE]
+def _margins(z, off, C, fall_angle, track):
+    """``(fall margin, singularity margin, end-stop margin)`` of one state (pipeline.sim.batch._margins)."""
+    angle, cart = KD[K_ANGLE], KD[K_CART]
     fall = 1.0 if angle < 0 else fall_angle - abs(z[angle])
+    stop = 1.0 if cart < 0 else track - abs(z[cart])  # pipeline.model.track.track_margin
     if KD[K_SING]:
-        return fall, MARGIN((z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3]), C)
-    return fall, 1.0
+        return fall, MARGIN((z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3]), C), stop
+    return fall, 1.0, stop
 
 
 @_inline
@@ -126,31 +127,34 @@ def _crossing(m0, m1):
     return min(max(f, 0.0), 1.0)
 
 
-def _events(m0_fall, m0_sing, z1, off, C, fall_angle):
-    """pipeline.sim.batch._events for one run: ``(code, fraction, fall margin, singularity margin)``."""
-    m1_fall, m1_sing = _margins(z1, off, C, fall_angle)
+def _events(m0_fall, m0_sing, m0_stop, z1, off, C, fall_angle, track):
+    """pipeline.sim.batch._events for one run: ``(code, fraction, fall, singularity and end-stop margins)``."""
+    m1_fall, m1_sing, m1_stop = _margins(z1, off, C, fall_angle, track)
     for v in z1:
         if not abs(v) < BLOWUP:  # also NaN
-            return 3, 1.0, m1_fall, m1_sing
+            return 3, 1.0, m1_fall, m1_sing, m1_stop
     has_sing = KD[K_SING] != 0
     f_fall = _crossing(m0_fall, m1_fall) if m1_fall <= 0 else np.inf
     f_sing = _crossing(m0_sing, m1_sing) if has_sing and m1_sing <= 0 else np.inf
+    f_stop = _crossing(m0_stop, m1_stop) if KD[K_CART] >= 0 and m1_stop <= 0 else np.inf
+    if f_stop < min(f_fall, f_sing):  # the end stop strictly first
+        return 4, f_stop, m1_fall, m1_sing, m1_stop
     if f_sing < f_fall:
-        return 2, f_sing, m1_fall, m1_sing
+        return 2, f_sing, m1_fall, m1_sing, m1_stop
     if math.isfinite(f_fall):
-        return 1, f_fall, m1_fall, m1_sing
-    return 0, min(f_fall, f_sing), m1_fall, m1_sing
+        return 1, f_fall, m1_fall, m1_sing, m1_stop
+    return 0, min(min(f_fall, f_sing), f_stop), m1_fall, m1_sing, m1_stop
 
 
 def _batch(i0, i1, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
-           fall_angle, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+           fall_angle, track, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
     """Runs ``i0 .. i1 - 1`` of a batch (see :func:`batch_compiled`), in parallel."""
     for i in numba.prange(i0, i1):
-        _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+        _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle, track,
              n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
 
 
-def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle,
+def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle, track,
          n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
     """Run ``i`` of :func:`_batch` (a function of its own: the parallel loop's analysis stays out of it).
 
@@ -176,10 +180,10 @@ def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise,
     peak = abs(z[angle]) if angle >= 0 else 0.0
     off = (0.0, 0.0, 0.0, 0.0)
     code, t_ev, steps = 0, np.nan, 0
-    mf, ms = 1.0, 1.0
+    mf, ms, mt = 1.0, 1.0, 1.0
     r, u_in, t = 0.0, 0.0, 0.0
-    # the step taken: from zin (margins a_f, a_s) by hh; refinement state: the event so far
-    zin, a_f, a_s, hh = z, 1.0, 1.0, dt
+    # the step taken: from zin (margins a_f, a_s, a_t) by hh; refinement state: the event so far
+    zin, a_f, a_s, a_t, hh = z, 1.0, 1.0, 1.0, dt
     c, f, z_at, base, scale = 0, 0.0, z, 0.0, 1.0
     lvl, j = -1, 0
     k = -1  # -1: the start, checked with the first step's signals
@@ -203,12 +207,15 @@ def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise,
                         o3 = v
                 off = (o0, o1, o2, o3)
             if k < 0:
-                mf, ms = _margins(z, off, C, fall_angle)
+                mf, ms, mt = _margins(z, off, C, fall_angle, track)
                 if has_sing and ms <= 0:
                     code, t_ev = 2, 0.0
                     break
                 if mf <= 0:
                     code, t_ev = 1, 0.0
+                    break
+                if KD[K_CART] >= 0 and mt <= 0:  # a start beyond an end stop
+                    code, t_ev = 4, 0.0
                     break
                 k = 0
                 continue
@@ -216,13 +223,13 @@ def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise,
             if held and k % sample_every == 0:
                 y = (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
                 uh = LAW(y, z[4 + KD[K_NA]] if KD[K_NC] else 0.0, r, C)
-            zin, a_f, a_s, hh = z, mf, ms, dt
+            zin, a_f, a_s, a_t, hh = z, mf, ms, mt, dt
         z1 = _rk4(zin, hh, off, r, u_in, held, uh, P, AP, C)
-        c1, f1, b_f, b_s = _events(a_f, a_s, z1, off, C, fall_angle)
+        c1, f1, b_f, b_s, b_t = _events(a_f, a_s, a_t, z1, off, C, fall_angle, track)
         if lvl < 0:
             steps += 1
             if c1 == 0:
-                z, mf, ms = z1, b_f, b_s
+                z, mf, ms, mt = z1, b_f, b_s, b_t
                 if angle >= 0:
                     peak = max(peak, abs(z[angle]))
                 if rec_every > 0 and (k + 1) % rec_every == 0:
@@ -244,7 +251,7 @@ def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise,
                 j, hh = 0, hh / n_sub
                 continue
         else:
-            zin, a_f, a_s = z1, b_f, b_s
+            zin, a_f, a_s, a_t = z1, b_f, b_s, b_t
             j += 1
             if j < n_sub:
                 continue
@@ -302,7 +309,7 @@ def _no_update(y, xc, r, p):
 def pack_kinds(setup, ints=None) -> tuple:
     """The loop's sizes (layout ``K_*``) of a setup (``ints``: its :func:`pipeline.sim.compiled.pack`)."""
     ints = cm.pack(setup)[0] if ints is None else ints
-    return tuple(int(ints[i]) for i in (cm.I_SING, cm.I_NA, cm.I_NC, cm.I_M, cm.I_ANGLE))
+    return tuple(int(ints[i]) for i in (cm.I_SING, cm.I_NA, cm.I_NC, cm.I_M, cm.I_ANGLE, cm.I_CART))
 
 
 def batch_supports(setup, runs) -> str | None:
@@ -346,7 +353,7 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
         sample_every = int(round(q))
     found = cm.parts(setup)
     law, plant, actuator = found
-    ints, pp, ap, _ = cm.pack(setup, found)
+    ints, pp, ap, _, _ = cm.pack(setup, found)
     kd = pack_kinds(setup, ints)
     if runs.params is not None:
         pp_runs = np.array([runs.make_plant(p).compiled_plant().params for p in runs.params], dtype=float)
@@ -405,7 +412,7 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
         with cm.kernel_call(kernel, f"the batch engine for {setup.plant.name} + {setup.actuator.name} + "
                                     f"{setup.controller.name} (regions of attraction, Monte Carlo)"):
             kernel(int(i0), int(i1), z0, pp_runs, ap, cpar, float(dt), n_steps, rs, us, noise_idx, noise_ts,
-                   noise, sample_every, float(s.fall_angle), int(substeps[0]), int(substeps[1]), rec_every, rec, code,
+                   noise, sample_every, float(s.fall_angle), float(s.track), int(substeps[0]), int(substeps[1]), rec_every, rec, code,
                    t_event, z_final, peak, steps)
         if progress:
             print(f"{progress}: {i1}/{n_runs} runs done, {time.perf_counter() - t_wall:5.1f} s",

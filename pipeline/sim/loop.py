@@ -17,7 +17,7 @@ from pipeline.model.plants.base import Plant
 from pipeline.model.signals import BandLimitedWhiteNoise, Signal
 from pipeline.sim.trajectory import Trajectory
 
-OUTCOMES = ("ok", "fallen", "singular", "solver_failed")
+OUTCOMES = ("ok", "fallen", "singular", "solver_failed", "track_limit")
 #: a state this large means the integration has blown up
 BLOWUP = 1e8
 #: an impulse narrower than this (s) is delivered as the jump of the state it causes in the
@@ -49,6 +49,9 @@ class Setup:
     max_step: float = math.inf
     fall_angle: float = math.pi / 2
     stop_on_fall: bool = True
+    #: the cart's end stops at ``+/- track`` (m, ``track.half_length``; inf: none): reaching one ends the
+    #: run ``track_limit`` (pipeline.model.track)
+    track: float = math.inf
     #: wall-clock budget of one run, s (``sim.max_wall_s``); past it the run ends ``solver_failed``
     max_wall_s: float = math.inf
     #: ``sim.engine``: ``compiled`` (pipeline.sim.compiled) or ``scipy`` (solve_ivp, the reference)

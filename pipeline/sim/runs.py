@@ -188,4 +188,4 @@ def breakpoints_on_grid(loop: ClosedLoop, dt: float) -> None:
                          f"{', '.join(f'{b:g}' for b in bad[:3])} s; choose a dt that does")
 
 
-EVENTS = ("ok", "fallen", "singular", "solver_failed")
+EVENTS = ("ok", "fallen", "singular", "solver_failed", "track_limit")

@@ -19,6 +19,7 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline.model.signals import Signal
+from pipeline.model.track import track_margin
 from pipeline.sim.loop import BLOWUP, MIN_PULSE_WIDTH, OUTCOMES, ClosedLoop, Setup, SimResult, column_count, frame, narrow_pulses  # noqa: F401  (re-exported: the names callers import from here)
 from pipeline.sim.trajectory import Trajectory
 
@@ -148,8 +149,16 @@ def simulate_scipy(s: Setup) -> SimResult:
         states.append(np.asarray(state, dtype=float)[None, :])
         held.append(u)
 
+    cart = s.plant.index(s.plant.cart_state) if math.isfinite(s.track) else None
+
+    def stop(t, zz, *args):
+        return track_margin(zz[cart], s.track)
+
     events = [_event(fall, s.stop_on_fall), _event(blowup, True)] + ([clock] if clock else [])
     kinds = ["fallen", "solver_failed"] + (["wall"] if clock else [])
+    if cart is not None:
+        events.append(_event(stop, True))
+        kinds.append("track_limit")
 
     for a, b in zip(edges[:-1], edges[1:]):
         if b - a < 1e-12:
@@ -202,6 +211,11 @@ def simulate_scipy(s: Setup) -> SimResult:
                            else "pendulum past the fall angle")
                 stop_here(float(a), z, u_held)
                 break
+        if cart is not None and track_margin(z[cart], s.track) <= 0:
+            outcome, t_event = "track_limit", float(a)
+            message = "the start is beyond the track's end stop" if a == 0 else "cart at the track's end stop"
+            stop_here(float(a), z, u_held)
+            break
         last = b >= s.t_end
         # the samples in [a, b) -- [a, b] on the last piece -- of the sorted output grid
         t_eval = t_out[np.searchsorted(t_out, a):np.searchsorted(t_out, b, "right" if last else "left")]
@@ -252,6 +266,7 @@ def simulate_scipy(s: Setup) -> SimResult:
             outcome = "solver_failed" if kind == "wall" else kind
             message = {"fallen": "pendulum passed the fall angle", "solver_failed": "state diverged",
                        "singular": "cos(theta) reached the controller's guard",
+                       "track_limit": "cart reached the track's end stop",
                        "wall": f"{budget_msg} at t = {t_event:g} s"}[kind]
             stop_here(t_event, sol.y_events[which][0], u_held)
             break
