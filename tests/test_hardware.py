@@ -173,3 +173,72 @@ def test_a_bad_track_is_refused_naming_the_key(overrides, words):
     with pytest.raises(ConfigError) as exc:
         build_setup(compose(["scenario=fig11_release_10deg", *overrides]))
     assert words in str(exc.value) and "\n" not in str(exc.value)
+
+
+# --- anti-windup of the motor LQR's torque integral (actuator.anti_windup) --------------------------
+
+#: Fig. 11's release under the motor at 18 V: 4 V below the supply it needs without anti-windup
+#: (22.0 V, conf/report/supply.yaml) and 4 V above the one it needs with it (13.8 V, docs/hardware.md)
+SUPPLY = 18.0
+
+
+@pytest.mark.parametrize("engine", ["compiled", "scipy"])
+def test_conditional_integration_keeps_a_clipped_motor_run_up(engine):
+    """At 18 V the wound-up integral drops the pendulum (singular, at the guard); held while the
+    voltage clips, the same run recovers; and at 12 V, where the voltage stays clipped from 0.1 s to
+    the fall, both fall at the same time: the supply, not the windup, is short there."""
+    out = {}
+    for aw, v in (("none", SUPPLY), ("conditional", SUPPLY), ("none", 12.0), ("conditional", 12.0)):
+        result, metrics, _ = run(compose(["scenario=fig11_release_10deg", "actuator=dc_motor_lqr", "sim.t_end=8",
+                                          f"actuator.v_max={v}", f"actuator.anti_windup={aw}", f"sim.engine={engine}"]))
+        out[aw, v] = result
+        assert result.engine == engine and np.abs(result.trajectory["Va"]).max() <= v
+    assert out["none", SUPPLY].outcome == "singular" and out["conditional", SUPPLY].outcome == "ok"
+    traj = out["conditional", SUPPLY].trajectory  # recovering: the swing decays (about 2x in 3 s, as unlimited)
+    early, late = (traj["theta"].abs()[(traj["t"] >= a) & (traj["t"] < b)].max() for a, b in ((2, 4), (6, 8)))
+    assert late < 0.5 * early
+    assert out["none", 12.0].outcome == out["conditional", 12.0].outcome == "singular"
+    assert out["conditional", 12.0].t_event == pytest.approx(out["none", 12.0].t_event, abs=1e-3)
+
+
+def test_anti_windup_is_identity_unset_and_holds_only_into_the_clip():
+    """The guard itself: inside the limits, or integrating back out of them, dz/dt passes unchanged."""
+    k = (1.0e5, -2.6e-5, 71.9)  # Appendix C's K1m, K2m (conf/actuator/dc_motor_lqr.yaml's design)
+    free = lambda z: -(k[0] * z)  # noqa: E731 - omega = ia = 0
+    for z, dz, held in ((-2e-4, -1.0, True),    # Va = +20 V > 12 V, integrating drives it higher: held
+                        (-2e-4, +1.0, False),   # driving it back down: integrates
+                        (-1e-4, -1.0, False),   # Va = 10 V within the limit: integrates
+                        (2e-4, +1.0, True)):    # Va = -20 V, driven lower: held
+        assert abs(free(z)) != 12.0
+        assert act.conditional_integration(dz, z, 0.0, 0.0, *k, 12.0) == (0.0 if held else dz)
+
+
+@pytest.mark.parametrize("overrides, words", [
+    (["actuator.anti_windup=conditional"], "actuator.anti_windup=conditional needs a supply limit actuator.v_max"),
+    (["actuator.anti_windup=clamp", "actuator.v_max=12"], "actuator.anti_windup must be one of"),
+])
+def test_a_bad_anti_windup_is_refused_naming_the_key(overrides, words):
+    with pytest.raises(ConfigError) as exc:
+        build_setup(compose(["scenario=fig11_release_10deg", "actuator=dc_motor_lqr", *overrides]))
+    assert words in str(exc.value) and "\n" not in str(exc.value)
+
+
+#: the engines' agreement with the integral's switch on: the guard makes dz/dt jump, and both
+#: adaptive solvers lose accuracy crossing it. Measured on Fig. 11 at 18 V over 3 s, against the
+#: compiled engine at rtol 1e-11: the compiled run at rtol 1e-7 within 6.2e-5 of each column's
+#: scale, scipy's LSODA within 1.4e-5 (without the switch: 3e-7 and 7e-6); the two within 7.4e-5.
+#: A 2 % change of v_max moves every column by 9e-3 or more of its scale.
+SWITCH_TOL = 1e-3
+
+
+def test_the_engines_agree_across_the_integrals_switch():
+    from pipeline.sim import compiled, simulate
+
+    base = ["scenario=fig11_release_10deg", "actuator=dc_motor_lqr", "sim.t_end=3", "actuator.anti_windup=conditional"]
+    q = simulate.simulate_scipy(build_setup(compose([*base, f"actuator.v_max={SUPPLY}"])).setup).trajectory
+    for v, agree in ((SUPPLY, True), (1.02 * SUPPLY, False)):
+        c = compiled.simulate_compiled(build_setup(compose([*base, f"actuator.v_max={v}"])).setup).trajectory
+        assert list(c.columns) == list(q.columns) and len(c) == len(q)
+        within = [np.allclose(c[k], q[k], rtol=0, atol=SWITCH_TOL * max(1.0, np.abs(q[k]).max()))
+                  for k in ("x", "x_dot", "theta", "theta_dot", "ia", "Va")]
+        assert all(within) if agree else not any(within), v

@@ -40,6 +40,7 @@ PROBES = {
     "sim.batch_engine": "numpy", "plant.model": None, "plant.linear_model": None, "controller.linear_model": None,
     "controller.sample_time": 0.004, "controller.discretization": "dlqr", "controller.variant": "4.18",
     "actuator.v_max": 5.0, "actuator.variant": "mine", "actuator.source": "mine", "actuator.force_limit": 1.0,
+    "actuator.anti_windup": "conditional",                               # refused without v_max, else acts
     "track.half_length": 0.001,                                          # a stop 1 mm away: every cart reaches it
     "plant.perturbation.fraction": 0.02, "plant.perturbation.seed": 1, "plant.perturbation.params": "[M]",
 }

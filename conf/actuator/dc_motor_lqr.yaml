@@ -11,6 +11,8 @@ Q: [1.0e8, 1.0e-5, 100]
 R: 1.0e-2
 reflect_inertia: false  # true: add Jm (Keng/r)^2 = 0.706 kg to the cart mass and Bm (Keng/r)^2 = 1.92 N s/m to Beq
 v_max: null             # supply limit on |Va|, V; null = unlimited
+anti_windup: none       # none: the torque integral winds up while Va clips (the thesis shows no anti-windup);
+                        # conditional: it holds while Va clips and integrating would clip further (needs v_max)
 speed_state: x_dot      # the plant state the wheel turns with
 motor:                  # Appendix A (`Setup` lines 23-30)
   Ra: 34.2387           # armature resistance, ohm

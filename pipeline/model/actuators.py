@@ -236,10 +236,25 @@ def motor_lqr_design(params, Q, R) -> dict:
             "K1m": float(K[0, 0]), "K2m": K[0, 1:], "P": P, "poles": poles}
 
 
+def motor_lqr_free_voltage(z, omega, ia, k_z, k_omega, k_ia):
+    """Appendix C's motor LQR ``Va = -K [z, omega, ia]``, before the supply's limit."""
+    return -(k_z * z + k_omega * omega + k_ia * ia)
+
+
 def motor_lqr_voltage(z, omega, ia, k_z, k_omega, k_ia, v_max):
     """Appendix C's motor LQR ``Va = -K [z, omega, ia]``, clipped to ``+/- v_max`` (``inf``: unlimited)."""
-    va = -(k_z * z + k_omega * omega + k_ia * ia)
+    va = motor_lqr_free_voltage(z, omega, ia, k_z, k_omega, k_ia)
     return min(max(va, -v_max), v_max)
+
+
+def conditional_integration(dz, z, omega, ia, k_z, k_omega, k_ia, v_max):
+    """Anti-windup of the torque integral by conditional integration (clamping): ``dz/dt = 0`` while
+    the LQR's voltage ``-K [z, omega, ia]`` lies beyond the supply's ``+/- v_max`` and integrating would
+    drive it further beyond (its rate through ``z``, ``-K1m dz/dt``, has the voltage's sign)."""
+    free = motor_lqr_free_voltage(z, omega, ia, k_z, k_omega, k_ia)
+    if abs(free) > v_max and -k_z * dz * free > 0.0:
+        return 0.0
+    return dz
 
 
 def motor_drive(omega, ia, va, f_cmd, n, a_omega, a_ia, b_va, Kt):
@@ -256,10 +271,13 @@ def motor_drive(omega, ia, va, f_cmd, n, a_omega, a_ia, b_va, Kt):
 
 def motor_apply(x, xa0, xa1, u0, u1, p):
     """The motor LQR's :class:`CompiledActuator` form, ``p = (speed state's index,``
-    :attr:`DCMotorLQR.drive_coefficients` ``)``: state ``(z, ia)``, outputs ``(Va, ia, F_delivered)``."""
+    :attr:`DCMotorLQR.drive_coefficients` ``, anti-windup (1: conditional integration))``: state
+    ``(z, ia)``, outputs ``(Va, ia, F_delivered)``."""
     omega = p[1] * x[int(p[0])]
     va = motor_lqr_voltage(xa0, omega, xa1, p[2], p[3], p[4], p[5])
     force, dz, dia = motor_drive(omega, xa1, va, u0, p[1], p[6], p[7], p[8], p[9])
+    if p[10] != 0.0:
+        dz = conditional_integration(dz, xa0, omega, xa1, p[2], p[3], p[4], p[5])
     return force, 0.0, dz, dia, va, xa1, force
 
 
@@ -282,7 +300,9 @@ class DCMotorLQR(Actuator):
       Appendix C's ``A1`` integrates ``+tau`` (``dz/dt = C x``), so the reference enters
       with a minus sign and the integral action drives ``tau`` to ``tau_ref``;
     - ``v_max``: ``Va`` is clipped to ``+/- v_max`` (None: unlimited); the integrator
-      keeps integrating while clipped (no anti-windup: the thesis shows none).
+      keeps integrating while clipped (no anti-windup: the thesis shows none), or, with
+      ``anti_windup="conditional"``, holds while clipped and integrating would clip further
+      (:func:`conditional_integration`).
 
     Actuator state ``[z, ia]``; trajectory columns ``Va``, ``ia``, ``F_delivered``.
     """
@@ -293,7 +313,7 @@ class DCMotorLQR(Actuator):
     output_names = ("Va", "ia", "F_delivered")
 
     def __init__(self, params, design: dict, *, variant: str, speed_index: int,
-                 reflect_inertia: bool, v_max: float | None, source: str | None = None):
+                 reflect_inertia: bool, v_max: float | None, source: str | None = None, anti_windup: str = "none"):
         self.motor = DCMotor(params)
         self.params, self.design, self.variant, self.source = params, design, variant, source
         self.K = np.asarray(design["K"], dtype=float).reshape(-1)
@@ -301,6 +321,7 @@ class DCMotorLQR(Actuator):
         self.n = params.drive_ratio
         self.speed_index = speed_index
         self.reflect_inertia, self.v_max = reflect_inertia, v_max
+        self.anti_windup = anti_windup
         A, B = self.motor.jacobian()
         self._row = (float(A[1, 0]), float(A[1, 1]), float(B[1, 0]), float(params.Kt))  # row 2 of (3.36), Kt
 
@@ -313,7 +334,8 @@ class DCMotorLQR(Actuator):
     def compiled_actuator(self, n_inputs):
         if n_inputs != 1:
             return None
-        return CompiledActuator(motor_apply, (self.speed_index, *self.drive_coefficients), 2)
+        return CompiledActuator(motor_apply, (self.speed_index, *self.drive_coefficients,
+                                              float(self.anti_windup == "conditional")), 2)
 
     def plant_for(self, plant: Plant) -> Plant:
         if not self.reflect_inertia:
@@ -335,6 +357,8 @@ class DCMotorLQR(Actuator):
         omega = n * x[self.speed_index]
         va = motor_lqr_voltage(xa[0], omega, xa[1], k_z, k_omega, k_ia, v_max)
         force, dz, dia = motor_drive(omega, xa[1], va, u_cmd[0], n, *row)
+        if self.anti_windup == "conditional":
+            dz = conditional_integration(dz, xa[0], omega, xa[1], k_z, k_omega, k_ia, v_max)
         # sequences, not arrays: one run's right-hand side concatenates them anyway
         return (force,), (dz, dia), (va, xa[1], force)
 
@@ -343,7 +367,7 @@ class DCMotorLQR(Actuator):
         return {"name": self.name, "variant": self.variant, "source": self.source,
                 "Q": np.diag(d["Q"]).tolist(), "R": float(np.asarray(d["R"]).reshape(-1)[0]),
                 "K": self.K.tolist(), "K1m": d["K1m"], "K2m": list(d["K2m"]),
-                "reflect_inertia": self.reflect_inertia, "v_max": self.v_max,
+                "reflect_inertia": self.reflect_inertia, "v_max": self.v_max, "anti_windup": self.anti_windup,
                 "drive_ratio": self.n, "params": dict(vars(self.params)),
                 "reflected_mass": self.params.Jm * self.n ** 2,
                 "reflected_damping": self.params.Bm * self.n ** 2}
@@ -358,7 +382,10 @@ class DCMotorLQR(Actuator):
                             "dz/dt = Kt ia - tau_ref, Va = -K [z, omega, ia]"}
 
 
-ACTUATOR_KEYS = {"name", "variant", "source", "motor", "Q", "R", "reflect_inertia", "v_max", "speed_state"}
+ACTUATOR_KEYS = {"name", "variant", "source", "motor", "Q", "R", "reflect_inertia", "v_max", "speed_state",
+                 "anti_windup"}
+#: ``actuator.anti_windup``: none (the thesis), or conditional integration of the torque integral
+ANTI_WINDUP = ("none", "conditional")
 
 
 @register("dc_motor_lqr")
@@ -379,6 +406,10 @@ def _dc_motor_lqr(cfg, model):
     v_max = cfg.get("v_max")
     v_max = None if v_max is None else checked("actuator.v_max", v_max, "positive")
     reflect = flag("actuator.reflect_inertia", setting(cfg, "reflect_inertia", "actuator"))  # conf/actuator/
+    anti_windup = choice("actuator.anti_windup", setting(cfg, "anti_windup", "actuator"), ANTI_WINDUP)
+    if anti_windup != "none" and v_max is None:  # nothing clips: the setting would change nothing
+        raise ConfigError(f"actuator.anti_windup={anti_windup} needs a supply limit actuator.v_max (it is null: "
+                          f"the voltage never clips)")
     design = motor_lqr_design(params, Q, R)  # ConfigError naming actuator.Q, actuator.R if no stabilising K
     return DCMotorLQR(params, design, variant=str(cfg.get("variant", "custom")), speed_index=model.index(speed),
-                      reflect_inertia=reflect, v_max=v_max, source=cfg.get("source"))
+                      reflect_inertia=reflect, v_max=v_max, source=cfg.get("source"), anti_windup=anti_windup)
