@@ -119,8 +119,8 @@ class Ideal(Actuator):
         u = force_clip(np.asarray(u_cmd, dtype=float), self.force_limit)
         return u, self._none, u  # the applied inputs are also the reported outputs
 
-    def describe(self):
-        return {"name": self.name, "force_limit": self.force_limit}
+    def describe(self):  # the limit only where set: an unlimited actuator describes itself as before
+        return {"name": self.name} if self.force_limit is None else {"name": self.name, "force_limit": self.force_limit}
 
     def compiled_actuator(self, n_inputs):
         return CompiledActuator(ideal_apply, (math.inf if self.force_limit is None else self.force_limit,))
@@ -364,13 +364,16 @@ class DCMotorLQR(Actuator):
 
     def describe(self) -> dict:
         d = self.design
-        return {"name": self.name, "variant": self.variant, "source": self.source,
-                "Q": np.diag(d["Q"]).tolist(), "R": float(np.asarray(d["R"]).reshape(-1)[0]),
-                "K": self.K.tolist(), "K1m": d["K1m"], "K2m": list(d["K2m"]),
-                "reflect_inertia": self.reflect_inertia, "v_max": self.v_max, "anti_windup": self.anti_windup,
-                "drive_ratio": self.n, "params": dict(vars(self.params)),
-                "reflected_mass": self.params.Jm * self.n ** 2,
-                "reflected_damping": self.params.Bm * self.n ** 2}
+        out = {"name": self.name, "variant": self.variant, "source": self.source,
+               "Q": np.diag(d["Q"]).tolist(), "R": float(np.asarray(d["R"]).reshape(-1)[0]),
+               "K": self.K.tolist(), "K1m": d["K1m"], "K2m": list(d["K2m"]),
+               "reflect_inertia": self.reflect_inertia, "v_max": self.v_max,
+               "drive_ratio": self.n, "params": dict(vars(self.params)),
+               "reflected_mass": self.params.Jm * self.n ** 2,
+               "reflected_damping": self.params.Bm * self.n ** 2}
+        if self.anti_windup != "none":  # only where switched on: the thesis's motor describes itself as before
+            out["anti_windup"] = self.anti_windup
+        return out
 
     def linearization(self) -> dict:
         d = self.design

@@ -7,9 +7,9 @@ Why it is written on tuples of floats, not arrays: in a jitted function every ar
 reference-counted on entry and exit (an atomic increment/decrement of its meminfo), and a packed
 setup of a handful of arrays passed through ~40 small calls per RK4 step spent most of the step
 on that bookkeeping -- on the *same* meminfos from every thread. Here the setup's numbers are
-unpacked once per run into tuples (plant ``P``, actuator ``AP``, controller ``C``, gain ``K``, kind
-codes ``kd``), the closed-loop state is a ``NZ``-tuple, and every per-step function takes and
-returns only floats and tuples: nothing is counted, nothing allocated, and LLVM sees plain
+unpacked once per run into tuples (plant ``P``, actuator ``AP``, controller ``C``; the loop's
+sizes ``KD`` are compile-time constants), the closed-loop state is a ``NZ``-tuple, and every
+per-step function takes and returns only floats and tuples: nothing is counted, nothing allocated, and LLVM sees plain
 arithmetic. The controller's law, the plant's equations and the actuator (their ``compiled_law``,
 ``compiled_plant``, ``compiled_actuator``) are compiled into the kernel, one kernel per law, plant
 and actuator (:mod:`pipeline.sim.kernels`), and so are the loop's sizes (the layout ``K_*``): the
@@ -289,7 +289,7 @@ def _kernels(fns, key, kd, n_params, model_at):
     output, margin, update, deriv, apply = (None if f is None else kernels.jit_tree(f, key, True) for f in fns)
     constants = {"LAW": output, "MARGIN": margin or _no_margin, "UPDATE": update or _no_update, "DERIV": deriv,
                  "APPLY": apply, "KD": kd, "P0": (0.0,) * n_params}
-    tag = f"{key}_{''.join(str(k + 1) for k in kd)}_{n_params}"  # the sizes: -1 (no angle) as 0
+    tag = f"{key}_{''.join(str(k + 1) for k in kd)}_{n_params}"  # the sizes, one digit each (-1: none, as 0)
     if model_at is not None:
         constants.update(SHARED=True, MODEL_AT=model_at, MODEL_LEN=n_params)
         tag += f"_shared{model_at}"
