@@ -160,7 +160,7 @@ def small_build(tmp_path_factory):
     mp = pytest.MonkeyPatch()
     mp.setattr(reg, "FIGURES", [figs["fig09"]])
     mp.setattr(reg, "CLAIMS", [claims["C09"]])
-    mp.setattr(reg, "TABLES", [tables["matrices_41"], tables["params"], tables["bench"]])
+    mp.setattr(reg, "TABLES", [tables["matrices_41"], tables["params"]])
     # two entries showing one figure: drawn once (in its section), linked from both
     mp.setattr(reg, "AMBIGUITIES", [reg.AmbiguityItem(a, "cart", "a topic", "sources", "chosen", "other",
                                                       figures=("fig09",)) for a in ("AX", "AY")])
@@ -272,10 +272,17 @@ def test_thesis_figures_are_labelled_reproductions(small_build):
     assert "Reproduction of thesis Fig. 9" in (out / "report.md").read_text()
 
 
-def test_bench_table_quotes_the_dated_performance_doc(small_build):
+def test_timings_are_linked_from_provenance_not_shown(small_build):
+    """The benchmark numbers live in docs/performance.md; the provenance page links that file (the link resolves
+    from the output folder) and no page of the science report carries a timing table."""
+    from pipeline.report.provenance import PERF_DOC
+
     summary, out, pages = small_build
-    df = pd.read_csv(out / summary["tables"]["bench"]["csv"])
-    assert "(not measured yet)" not in df["quantity"].tolist()
-    assert df["value"].iloc[-1].startswith("Measured ") and "make bench" in df["value"].iloc[-1]
-    assert len(df) >= 2
+    assert "bench" not in {t.id for t in reg.TABLES}
+    prov = (out / "provenance.html").read_text()
+    hrefs = re.findall(r'href="([^"#]*performance\.md)"', prov)
+    assert len(hrefs) == 1 and (out / hrefs[0]).resolve() == PERF_DOC.resolve()
+    md_links = re.findall(r"\]\(([^)#]*performance\.md)\)", (out / "report.md").read_text())
+    assert len(md_links) == 1 and (out / md_links[0]).resolve() == PERF_DOC.resolve()
+    assert "make bench" not in _all_html(out).replace(prov, "")
     assert json.loads((out / "report.json").read_text())["failures"] == []

@@ -154,17 +154,17 @@ def test_the_api_and_a_users_own_config_folder(installed, tmp_path):
 
 
 def test_what_the_report_needs_beyond_a_run(installed, tmp_path):
-    """The report's templates load, its benchmark table has its block, and the robustness table's joblib
+    """The report's templates load, the timings page its provenance links is there, and the robustness table's joblib
     launcher (a core dependency) composes."""
     done = _py(installed, tmp_path, (
         "from pipeline.report.render import TEMPLATES\n"
-        "from pipeline.report.beyond import bench_block\n"
+        "from pipeline.report.provenance import PERF_DOC\n"
         "from pipeline.setup.config import compose\n"
         "import jinja2\n"
         "env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES))\n"
         "env.filters['fmt'] = str\n"
         "env.get_template('report.html.j2'); env.get_template('report.md.j2')  # parsed: found and whole\n"
-        "assert bench_block()[1], 'no benchmark block'\n"
+        "assert PERF_DOC.is_file(), 'no docs/performance.md to link'\n"
         "compose([], config_name='robustness')  # its defaults: hydra/launcher robustness_joblib -> joblib\n"
         "from hydra_plugins.hydra_joblib_launcher.joblib_launcher import JoblibLauncher\n"
         "print('ok')"))

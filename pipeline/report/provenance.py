@@ -7,6 +7,11 @@ from importlib import metadata
 
 from pipeline.report.cache import code_version
 from pipeline.report.stamp import git as _git
+from pipeline.setup.config import data_dir
+
+#: where the project's measured timings live (``make bench`` writes them); the provenance page links it, the
+#: report itself measures and shows none. An installed wheel carries docs/ as package data
+PERF_DOC = data_dir("docs") / "performance.md"
 
 #: packages whose versions the report states (the pinned stack and what draws the figures)
 PACKAGES = ("pendulum-repro", "numpy", "scipy", "control", "pandas", "matplotlib", "pillow", "hydra-core", "omegaconf", "Jinja2",

@@ -9,6 +9,7 @@ rewritten by :func:`link_across`, on another; in Markdown an ``<a id>`` before t
 """
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from jinja2 import Environment, FileSystemLoader, StrictUndefined, select_autoes
 
 from pipeline.core.io import write_atomic
 from pipeline.report.numbers import format_number
+from pipeline.report.provenance import PERF_DOC
 from pipeline.setup.config import data_dir, report_settings
 
 TEMPLATES = data_dir("report_templates")
@@ -94,7 +96,8 @@ def render_report(out: Path, summary: dict, built, sections) -> None:
     # one shown only in ambiguities is drawn at its first (the template adds it to ``placed``)
     context = {"sections": shown, "summary": summary,
                "figures": built.figures, "env": summary["environment"],
-               "documents": report_settings("sources")["documents"]}  # the sources, cited
+               "documents": report_settings("sources")["documents"],  # the sources, cited
+               "performance_doc": Path(os.path.relpath(PERF_DOC, out)).as_posix()}
     write_atomic(out / "report.md", env.get_template("report.md.j2").render(**context, placed=set(placed)))
     pages_nav = [{"file": f, "title": t} for f, t, _ in PAGES]
     html = {}
