@@ -27,7 +27,11 @@ def test_format_number_significant_digits_counts_and_missing():
     assert format_number(12002.0) == "12002"                   # not 1.2e+04
     assert format_number(None) == "—" and format_number(float("nan")) == "—"
     assert format_number(True) == "yes" and format_number(np.bool_(False)) == "no"
-    assert format_number(4.027e-08) == "4.027e-08"             # a small value keeps its exponent
+    assert format_number(4.027e-08) == "4.03e-08"              # a small value keeps its exponent, 3 digits
+    # issue 23's example, Table 1 − Appendix A for J at the params table's 6 digits: not -3.40006e-05
+    assert format_number(-3.40006e-05, digits=6) == "-3.4e-05"
+    assert format_number(8.8098e-05, digits=6) == "8.81e-05" and format_number(0.56755, digits=6) == "0.56755"
+    assert format_number(2.5e-05, digits=2) == "2.5e-05"       # fewer digits asked: fewer given
     assert format_number("ok") == "ok"
 
 
@@ -260,7 +264,7 @@ def test_no_table_cell_prints_a_float_repr(small_build):
         m = number.match(cell.strip())
         if m:
             sig = len((m.group(1) + m.group(2)).lstrip("0"))
-            assert sig <= digits, cell
+            assert sig <= (settings()["scientific_digits"] if m.group(3) else digits), cell
             assert not cell.strip().endswith(".0"), cell               # counts print as ints
 
 

@@ -5,6 +5,11 @@
 
 # significant digits of a measured or computed value, unless its quantity kind says otherwise
 significant_digits: 4
+# a value printed in scientific notation (magnitude below 1e-4, or too large for whole units) keeps at most
+# this many significant digits, whatever the table asks: in these tables such a value is a residual, a
+# difference or a tolerance (8.81e-05 beside 0.5676, not 8.8098e-05), and a table's extra digits are for its
+# source values, which are printed in plain notation
+scientific_digits: 3
 # quantity kinds, by a piece of the column header (first match wins): their significant digits
 kinds:
   - {match: "(%)", digits: 3}           # shares of runs or starts

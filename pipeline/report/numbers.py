@@ -1,9 +1,9 @@
 """How the report prints a number: one formatter for every table, claim check and summary cell.
 
 Significant digits by quantity kind (``conf/report/format.yaml``: a default, and kinds picked
-by a piece of the column header); counts print as integers, whatever dtype pandas gave them
-(a column of counts that held a gap is float64: 132.0 is the count 132). Full precision stays
-in the CSV files.
+by a piece of the column header), at most ``scientific_digits`` in scientific notation; counts
+print as integers, whatever dtype pandas gave them (a column of counts that held a gap is float64:
+132.0 is the count 132). Full precision stays in the CSV files.
 """
 from __future__ import annotations
 
@@ -60,7 +60,9 @@ def format_number(v, digits: int | None = None, column: str | None = None) -> st
         if 10 ** n <= abs(x) < 1e15:  # a large value (a count of runs, a time in s): whole units, no exponent
             return str(round(x))
         shown = f"{x:.{n}g}"
-        if "e" not in shown and float(shown).is_integer():
+        if "e" in shown:   # a residual or a difference: its leading digits are what is read (format.yaml)
+            shown = f"{x:.{min(n, int(settings()['scientific_digits']))}g}"
+        elif float(shown).is_integer():
             return str(int(float(shown)))
         return shown
     return str(v)
