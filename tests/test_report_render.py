@@ -53,7 +53,8 @@ def _t3_like(monkeypatch, raw, side):
     grid = cl.SWEEPS["k4"][2]
     data = {"param": "k4", "grid": grid, "metric": "overshoot_x", "raw": raw,
             "values": [cl.counted("overshoot_x", v) for v in raw], "floor": cl.OVERSHOOT_FLOOR_M,
-            "side": side, "outcomes": ["ok"] * len(grid), "ylabel": "", "nominal": 16.0, "scenario": "fig09"}
+            "side": side, "outcomes": ["ok"] * len(grid), "ylabel": "cart overshoot [m]", "nominal": 16.0,
+            "scenario": "fig09"}
     monkeypatch.setattr(cl, "sweep_data", lambda ctx, key: data)
     return cl._sweep_verdict(None, "k4")
 
@@ -73,7 +74,7 @@ def test_t3_solver_zeros_are_no_overshoot_and_no_trend_is_claimed(monkeypatch):
 
 def test_sweep_rule_still_finds_a_monotone_overshoot(monkeypatch):
     v = _t3_like(monkeypatch, [0.0, 0.004, 0.01, 0.02, 0.03, 0.05], [5.0] * 6)
-    assert v.verdict == "reproduced" and "overshoot_x: rises with k4" in v.summary
+    assert v.verdict == "reproduced" and "cart overshoot [m]: rises with k4" in v.summary
     assert "peak |θ|" not in v.summary                      # a constant side quantity is not reported
 
 

@@ -339,8 +339,8 @@ ambiguity(AmbiguityItem(
 
 def _bands(ctx) -> str:
     out = []
-    for key, metric in (("c2", "settling_time_x"), ("k3", "settling_time_theta")):
-        grid = SWEEPS[key][2]
+    for key in ("c2", "k3"):
+        grid, metric = SWEEPS[key][2], SWEEPS[key][4]   # the sweep's settling time, by its axis label
         a, b = (an.trend(grid, settling_under_bands(ctx, key, rel, th))["rho"] for rel, th in ((0.02, 0.5), WIDE_BANDS))
         same = (abs(a) >= RHO_MIN) == (abs(b) >= RHO_MIN)
         out.append(f"{key} → {metric}: Spearman ρ {a:.3f} (chosen bands) vs {b:.3f} (wider bands): the monotone-trend "

@@ -494,7 +494,7 @@ def _sweep_verdict(ctx, key: str) -> Verdict:
             effect, need = spread, threshold * (ref or 0.0)
         else:
             effect, need = spread, threshold
-        checks.append(Check(f"effect size (max − min of {d['metric']})", round(effect, 4), effect >= need, words))
+        checks.append(Check(f"effect size (max − min of the {d['ylabel']})", round(effect, 4), effect >= need, words))
         floor_words = (f" (overshoots below {d['floor'] * 1000:g} mm counted as 0 — a choice, "
                        "conf/report/tuning.yaml)" if d["floor"] else "")
         checks.append(Check("monotone trend (Spearman ρ)", round(tr["rho"], 3), abs(tr["rho"]) >= RHO_MIN,
@@ -508,7 +508,7 @@ def _sweep_verdict(ctx, key: str) -> Verdict:
         return _fmt(v)
     vals = ", ".join(f"{g:g}: {shown(v, r)}" + ("" if o == "ok" else f" ({o})")
                      for g, v, r, o in zip(d["grid"], d["values"], d["raw"], d["outcomes"]))
-    summary = f"{d['metric']}: {_trend_words(tr['rho'], key)} on {d['scenario']}: {vals}"
+    summary = f"{d['ylabel']}: {_trend_words(tr['rho'], key)} on {d['scenario']}: {vals}"
     # what else the gain changes, beside the thesis's metric (reported, not judged)
     side = an.trend(d["grid"], d["side"])
     name, unit = SIDE_METRIC[1], SIDE_METRIC[2]
@@ -537,11 +537,11 @@ _TUNING = [
     ("T6", "c2", "enquanto c2 manipulava seu tempo de acomodação", "c2 changes the settling time."),
 ]
 for _id, _key, _pt, _en in _TUNING:
-    _param, _fig, _grid, _metric, _, _extra = SWEEPS[_key]
+    _param, _fig, _grid, _metric, _ylabel, _extra = SWEEPS[_key]
     claim(ClaimItem(
         _id, "cart", "ch. 5 (tuning)", _pt, _en,
         f"Sweep {_key} over {_grid} (other gains nominal) on {FIG[_fig]}"
-        + (f" with {' '.join(_extra)}" if _extra else "") + f"; metric {_metric} of the runs that hold"
+        + (f" with {' '.join(_extra)}" if _extra else "") + f"; the {_ylabel} of the runs that hold"
         + (f" (an overshoot below {OVERSHOOT_FLOOR_M * 1000:g} mm counts as none)" if _metric.startswith("overshoot")
            else "") + f". Rule: an effect (see the check) and a monotone trend (|Spearman ρ| ≥ {RHO_MIN}); "
         "peak |θ| of the same runs is reported beside it when it is monotone.",
@@ -615,7 +615,7 @@ for _key in SWEEPS:
     figure(FigureItem(
         f"tuning_sweep_{_key}", "tuning", f"Sweep of {_key} on {FIG[SWEEPS[_key][1]]}: {SWEEPS[_key][4]}",
         runs={}, plot=sweep_plot, data=(lambda k: lambda ctx: sweep_data(ctx, k))(_key),
-        caption=f"Claim {[c[0] for c in _TUNING if c[1] == _key][0]}: {SWEEPS[_key][3]} against {_key} (others "
+        caption=f"Claim {[c[0] for c in _TUNING if c[1] == _key][0]}: the {SWEEPS[_key][4]} against {_key} (others "
                 "nominal); dotted lines mark gains at which the run falls or does not settle within the horizon."))
 
 

@@ -25,6 +25,8 @@ PARAM_SETS = {"document (Jw = 0)": "plant=two_wheel", "NXTway-GS (Jw = m R²/2)"
 NXT = ("plant=two_wheel_nxtway",)
 STATES = ("theta", "psi", "theta_dot", "psi_dot")
 K_STATES = ("theta", "psi", "theta_dot", "psi_dot", "int_theta_err")
+#: how a table names each state: the document's symbols, not the code's names
+SYMBOL = {"theta": "θ", "psi": "ψ", "theta_dot": "θ̇", "psi_dot": "ψ̇", "int_theta_err": "∫(θ − θ_ref) dt"}
 
 #: The precalculated balance gain nxtOSEK ships for NXTway-GS (Y. Yamamoto's servo LQR), row
 #: [k_f (4), k_i] for one wheel over [theta, psi, theta_dot, psi_dot, int(theta - theta_ref)], as
@@ -111,7 +113,8 @@ def matrices_table(ctx) -> pd.DataFrame:
     for name, plant in PARAM_SETS.items():
         A, B = _model(ctx, plant).jacobian()
         for i, s in enumerate(STATES):
-            rows.append({"parameter set": name, "row": f"d{s}/dt", **{f"A: {c}": A[i, j] for j, c in enumerate(STATES)},
+            rows.append({"parameter set": name, "row": f"d{SYMBOL[s]}/dt",
+                         **{f"A: {SYMBOL[c]}": A[i, j] for j, c in enumerate(STATES)},
                          "B: v_l": B[i, 0], "B: v_r": B[i, 1]})
     return pd.DataFrame(rows)
 
@@ -127,7 +130,8 @@ def c_table(ctx) -> pd.DataFrame:
     for name, plant in PARAM_SETS.items():
         model = _model(ctx, plant)
         for i, y in enumerate(model.output_names):
-            rows.append({"parameter set": name, "output": y, **{c: model.C[i, j] for j, c in enumerate(STATES)}})
+            rows.append({"parameter set": name, "output": SYMBOL[y],
+                         **{SYMBOL[c]: model.C[i, j] for j, c in enumerate(STATES)}})
     return pd.DataFrame(rows)
 
 
@@ -158,7 +162,7 @@ def gains_table(ctx) -> pd.DataFrame:
         assert tuple(lin["K_states"]) == K_STATES
         poles = lin.get("poles_closed_discrete_s", lin["poles_closed_design"])
         for i, u in enumerate(("v_l", "v_r")):
-            rows.append({"design": name, "input": u, **{f"K: {s}": K[i, j] for j, s in enumerate(K_STATES)},
+            rows.append({"design": name, "input": u, **{f"K: {SYMBOL[s]}": K[i, j] for j, s in enumerate(K_STATES)},
                          "closed-loop poles [1/s]": _poles(poles) if i == 0 else ""})
     return pd.DataFrame(rows)
 
@@ -181,7 +185,7 @@ def nxtway_table(ctx) -> pd.DataFrame:
         for j, s in enumerate(K_STATES):
             ours, lit = float(K[0, j]), NXTWAY_PUBLISHED_K[j]
             pub, n = float(lit), significant_digits(lit)
-            rows.append({"design": name, "state": s, "published (nxtOSEK)": lit, "ours (LQR)": ours,
+            rows.append({"design": name, "state": SYMBOL[s], "published (nxtOSEK)": lit, "ours (LQR)": ours,
                          "ours / published": ours / pub,
                          "equal at the published digits": _sig(ours, n) == _sig(pub, n),
                          "published, NXT standard tire": NXTWAY_PUBLISHED_K_STD_TIRE[j]})
