@@ -291,6 +291,7 @@ def test_two_percent_change_fails_figure_data(fig_id, simulated):
 @pytest.mark.parametrize(("fig_id", "kind", "loop", "change"), [
     ("roa_cart", "roa", "io_linearization", TWO_PERCENT_L),
     ("roa_two_wheel", "roa", "two_wheel servo_lqr", TWO_PERCENT_L_TWO_WHEEL),
+    ("roa_cart_bounded", "roa", "io_lyapunov, force clipped at ±6.04 N", TWO_PERCENT_L),
     ("robustness_cart", "robustness", "io_lyapunov", TWO_PERCENT_L)])
 def test_two_percent_change_fails_analysis_data(fig_id, kind, loop, change, extras):
     """The regions of attraction and the robustness study bite too: the figure's data with one loop

@@ -111,3 +111,43 @@ def test_no_supply_voltage_or_pendulum_law_is_credited_to_the_thesis(story_build
         s = (out / page).read_text()
         assert "thesis's 12" not in s and "thesis's ±12" not in s and "proposes a 12" not in s
         assert "(4.19) makes the pendulum obey" not in s
+
+
+#: Appendix A of the thesis, typed from the source (not read from conf/): the motor (`Setup`, lines 23-30) and
+#: the cart-and-pendulum mass M + m = 0.7374 kg
+APPENDIX_A_MOTOR = {"Ra": 34.2387, "Kt": 0.0122, "Keng": 48.0, "wheel_diameter": 0.068}
+APPENDIX_A_TOTAL_MASS = 0.7374
+
+
+def test_bounded_force_is_the_motors_stall_force_at_the_assumed_supply():
+    """F = (Keng / r) Kt V / Ra at V = the assumed 12 V, from Appendix A's numbers: 6.0365 N. The only
+    rounding between the two paths is float arithmetic (a few ulp); a 2 % change of Ra moves it by 2 %."""
+    from pipeline.report import beyond, motor
+
+    a = APPENDIX_A_MOTOR
+    expected = a["Keng"] / (a["wheel_diameter"] / 2) * a["Kt"] * motor.SUPPLY_V / a["Ra"]
+    assert motor.SUPPLY_V == 12.0 and round(expected, 4) == 6.0365
+    assert abs(beyond.FORCE_BOUND_N - expected) <= 1e-12 * expected
+    assert abs(beyond.FORCE_BOUND_N - expected * 1.02) > 1e-12 * expected
+    assert f"actuator.force_limit={beyond.FORCE_BOUND_N!r}" in beyond.ROA_LOOPS[beyond.BOUNDED_LOOP]
+
+
+def test_bounded_force_region_respects_the_static_limit():
+    """A pendulum at rest at θ0 can only be stopped if the cart can accelerate at g tan θ0 (at rest, θ̈ = 0 needs
+    F = (M + m) g tan θ0), so with |F| ≤ F_b no start at rest beyond arctan(F_b / ((M + m) g)) ≈ 39.8° is
+    recovered. The unbounded loop recovers beyond it (72° on the report's line), so the clip is what holds the
+    bounded one inside. A 3 × 3 grid: the at-rest line search is what is read."""
+    import math
+
+    from pipeline.analysis.roa import region_of_attraction
+    from pipeline.report import beyond
+    from pipeline.setup.config import compose, to_plain
+
+    static = math.degrees(math.atan(beyond.FORCE_BOUND_N / (APPENDIX_A_TOTAL_MASS * 9.81)))
+    largest = {}
+    for loop in ("io_lyapunov", beyond.BOUNDED_LOOP):
+        over = [o for o in beyond.ROA_LOOPS[loop] if ".n=" not in o] + ["roa.grid.theta.n=3", "roa.grid.theta_dot.n=3"]
+        _, _, s = region_of_attraction(to_plain(compose(over, config_name="roa")), label=loop)
+        largest[loop] = s["largest_recoverable_abs_angle_deg"]
+    assert largest["io_lyapunov"] > static + 10                        # unbounded: well beyond the static limit
+    assert 0 < largest[beyond.BOUNDED_LOOP] <= static

@@ -104,9 +104,16 @@ rows:
     link: "#table-roa_summary"
     source: "not studied by the thesis"
     ideal:
-      - {label: "recovered, pendulum up and cart settled (%)", table: roa_summary,
+      - {label: "recovered, pendulum up and cart settled (%)", table: roa_summary, where: {"bounded by": "nothing (ideal force)"},
          column: "recovered: pendulum up and cart settled (%)", label_column: loop, digits: 3}
-      - {label: "pendulum up only (%)", table: roa_summary, column: "pendulum up, cart not required (%)",
+      - {label: "pendulum up only (%)", table: roa_summary, where: {"bounded by": "nothing (ideal force)"},
+         column: "pendulum up, cart not required (%)", label_column: loop, digits: 3}
+      - {label: "recovered, force clipped at the motor's stall force (%)", table: roa_summary,
+         where: {"bounded by": "force (ideal, clipped)"}, column: "recovered: pendulum up and cart settled (%)",
          label_column: loop, digits: 3}
-    motor: [{text: "not computed"}]
+      - {label: "two-wheeled robot, recovered (%)", table: roa_summary, where: {"bounded by": "battery voltage (PWM driver)"},
+         column: "recovered: pendulum up and cart settled (%)", digits: 3}
+    motor:
+      - {label: "recovered (%)", table: roa_summary, where: {"bounded by": "supply voltage (DC motor)"},
+         column: "recovered: pendulum up and cart settled (%)", label_column: loop, digits: 3}
     verdict: {rule: none}

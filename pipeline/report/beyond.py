@@ -13,9 +13,13 @@ from types import SimpleNamespace
 
 import pandas as pd
 
+from pipeline.analysis.effort import stall_current
+from pipeline.core.validation import params_from_config
+from pipeline.model.plants.dc_motor import DCMotorParams
 from pipeline.report import registry as reg
 from pipeline.report.cache import Task, memo_ok
 from pipeline.report.motor import SUPPLY_V
+from pipeline.setup.config import conf_settings
 
 #: report-time resolution (make roa: 101 x 101 starts, 20 s, 0.1 deg line). The horizon is make roa's
 #: 20 s: 'recovered' requires the cart to settle, and the LQR's slowest pole (-0.18 1/s) leaves the cart
@@ -36,6 +40,27 @@ MOTOR_LOOP = f"io_lyapunov, DC motor at {SUPPLY_V:g} V (assumed supply)"
 ROA_LOOPS[MOTOR_LOOP] = ("controller=io_lyapunov", "actuator=dc_motor_lqr", f"actuator.v_max={SUPPLY_V!r}",
                          "roa.grid.theta.n=11", "roa.grid.theta_dot.n=11", "roa.line.step=${deg:2}",
                          "roa.progress=false", "roa.n_jobs=1")
+
+
+def stall_force(v_supply: float) -> float:
+    """The largest force Appendix A's motor (conf/actuator/dc_motor_lqr.yaml) puts on the cart from a supply
+    ``v_supply``: at standstill, where no back-EMF opposes the supply, ia = v_supply / Ra ((3.31) in steady
+    state), the torque Kt ia (3.33b) and, through the gear and the wheel, F = (Keng / r) Kt ia (the drive of
+    :class:`pipeline.model.actuators.DCMotorLQR`). Moving, the back-EMF leaves less; so a force clipped here
+    bounds what the motor can give from above, without its lag."""
+    p = params_from_config(DCMotorParams, conf_settings("actuator/dc_motor_lqr.yaml")["motor"], "actuator.motor")
+    return p.drive_ratio * p.Kt * stall_current(v_supply, p.Ra)
+
+
+#: the cart under (4.19) with the ideal force clipped at the motor's stall force at the assumed supply: the
+#: motor's force bound without its dynamics, between the unbounded region and the motor's. The batch engine
+#: clips (actuator.force_limit), so the same grid as the unbounded loops
+FORCE_BOUND_N = stall_force(SUPPLY_V)
+BOUNDED_LOOP = f"io_lyapunov, force clipped at ±{FORCE_BOUND_N:.3g} N"
+ROA_LOOPS[BOUNDED_LOOP] = ("controller=io_lyapunov", f"actuator.force_limit={FORCE_BOUND_N!r}",
+                           "roa.grid.theta.n=25", "roa.grid.theta_dot.n=25", *_ROA_RESOLUTION)
+#: the loops of the figure roa_cart_bounded, one panel each: (4.19) under the three actuators
+BOUNDED_PANELS = ("io_lyapunov", BOUNDED_LOOP, MOTOR_LOOP)
 #: report-time Monte Carlo (make robustness: N = 200 on Figs 9 and 11), on the default batch engine
 #: (sim.batch_engine: compiled)
 ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=30", "robustness.progress=false")
@@ -117,15 +142,25 @@ def _plot_roa(trajectories, item, extra):
                    {c: d["summary"] for c, d in extra.items()})
 
 
+def _roa_bounded_data(ctx) -> dict:
+    return {loop: _roa(ctx, loop) for loop in BOUNDED_PANELS}
+
+
 def _roa_two_wheel_data(ctx) -> dict:
     return {TWO_WHEEL: _roa(ctx, TWO_WHEEL)}
 
 
+#: what bounds each loop's region: the table's "bounded by" column, by which conf/report/summary.yaml picks rows
+BOUND_WORDS = {TWO_WHEEL: "battery voltage (PWM driver)", MOTOR_LOOP: "supply voltage (DC motor)",
+               BOUNDED_LOOP: "force (ideal, clipped)"}
+UNBOUNDED = "nothing (ideal force)"
+
+
 def _roa_table(ctx) -> pd.DataFrame:
     rows = []
-    for c in ROA_LOOPS:
+    for c in (*ROA_CONTROLLERS, BOUNDED_LOOP, MOTOR_LOOP, TWO_WHEEL):   # the cart's from unbounded to the motor's
         s = _roa(ctx, c)["summary"]
-        rows.append({"loop": c if c == TWO_WHEEL else f"cart {c}", "starts": s["n_starts"],
+        rows.append({"loop": c if c == TWO_WHEEL else f"cart {c}", "bounded by": BOUND_WORDS.get(c, UNBOUNDED), "starts": s["n_starts"],
                      "recovered: pendulum up and cart settled (%)": 100 * s["fraction_recovered"],
                      "pendulum up, cart not required (%)": 100 * s["fraction_pendulum_up"],
                      "largest recovered angle at rest (± deg)": s["largest_recoverable_abs_angle_deg"],
@@ -159,8 +194,9 @@ def _robust_table(ctx) -> pd.DataFrame:
 
 reg.section(reg.Section(
     "beyond", "Beyond the thesis: region of attraction and robustness", "figures",
-    "Where each controller works and how much model error it survives (nonlinear cart, ideal actuator; and the "
-    "two-wheeled robot through its PWM driver). Report-time resolution: region of attraction on a 25 × 25 grid of "
+    "Where each controller works and how much model error it survives (nonlinear cart, ideal actuator; (4.19) also "
+    "with its force bounded and through the DC motor; and the two-wheeled robot through its PWM driver). "
+    "Report-time resolution: region of attraction on a 25 × 25 grid of "
     "(θ0, θ̇0) — (ψ0, ψ̇0) for the robot — over ±90° × ±5 rad/s with conf/roa.yaml's 20 s horizon and a 1° line search at "
     "rest; robustness from 30 Monte Carlo runs of Fig. 9 with every "
     "plant parameter perturbed ±20 % (the controller keeps the nominal model). `make roa` (101 × 101, 20 s, "
@@ -173,6 +209,16 @@ reg.figure(reg.FigureItem(
             "within 0.1 m of its reference moving slower than 0.1 m/s: conf/roa.yaml), "
             "up but not settled (pendulum or cart), fallen, or singular (the IO laws' cos θ guard). "
             "`python -m pipeline.roa -m` for the full grid."))
+reg.figure(reg.FigureItem(
+    "roa_cart_bounded", "beyond", "Region of attraction of (4.19): unbounded force, bounded force, DC motor", {},
+    _plot_roa, data=_roa_bounded_data,
+    caption=f"The thesis's law (4.19) from each start (θ0, θ̇0), the cart at rest at its reference, through three "
+            f"actuators, one panel each: the ideal force the thesis simulates, unbounded (as in the figure above); the "
+            f"same force clipped at ±{FORCE_BOUND_N:.3g} N (actuator.force_limit), the most Appendix A's motor gives the cart from "
+            f"the assumed {SUPPLY_V:g} V supply — at standstill, F = (Keng/r) Kt V/Ra; moving, its back-EMF leaves less "
+            f"— so the motor's force bound without its dynamics; and the DC motor itself with its LQR, Va clipped at "
+            f"±{SUPPLY_V:g} V (a coarser grid, 11 × 11: each start a single run). The supply is the project's assumption (the "
+            f"thesis states none, A19). Outcomes as in the figure above."))
 reg.figure(reg.FigureItem(
     "roa_two_wheel", "beyond", "Region of attraction of the two-wheeled robot (servo LQR, PWM voltage limit)", {},
     _plot_roa, data=_roa_two_wheel_data,
@@ -192,13 +238,14 @@ reg.table(reg.TableItem("roa_summary", "beyond", "Region of attraction: share of
                              "(conf/roa.yaml; pipeline.analysis.roa.recovered). The next column drops the cart "
                              "clause: the pendulum is caught while the cart may run away, as under (4.7) whose "
                              "zero dynamics (4.9) are unstable. The two-wheeled robot has no cart: both columns use "
-                             "the pendulum-only rule. The cart's regions have no force limit (actuator=ideal has "
-                             "none), unlike the robot's, which its 8.087 V bounds: they are the law's, not a "
-                             "physical cart's. The row with the DC motor is the physically bounded one: (4.19) through "
-                             "the Appendix-A motor and its LQR, the voltage clipped at the supply the project assumes "
-                             "(the thesis states none; conf/report/supply.yaml), on an 11 × 11 grid with a 2° line "
-                             "(each start a single compiled run: the batch engine has no motor form). A region with "
-                             "the ideal force merely clipped is not computed (the ideal actuator has no limit).",
+                             "the pendulum-only rule. The cart's regions under 'ideal, unbounded' have no force limit, "
+                             "unlike the robot's, which its 8.087 V bounds: they are the law's, not a physical cart's. "
+                             "Two rows bound (4.19)'s: the ideal force clipped at the stall force of Appendix A's motor "
+                             f"at the assumed {SUPPLY_V:g} V, F = (Keng/r) Kt V/Ra = {FORCE_BOUND_N:.3g} N "
+                             "(actuator.force_limit; the most the motor can give, at standstill), and the motor itself "
+                             "with its LQR, the voltage clipped at that supply, on an 11 × 11 grid with a 2° line (each "
+                             "start a single compiled run: the batch engine has no motor form). The supply is the "
+                             "project's assumption (the thesis states none; conf/report/supply.yaml).",
                         prefetch=_tasks("roa", 2.0)))
 reg.table(reg.TableItem("robustness_summary", "beyond", "Robustness: success rate and spread", _robust_table,
                         note="Success: the recovery rule of the region of attraction with the bounds of "
