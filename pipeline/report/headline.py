@@ -217,11 +217,25 @@ def story(claims: list[dict], tables: dict[str, dict], out: Path) -> list[str]:
                 f"K_eq = [{gains}], and its Lyapunov function rises (section 'The law (4.19) itself').")
 
     def supply():
+        from pipeline.report.motor import SUPPLY_V
+
         df = res.frame("min_supply_voltage", {"actuator": "dc_motor_lqr"})
         v = pd.to_numeric(df["holds at [V]"])
         return (f"With Appendix A's motor in the loop each scenario needs a supply of {v.min():.3g}–{v.max():.3g} V; "
-                "the thesis states none (the report compares with an assumed 12 V).")
+                f"the thesis states none (the report compares with an assumed {SUPPLY_V:g} V).")
 
-    for make in (linear_model, peaks_and_c1, law, supply):
+    def regions():
+        from pipeline.report.beyond import BOUNDED_LOOP, FORCE_BOUND_N, MOTOR_LOOP
+        from pipeline.report.motor import SUPPLY_V
+
+        col = "largest recovered angle at rest (± deg)"
+        at_rest = [float(res.frame("roa_summary", {"loop": f"cart {loop}"})[col].iloc[0])
+                   for loop in ("io_lyapunov", BOUNDED_LOOP, MOTOR_LOOP)]
+        return (f"Bounded as a real cart is, (4.19) catches far less: from rest it recovers up to ±{at_rest[0]:.3g}° "
+                f"with the thesis's unbounded ideal force, ±{at_rest[1]:.3g}° with that force clipped at "
+                f"{FORCE_BOUND_N:.3g} N (what Appendix A's motor gives at stall from the assumed {SUPPLY_V:g} V), and "
+                f"±{at_rest[2]:.3g}° through the motor itself (the regions of attraction).")
+
+    for make in (linear_model, peaks_and_c1, law, supply, regions):
         sentence(make)
     return said
