@@ -17,6 +17,7 @@ from pipeline.model.plants.two_wheel import pwm_voltage
 from pipeline.plots.two_wheel import tw_layout
 from pipeline.report import motor  # noqa: F401  (its sections come before this part's)
 from pipeline.report.cache import Run, scenario_run
+from pipeline.report.numbers import format_number as fmt
 from pipeline.report.registry import FigureItem, Section, TableItem, figure, section, table
 from pipeline.setup.scenario import build_setup
 from pipeline.sim.metrics import partings
@@ -235,15 +236,15 @@ table(TableItem("tw_results", "two_wheel", "What each two-wheel scenario measure
 def differences_table(ctx) -> pd.DataFrame:
     a, b = ctx.result(OPEN), ctx.result(OPEN_LIN)
     rows = [{"comparison": "open loop: linear (33) vs nonlinear", "quantity": "falls (|ψ| = 90°) at [s]",
-             "value": f"{a.metrics['t_event']:.4f} (nonlinear), {b.metrics['t_event']:.4f} (linear)"}]
+             "value": f"{fmt(a.metrics['t_event'])} (nonlinear), {fmt(b.metrics['t_event'])} (linear)"}]
     rows += [{"comparison": "open loop: linear (33) vs nonlinear", "quantity": f"first parts, {w} [s]",
-              "value": "never before the fall" if t is None else f"{t:.3f}"}
+              "value": "never before the fall" if t is None else fmt(t)}
              for w, t in partings(a.trajectory, b.trajectory, PARTING)]
     z0, z1 = ctx.result(TILT).trajectory, ctx.result(TILT_ZOH).trajectory
     rows += [{"comparison": "ψ0 = 5°: ZOH 4 ms vs continuous", "quantity": "max |Δψ| [deg]",
-              "value": f"{np.degrees(np.max(np.abs(z0['psi'].to_numpy() - z1['psi'].to_numpy()))):.4f}"},
+              "value": fmt(np.degrees(np.max(np.abs(z0['psi'].to_numpy() - z1['psi'].to_numpy()))))},
              {"comparison": "ψ0 = 5°: ZOH 4 ms vs continuous", "quantity": "max |Δθ| [rad]",
-              "value": f"{np.max(np.abs(z0['theta'].to_numpy() - z1['theta'].to_numpy())):.5f}"}]
+              "value": fmt(np.max(np.abs(z0['theta'].to_numpy() - z1['theta'].to_numpy())))}]
     return pd.DataFrame(rows)
 
 
