@@ -26,7 +26,7 @@ def fake_build(tmp_path, monkeypatch):
         return dict(result)
 
     monkeypatch.setattr(rp, "build", build)
-    monkeypatch.chdir(tmp_path)  # bench.json (an input) is read relative to the working directory
+    monkeypatch.chdir(tmp_path)
     return calls, result
 
 
@@ -44,7 +44,7 @@ def test_an_unchanged_report_is_not_rebuilt_and_force_rebuilds(tmp_path, fake_bu
     assert _main(tmp_path, "--force") == 0 and len(calls) == 2
 
 
-@pytest.mark.parametrize("change", ["output_altered", "output_removed", "output_added", "bench_json"])
+@pytest.mark.parametrize("change", ["output_altered", "output_removed", "output_added"])
 def test_a_changed_output_or_input_rebuilds(tmp_path, fake_build, change):
     calls, _ = fake_build
     _main(tmp_path)
@@ -53,11 +53,8 @@ def test_a_changed_output_or_input_rebuilds(tmp_path, fake_build, change):
         (out / "index.html").write_text("<p>edited by hand</p>")
     elif change == "output_removed":
         (out / "figures" / "a.png").unlink()
-    elif change == "output_added":
+    else:
         (out / "figures" / "b.png").write_bytes(b"")
-    else:  # an input outside the source tree: make bench's numbers, shown in a report table
-        (tmp_path / "outputs" / "bench").mkdir(parents=True)
-        (tmp_path / "outputs" / "bench" / "bench.json").write_text("{}")
     _main(tmp_path)
     assert len(calls) == 2
     _main(tmp_path)
@@ -102,13 +99,19 @@ def test_the_key_covers_conf_code_and_templates_but_not_bytecode(tmp_path, monke
     (tmp_path / "pipeline" / "sim" / "__pycache__" / "x.cpython.pyc").write_bytes(b"compiled")
     assert stamp.input_key() == key
     for edit in ("conf/plant/cart_pendulum.yaml", "pipeline/report/claims.py", "report_templates/report.md.j2",
-                 "constraints.txt", "docs/performance.md"):
+                 "constraints.txt", "pyproject.toml"):
         path = tmp_path / edit
         text = path.read_text()
         path.write_text(text + "\n")
         assert stamp.input_key() != key, edit
         path.write_text(text)
         assert stamp.input_key() == key, edit
+    # what the report does not read: `make bench`'s numbers (docs/performance.md is linked, not quoted)
+    (tmp_path / "docs").mkdir(exist_ok=True)
+    (tmp_path / "docs" / "performance.md").write_text("measured again\n")
+    (tmp_path / "outputs" / "bench").mkdir(parents=True)
+    (tmp_path / "outputs" / "bench" / "bench.json").write_text("{}")
+    assert stamp.input_key() == key
 
 
 def test_the_warm_check_imports_no_numpy_pandas_or_hydra():

@@ -8,5 +8,3 @@ from pathlib import Path
 OUT_DIR = Path("outputs/report")
 #: the run cache (``--cache``)
 CACHE_DIR = Path("outputs/cache")
-#: ``make bench``'s numbers, shown in the report's benchmark table
-BENCH_FILE = Path("outputs/bench/bench.json")

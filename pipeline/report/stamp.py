@@ -4,8 +4,7 @@ After a build without failures, ``<out>/.build-stamp.json`` records
 
 - ``key``: sha256 over every input the report's content depends on, taken *before* that build
   started (:func:`input_key`): the files of ``pipeline/`` (every ``.py``), ``conf/`` and
-  ``report_templates/``, ``constraints.txt``, ``pyproject.toml`` and ``docs/performance.md`` (its generated block is the
-  benchmark table), ``make bench``'s ``outputs/bench/bench.json``, the installed distributions (name and version
+  ``report_templates/``, ``constraints.txt`` and ``pyproject.toml``, the installed distributions (name and version
   of each), the interpreter and platform, and the git revision, branch and dirty flag the
   provenance section states;
 - ``files``: the sha256 of every file the build left under ``<out>``;
@@ -27,16 +26,14 @@ import subprocess
 import sys
 from pathlib import Path
 
-from pipeline.report.paths import BENCH_FILE
-
 ROOT = Path(__file__).resolve().parents[2]
 STAMP = ".build-stamp.json"
 #: the stamp's layout (part of the key)
 FORMAT = "1"
 #: directories under ROOT whose files the report's content depends on
 INPUT_DIRS = ("pipeline", "conf", "report_templates")
-#: single files under ROOT, and (relative to the working directory, as the report reads it) bench.json
-INPUT_FILES = ("constraints.txt", "pyproject.toml", "docs/performance.md")
+#: single files under ROOT (docs/performance.md, which the provenance page links, is not read)
+INPUT_FILES = ("constraints.txt", "pyproject.toml")
 
 
 def _files(top: Path):
@@ -87,8 +84,6 @@ def input_key() -> str:
     for p in paths:
         if p.is_file():
             h.update(str(p.relative_to(ROOT)).encode() + b"\0" + p.read_bytes() + b"\0")
-    bench = Path(BENCH_FILE)
-    h.update(b"bench\0" + (bench.read_bytes() if bench.is_file() else b"(none)") + b"\0")
     h.update("\n".join(_distributions()).encode() + b"\0")
     status = git("status", "--porcelain", "--untracked-files=no")
     h.update(json.dumps([git("rev-parse", "HEAD"), git("rev-parse", "--abbrev-ref", "HEAD"),
