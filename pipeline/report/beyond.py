@@ -238,7 +238,7 @@ reg.table(reg.TableItem("roa_summary", "beyond", "Region of attraction: share of
                              "(conf/roa.yaml; pipeline.analysis.roa.recovered). The next column drops the cart "
                              "clause: the pendulum is caught while the cart may run away, as under (4.7) whose "
                              "zero dynamics (4.9) are unstable. The two-wheeled robot has no cart: both columns use "
-                             "the pendulum-only rule. The cart's regions under 'ideal, unbounded' have no force limit, "
+                             "the pendulum-only rule. The cart's rows bounded by 'nothing' have no force limit, "
                              "unlike the robot's, which its 8.087 V bounds: they are the law's, not a physical cart's. "
                              "Two rows bound (4.19)'s: the ideal force clipped at the stall force of Appendix A's motor "
                              f"at the assumed {SUPPLY_V:g} V, F = (Keng/r) Kt V/Ra = {FORCE_BOUND_N:.3g} N "
