@@ -151,3 +151,21 @@ def test_bounded_force_region_respects_the_static_limit():
         largest[loop] = s["largest_recoverable_abs_angle_deg"]
     assert largest["io_lyapunov"] > static + 10                        # unbounded: well beyond the static limit
     assert 0 < largest[beyond.BOUNDED_LOOP] <= static
+
+
+def test_the_regions_sentence_reads_the_bounded_rows(tmp_path):
+    """The prose's sentence on the bounded regions reads roa_summary's rows by the words beyond.py writes in its
+    'bounded by' column (a drift between the two would drop the sentence). A table of given numbers."""
+    from pipeline.report import beyond, headline
+
+    rows = [{"loop": "cart io_lyapunov", "bounded by": beyond.UNBOUNDED, "bound": "none"},
+            {"loop": f"cart {beyond.BOUNDED_LOOP}", "bounded by": beyond.BOUND_WORDS[beyond.BOUNDED_LOOP],
+             "bound": beyond.BOUND_VALUES[beyond.BOUNDED_LOOP]},
+            {"loop": f"cart {beyond.MOTOR_LOOP}", "bounded by": beyond.BOUND_WORDS[beyond.MOTOR_LOOP],
+             "bound": beyond.BOUND_VALUES[beyond.MOTOR_LOOP]}]
+    df = pd.DataFrame(rows).assign(**{"largest recovered angle at rest (± deg)": [72.0, 20.0, 4.0]})
+    df.to_csv(tmp_path / "roa_summary.csv", index=False)
+    said = headline.story([], {"roa_summary": {"csv": "roa_summary.csv"}}, tmp_path)
+    sentence = next(s for s in said if s.startswith("Bounded as a real cart is"))
+    assert "±72°" in sentence and "±20°" in sentence and "±4°" in sentence
+    assert "|F| ≤ 6.04 N" in sentence and "assumed 12 V" in sentence

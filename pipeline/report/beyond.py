@@ -154,13 +154,16 @@ def _roa_two_wheel_data(ctx) -> dict:
 BOUND_WORDS = {TWO_WHEEL: "battery voltage (PWM driver)", MOTOR_LOOP: "supply voltage (DC motor)",
                BOUNDED_LOOP: "force (ideal, clipped)"}
 UNBOUNDED = "nothing (ideal force)"
+#: the bound itself, the table's "bound" column (the headline's prose reads it)
+BOUND_VALUES = {MOTOR_LOOP: f"|Va| ≤ {SUPPLY_V:g} V", BOUNDED_LOOP: f"|F| ≤ {FORCE_BOUND_N:.3g} N"}
 
 
 def _roa_table(ctx) -> pd.DataFrame:
     rows = []
     for c in (*ROA_CONTROLLERS, BOUNDED_LOOP, MOTOR_LOOP, TWO_WHEEL):   # the cart's from unbounded to the motor's
         s = _roa(ctx, c)["summary"]
-        rows.append({"loop": c if c == TWO_WHEEL else f"cart {c}", "bounded by": BOUND_WORDS.get(c, UNBOUNDED), "starts": s["n_starts"],
+        rows.append({"loop": c if c == TWO_WHEEL else f"cart {c}", "bounded by": BOUND_WORDS.get(c, UNBOUNDED),
+                     "bound": BOUND_VALUES.get(c, "none" if c in ROA_CONTROLLERS else "—"), "starts": s["n_starts"],
                      "recovered: pendulum up and cart settled (%)": 100 * s["fraction_recovered"],
                      "pendulum up, cart not required (%)": 100 * s["fraction_pendulum_up"],
                      "largest recovered angle at rest (± deg)": s["largest_recoverable_abs_angle_deg"],

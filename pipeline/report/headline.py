@@ -225,15 +225,16 @@ def story(claims: list[dict], tables: dict[str, dict], out: Path) -> list[str]:
                 f"the thesis states none (the report compares with an assumed {SUPPLY_V:g} V).")
 
     def regions():
-        from pipeline.report.beyond import BOUNDED_LOOP, FORCE_BOUND_N, MOTOR_LOOP
         from pipeline.report.motor import SUPPLY_V
 
-        col = "largest recovered angle at rest (± deg)"
-        at_rest = [float(res.frame("roa_summary", {"loop": f"cart {loop}"})[col].iloc[0])
-                   for loop in ("io_lyapunov", BOUNDED_LOOP, MOTOR_LOOP)]
+        # the rows by roa_summary's "bounded by" (the words conf/report/summary.yaml selects by too)
+        rows = [res.frame("roa_summary", w).iloc[0] for w in (
+            {"loop": "cart io_lyapunov"}, {"bounded by": "force (ideal, clipped)"},
+            {"bounded by": "supply voltage (DC motor)"})]
+        at_rest = [float(r["largest recovered angle at rest (± deg)"]) for r in rows]
         return (f"Bounded as a real cart is, (4.19) catches far less: from rest it recovers up to ±{at_rest[0]:.3g}° "
-                f"with the thesis's unbounded ideal force, ±{at_rest[1]:.3g}° with that force clipped at "
-                f"{FORCE_BOUND_N:.3g} N (what Appendix A's motor gives at stall from the assumed {SUPPLY_V:g} V), and "
+                f"with the thesis's unbounded ideal force, ±{at_rest[1]:.3g}° with that force clipped to "
+                f"{rows[1]['bound']} (what Appendix A's motor gives at stall from the assumed {SUPPLY_V:g} V), and "
                 f"±{at_rest[2]:.3g}° through the motor itself (the regions of attraction).")
 
     for make in (linear_model, peaks_and_c1, law, supply, regions):
