@@ -280,7 +280,8 @@ def test_small_build_reports_failures_in_place_and_reruns_from_cache(tmp_path, m
     assert [p["phase"] for p in phases] == ["items_loaded", "runs_and_tasks", "claims_ambiguities_tables",
                                             "figures_waited", "pool_closed", "rendered"]
     assert all(p["wall"] >= 0 and p["cpu_main"] >= 0 for p in phases)
-    assert sum(p["wall"] for p in phases) <= report["timing"]["total_seconds"] + 1e-3
+    # each phase's wall is rounded to 1 ms (report.py): their sum may exceed the total by half a ms per phase
+    assert sum(p["wall"] for p in phases) <= report["timing"]["total_seconds"] + 0.5e-3 * len(phases)
     again = rp.build(out, cache, n_jobs=1, progress=lambda s: None)
     assert again["timing"]["simulated"] == 0
     assert again["figures"]["fig09"]["cached"] is True
