@@ -291,3 +291,26 @@ def test_timings_are_linked_from_provenance_not_shown(small_build):
     assert len(md_links) == 1 and (out / md_links[0]).resolve() == PERF_DOC.resolve()
     assert "make bench" not in _all_html(out).replace(prov, "")
     assert json.loads((out / "report.json").read_text())["failures"] == []
+
+
+def test_markdown_tables_keep_their_columns(small_build):
+    """A '|' inside a cell (max |x|, |Va|) is escaped: every row of every Markdown table, the embedded tables
+    and the page's own, has as many cell borders as its header."""
+    summary, out, pages = small_build
+    border = re.compile(r"(?<!\\)\|")
+    texts = [(out / "report.md").read_text()] + [p.read_text() for p in (out / "tables").glob("*.md")]
+    tables = 0
+    for text in texts:
+        block = []
+        for line in text.splitlines() + [""]:
+            if line.startswith("|"):
+                block.append(line)
+                continue
+            if block:
+                tables += 1
+                widths = {len(border.findall(row)) for row in block}
+                assert len(widths) == 1, block[:3]
+            block = []
+    assert tables >= 4
+    assert "peak \\|θ\\|" in (out / "report.md").read_text()       # C09's summary, escaped
+

@@ -162,7 +162,7 @@ def test_what_the_report_needs_beyond_a_run(installed, tmp_path):
         "from pipeline.setup.config import compose\n"
         "import jinja2\n"
         "env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES))\n"
-        "env.filters['fmt'] = str\n"
+        "env.filters['fmt'] = env.filters['md_cell'] = str\n"
         "env.get_template('report.html.j2'); env.get_template('report.md.j2')  # parsed: found and whole\n"
         "assert PERF_DOC.is_file(), 'no docs/performance.md to link'\n"
         "compose([], config_name='robustness')  # its defaults: hydra/launcher robustness_joblib -> joblib\n"

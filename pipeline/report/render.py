@@ -18,6 +18,7 @@ from jinja2 import Environment, FileSystemLoader, StrictUndefined, select_autoes
 from pipeline.core.io import write_atomic
 from pipeline.report.numbers import format_number
 from pipeline.report.provenance import PERF_DOC
+from pipeline.report.tables import md_cell
 from pipeline.setup.config import data_dir, report_settings
 
 TEMPLATES = data_dir("report_templates")
@@ -90,6 +91,7 @@ def render_report(out: Path, summary: dict, built, sections) -> None:
     env = Environment(loader=FileSystemLoader(str(TEMPLATES)), undefined=StrictUndefined,
                       autoescape=select_autoescape(["html.j2"]), trim_blocks=True, lstrip_blocks=True)
     env.filters["fmt"] = format_number
+    env.filters["md_cell"] = md_cell
     shown = _sections(summary, built, sections)
     placed = {f["id"] for s in shown if s["kind"] == "figures" for f in s["entries"]}
     # figures drawn in a figures section: elsewhere (an ambiguity) they are linked, not drawn twice;

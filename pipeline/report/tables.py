@@ -45,6 +45,11 @@ def table_digits(item) -> int | None:
     return int(m.group(1) or 6)
 
 
+def md_cell(v) -> str:
+    """Text for a Markdown table cell: a '|' (|Va|, |F| ≤ 6 N) escaped, so that it does not end the cell."""
+    return str(v).replace("|", r"\|")
+
+
 def write_table(df: pd.DataFrame, base: Path, digits: int | None = None,
                 zero_below: float | str | None = "default") -> dict[str, Path]:
     """``base.csv`` (full precision), ``.md``, ``.tex`` and ``.html`` (every cell through the one
@@ -57,7 +62,10 @@ def write_table(df: pd.DataFrame, base: Path, digits: int | None = None,
     # numeric columns stay right-aligned
     align = ["right" if pd.api.types.is_numeric_dtype(df[c]) and not pd.api.types.is_bool_dtype(df[c]) else "left"
              for c in df.columns]
-    write_atomic(out["md"], shown.to_markdown(index=False, disable_numparse=True, colalign=align) + "\n")
+    # a '|' in a cell or header (|Va|, |F| ≤ 6 N) would end the Markdown cell: escaped there only
+    md = shown.apply(lambda col: col.map(md_cell))
+    md.columns = [md_cell(c) for c in shown.columns]
+    write_atomic(out["md"], md.to_markdown(index=False, disable_numparse=True, colalign=align) + "\n")
     write_atomic(out["tex"], shown.style.hide(axis="index").to_latex(hrules=True))
     write_atomic(out["html"], shown.to_html(index=False, border=0, classes="table", escape=True))
     return out
