@@ -111,3 +111,61 @@ def test_no_supply_voltage_or_pendulum_law_is_credited_to_the_thesis(story_build
         s = (out / page).read_text()
         assert "thesis's 12" not in s and "thesis's ±12" not in s and "proposes a 12" not in s
         assert "(4.19) makes the pendulum obey" not in s
+
+
+#: Appendix A of the thesis, typed from the source (not read from conf/): the motor (`Setup`, lines 23-30) and
+#: the cart-and-pendulum mass M + m = 0.7374 kg
+APPENDIX_A_MOTOR = {"Ra": 34.2387, "Kt": 0.0122, "Keng": 48.0, "wheel_diameter": 0.068}
+APPENDIX_A_TOTAL_MASS = 0.7374
+
+
+def test_bounded_force_is_the_motors_stall_force_at_the_assumed_supply():
+    """F = (Keng / r) Kt V / Ra at V = the assumed 12 V, from Appendix A's numbers: 6.0365 N. The only
+    rounding between the two paths is float arithmetic (a few ulp); a 2 % change of Ra moves it by 2 %."""
+    from pipeline.report import beyond, motor
+
+    a = APPENDIX_A_MOTOR
+    expected = a["Keng"] / (a["wheel_diameter"] / 2) * a["Kt"] * motor.SUPPLY_V / a["Ra"]
+    assert motor.SUPPLY_V == 12.0 and round(expected, 4) == 6.0365
+    assert abs(beyond.FORCE_BOUND_N - expected) <= 1e-12 * expected
+    assert abs(beyond.FORCE_BOUND_N - expected * 1.02) > 1e-12 * expected
+    assert f"actuator.force_limit={beyond.FORCE_BOUND_N!r}" in beyond.ROA_LOOPS[beyond.BOUNDED_LOOP]
+
+
+def test_bounded_force_region_respects_the_static_limit():
+    """A pendulum at rest at θ0 can only be stopped if the cart can accelerate at g tan θ0 (at rest, θ̈ = 0 needs
+    F = (M + m) g tan θ0), so with |F| ≤ F_b no start at rest beyond arctan(F_b / ((M + m) g)) ≈ 39.8° is
+    recovered. The unbounded loop recovers beyond it (72° on the report's line), so the clip is what holds the
+    bounded one inside. A 3 × 3 grid: the at-rest line search is what is read."""
+    import math
+
+    from pipeline.analysis.roa import region_of_attraction
+    from pipeline.report import beyond
+    from pipeline.setup.config import compose, to_plain
+
+    static = math.degrees(math.atan(beyond.FORCE_BOUND_N / (APPENDIX_A_TOTAL_MASS * 9.81)))
+    largest = {}
+    for loop in ("io_lyapunov", beyond.BOUNDED_LOOP):
+        over = [o for o in beyond.ROA_LOOPS[loop] if ".n=" not in o] + ["roa.grid.theta.n=3", "roa.grid.theta_dot.n=3"]
+        _, _, s = region_of_attraction(to_plain(compose(over, config_name="roa")), label=loop)
+        largest[loop] = s["largest_recoverable_abs_angle_deg"]
+    assert largest["io_lyapunov"] > static + 10                        # unbounded: well beyond the static limit
+    assert 0 < largest[beyond.BOUNDED_LOOP] <= static
+
+
+def test_the_regions_sentence_reads_the_bounded_rows(tmp_path):
+    """The prose's sentence on the bounded regions reads roa_summary's rows by the words beyond.py writes in its
+    'bounded by' column (a drift between the two would drop the sentence). A table of given numbers."""
+    from pipeline.report import beyond, headline
+
+    rows = [{"loop": "cart io_lyapunov", "bounded by": beyond.UNBOUNDED, "bound": "none"},
+            {"loop": f"cart {beyond.BOUNDED_LOOP}", "bounded by": beyond.BOUND_WORDS[beyond.BOUNDED_LOOP],
+             "bound": beyond.BOUND_VALUES[beyond.BOUNDED_LOOP]},
+            {"loop": f"cart {beyond.MOTOR_LOOP}", "bounded by": beyond.BOUND_WORDS[beyond.MOTOR_LOOP],
+             "bound": beyond.BOUND_VALUES[beyond.MOTOR_LOOP]}]
+    df = pd.DataFrame(rows).assign(**{"largest recovered angle at rest (± deg)": [72.0, 20.0, 4.0]})
+    df.to_csv(tmp_path / "roa_summary.csv", index=False)
+    said = headline.story([], {"roa_summary": {"csv": "roa_summary.csv"}}, tmp_path)
+    sentence = next(s for s in said if s.startswith("Bounded as a real cart is"))
+    assert "±72°" in sentence and "±20°" in sentence and "±4°" in sentence
+    assert "|F| ≤ 6.04 N" in sentence and "assumed 12 V" in sentence
