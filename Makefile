@@ -45,7 +45,7 @@ run-all: $(STAMP)  ## every scenario into outputs/runs/<scenario>/
 # Regenerate the figure-regression references on purpose (docs/regression.md): golden data with
 # tolerances measured from rounding-level perturbation runs (~6 min on 2 cores), then the images.
 baselines: $(STAMP)  ## regenerate the figure-regression references (docs/regression.md)
-	$(PY) -m pipeline.report.golden --write
+	$(PY) -m pipeline.testing.golden --write
 	$(PY) -m pytest tests/test_figures.py -k image --mpl-generate-path=tests/baseline -q
 
 # Cold and warm `make report` times -> outputs/bench/report.json

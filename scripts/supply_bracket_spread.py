@@ -4,11 +4,12 @@ tests/test_dc_motor.py's BRACKET_TOL (docs/testing.md). Run: .venv/bin/python sc
 import time
 
 from pipeline.analysis import supply_voltage as sv
-from pipeline.report import golden, motor
+from pipeline.report import motor
 from pipeline.setup.config import composition_session, to_plain
 from pipeline.setup.scenario import build_setup, composed
 from pipeline.sim.metrics import compute_metrics
 from pipeline.sim.simulate import simulate
+from pipeline.testing import golden
 
 KEYS = ("v_min", "v_fail", "peak_ia_at_v_min")
 task = [(motor.FIG[11], "dc_motor_lqr")]

@@ -1,4 +1,4 @@
-"""The report cache: what a key covers, entries that cannot run code, checksums, concurrency, workers."""
+"""The run store (the report's cache): what a key covers, entries that cannot run code, checksums, concurrency, workers."""
 from __future__ import annotations
 
 import json
@@ -17,14 +17,17 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from pipeline.report import cache
 from pipeline.report import report as rp
-from pipeline.report.cache import MANIFEST, Runner, memo_json, memo_key, read_entry, scenario_run
+from pipeline.store import compose, entries, keys, memo, runs
+from pipeline.store.entries import MANIFEST, read_entry
+from pipeline.store.memo import memo_json, memo_key
+from pipeline.store.pool import Runner
+from pipeline.store.runs import scenario_run
 
 RUN = scenario_run("fig09_step_reference", "sim.t_end=0.5")
 
 
-def _entry(tmp_path) -> tuple[Path, cache.RunResult]:
+def _entry(tmp_path) -> tuple[Path, runs.RunResult]:
     res = Runner(tmp_path, n_jobs=1, progress=None).get(RUN)
     assert res.ok and not res.cached
     return tmp_path / res.key, res
@@ -43,8 +46,8 @@ def _again(tmp_path, capfd):
                   "f32": np.array([0.1, 0.2], dtype=np.float32)}),
 ])
 def test_trajectory_round_trips_bit_exactly(frame):
-    name, data, layout = cache.trajectory_bytes(frame)
-    back = cache.trajectory_from(name, data, layout)
+    name, data, layout = entries.trajectory_bytes(frame)
+    back = entries.trajectory_from(name, data, layout)
     pd.testing.assert_frame_equal(back, frame, check_exact=True)
     assert list(back.columns) == list(frame.columns) and list(back.dtypes) == list(frame.dtypes)
     assert all(back[c].to_numpy().tobytes() == frame[c].to_numpy().tobytes() for c in frame)  # -0.0, nan bits
@@ -129,7 +132,7 @@ def test_altered_entry_fails_its_checksum_and_its_figure_is_redrawn(tmp_path, ca
     arr = np.load(d / "trajectory.npy")
     arr[:, 1] += 0.5
     np.save(d / "trajectory.npy", arr)
-    manifest["files"]["trajectory.npy"] = cache._file_sha((d / "trajectory.npy").read_bytes())
+    manifest["files"]["trajectory.npy"] = entries.file_sha((d / "trajectory.npy").read_bytes())
     (d / MANIFEST).write_text(json.dumps(manifest))
     with Runner(tmp_path / "cache", n_jobs=1, progress=None) as runner:
         assert runner.get(RUN).cached
@@ -159,14 +162,14 @@ def test_planted_pickles_are_never_unpickled(tmp_path, capfd):
     obj[0] = _Bomb(str(marker))
     np.save(d / "trajectory.npy", obj, allow_pickle=True)
     manifest = json.loads((d / MANIFEST).read_text())
-    manifest["files"]["trajectory.npy"] = cache._file_sha((d / "trajectory.npy").read_bytes())
+    manifest["files"]["trajectory.npy"] = entries.file_sha((d / "trajectory.npy").read_bytes())
     (d / MANIFEST).write_text(json.dumps(manifest))
     again, err = _again(tmp_path, capfd)
     assert not marker.exists()
     _one_warning(err, first.key, "unreadable")
     assert again.ok and not again.cached
     # a pickle in place of the memo
-    path = cache.memo_path(tmp_path, "probe", {"a": 1})
+    path = memo.memo_path(tmp_path, "probe", {"a": 1})
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(bomb)
     assert memo_json(tmp_path, "probe", {"a": 1}, lambda: {"v": 2}) == {"v": 2}
@@ -185,12 +188,12 @@ def test_memo_checksum(tmp_path, capfd):
     first = memo_json(tmp_path, "k", {"p": 1}, compute)
     assert memo_json(tmp_path, "k", {"p": 1}, compute) == first and len(calls) == 1
     assert list(first["order"]) == ["z", "a"]  # key order is kept
-    assert cache.memo_ok(tmp_path, "k", {"p": 1}) and not cache.memo_ok(tmp_path, "k", {"p": 2})
-    path = cache.memo_path(tmp_path, "k", {"p": 1})
+    assert memo.memo_ok(tmp_path, "k", {"p": 1}) and not memo.memo_ok(tmp_path, "k", {"p": 2})
+    path = memo.memo_path(tmp_path, "k", {"p": 1})
     capfd.readouterr()
     for damage in (lambda t: t[: len(t) // 2], lambda t: t.replace("84.0", "85.0")):
         path.write_text(damage(path.read_text()))
-        assert not cache.memo_ok(tmp_path, "k", {"p": 1})
+        assert not memo.memo_ok(tmp_path, "k", {"p": 1})
         assert memo_json(tmp_path, "k", {"p": 1}, compute) == first
         err = capfd.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith(f"warning: cache memo {path.name}") and "recomputed" in err[0]
@@ -198,23 +201,23 @@ def test_memo_checksum(tmp_path, capfd):
 
 
 def _versions(monkeypatch, conf: Path, root: Path):
-    monkeypatch.setattr(cache, "CONF_DIR", conf)
-    monkeypatch.setattr(cache, "ROOT", root)
-    for f in (cache.conf_version, cache.code_version, cache.science_version, cache.report_version):
+    monkeypatch.setattr(keys, "CONF_DIR", conf)
+    monkeypatch.setattr(keys, "ROOT", root)
+    for f in (keys.conf_version, keys.code_version, keys.science_version, keys.report_version):
         f.cache_clear()
 
 
 @pytest.fixture
 def tree(tmp_path, monkeypatch):
     """A copy of conf/, pipeline/ and constraints.txt the version hashes are taken over."""
-    shutil.copytree(cache.CONF_DIR, tmp_path / "conf")
-    shutil.copytree(cache.ROOT / "pipeline", tmp_path / "pipeline", ignore=shutil.ignore_patterns("__pycache__"))
-    shutil.copy(cache.ROOT / "constraints.txt", tmp_path)
+    shutil.copytree(keys.CONF_DIR, tmp_path / "conf")
+    shutil.copytree(keys.ROOT / "pipeline", tmp_path / "pipeline", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(keys.ROOT / "constraints.txt", tmp_path)
     _versions(monkeypatch, tmp_path / "conf", tmp_path)
     yield tmp_path
-    _versions(monkeypatch, cache.CONF_DIR, cache.ROOT)
+    _versions(monkeypatch, keys.CONF_DIR, keys.ROOT)
     monkeypatch.undo()
-    for f in (cache.conf_version, cache.code_version, cache.science_version, cache.report_version):
+    for f in (keys.conf_version, keys.code_version, keys.science_version, keys.report_version):
         f.cache_clear()
 
 
@@ -227,11 +230,11 @@ def _edit(path: Path, old: str, new: str) -> None:
 def test_memo_invalidated_by_conf_change(tree, monkeypatch):
     payload = {"controller": "lqr", "overrides": ["controller=lqr"]}
     before = memo_key("roa", payload)
-    code = cache.code_version()
+    code = keys.code_version()
     _edit(tree / "conf" / "plant" / "cart_pendulum.yaml", "5.4", "6.0")  # Beq 5.4 -> 6.0
     _versions(monkeypatch, tree / "conf", tree)
     assert memo_key("roa", payload) != before
-    assert cache.code_version() == code  # a run's key holds its resolved config instead (next test)
+    assert keys.code_version() == code  # a run's key holds its resolved config instead (next test)
 
 
 def test_run_key_covers_conf_defaults(tmp_path):
@@ -243,71 +246,71 @@ def test_run_key_covers_conf_defaults(tmp_path):
 
 def test_memo_and_run_keys_invalidated_by_code_change(tree, monkeypatch):
     payload = {"base": ["scenario=fig11_release_10deg"], "grid": [1, 2]}
-    memo, code, report = memo_key("boundary", payload), cache.code_version(), cache.report_version()
+    memo, code, report = memo_key("boundary", payload), keys.code_version(), keys.report_version()
     # the science (the bisection, pipeline/analysis/) invalidates memos, not runs
     _edit(tree / "pipeline" / "analysis" / "stability.py", '"""', '"""edited ')
     _versions(monkeypatch, tree / "conf", tree)
     memo2 = memo_key("boundary", payload)
-    assert memo2 != memo and cache.code_version() == code and cache.report_version() == report
+    assert memo2 != memo and keys.code_version() == code and keys.report_version() == report
     # the report's own science (its claims' rules) invalidates memos too
     _edit(tree / "pipeline" / "report" / "claims.py", '"""', '"""edited ')
     _versions(monkeypatch, tree / "conf", tree)
-    assert memo_key("boundary", payload) != memo2 and cache.report_version() != report
+    assert memo_key("boundary", payload) != memo2 and keys.report_version() != report
     memo2 = memo_key("boundary", payload)
     # pure presentation: memos stay (the figures re-draw: report_version changed)
-    report2 = cache.report_version()
+    report2 = keys.report_version()
     _edit(tree / "pipeline" / "report" / "figures.py", '"""', '"""edited ')
     _versions(monkeypatch, tree / "conf", tree)
-    assert memo_key("boundary", payload) == memo2 and cache.report_version() != report2
+    assert memo_key("boundary", payload) == memo2 and keys.report_version() != report2
     # a plot: the figures re-draw, memos and runs stay
-    report3 = cache.report_version()
+    report3 = keys.report_version()
     _edit(tree / "pipeline" / "plots" / "thesis.py", '"""', '"""edited ')
     _versions(monkeypatch, tree / "conf", tree)
-    assert memo_key("boundary", payload) == memo2 and cache.report_version() != report3
-    assert cache.code_version() == code
+    assert memo_key("boundary", payload) == memo2 and keys.report_version() != report3
+    assert keys.code_version() == code
     # simulation code: both
     _edit(tree / "pipeline" / "sim" / "simulate.py", '"""', '"""edited ')
     _versions(monkeypatch, tree / "conf", tree)
-    assert memo_key("boundary", payload) != memo2 and cache.code_version() != code
+    assert memo_key("boundary", payload) != memo2 and keys.code_version() != code
     # the pins
-    code2 = cache.code_version()
+    code2 = keys.code_version()
     (tree / "constraints.txt").write_text((tree / "constraints.txt").read_text() + "\n# edited\n")
     _versions(monkeypatch, tree / "conf", tree)
-    assert cache.code_version() != code2
+    assert keys.code_version() != code2
 
 
 def test_keys_hold_the_python_version(monkeypatch):
     payload = {"a": 1}
-    before, code = memo_key("k", payload), cache.code_version()
-    monkeypatch.setattr(cache, "PYTHON", "cpython-9.9.9")
-    for f in (cache.code_version, cache.science_version):
+    before, code = memo_key("k", payload), keys.code_version()
+    monkeypatch.setattr(keys, "PYTHON", "cpython-9.9.9")
+    for f in (keys.code_version, keys.science_version):
         f.cache_clear()
     try:
-        assert memo_key("k", payload) != before and cache.code_version() != code
+        assert memo_key("k", payload) != before and keys.code_version() != code
     finally:
         monkeypatch.undo()
-        for f in (cache.code_version, cache.science_version):
+        for f in (keys.code_version, keys.science_version):
             f.cache_clear()
 
 
 def test_c1_probes_payload_holds_the_probes():
-    text = (cache.ROOT / "pipeline" / "report" / "tables.py").read_text()
+    text = (keys.ROOT / "pipeline" / "report" / "tables.py").read_text()
     call = text[text.index('ctx.memo("c1_probes"'):]
     assert '"probes"' in call[: call.index("lambda")]
 
 
 def test_corrupt_composition_cache_is_recomputed(tmp_path, capfd):
     Runner(tmp_path, n_jobs=1, progress=None)  # points the composition cache at tmp_path/compose
-    cache._PLAIN.table = None
-    cache._group_config.cache_clear()
-    want = cache.resolved_config(RUN.overrides)
-    cache._PLAIN.flush()
+    compose._PLAIN.table = None
+    compose._group_config.cache_clear()
+    want = compose.resolved_config(RUN.overrides)
+    compose._PLAIN.flush()
     for p in (tmp_path / "compose").iterdir():
         p.write_text(p.read_text()[:-30])  # truncated: a YAML prefix would still parse
-    cache._PLAIN.table = None
-    cache._group_config.cache_clear()
+    compose._PLAIN.table = None
+    compose._group_config.cache_clear()
     capfd.readouterr()
-    assert cache.resolved_config(RUN.overrides) == want
+    assert compose.resolved_config(RUN.overrides) == want
     err = capfd.readouterr().err
     assert "failed its checksum; recomputed" in err and all(line.startswith("warning: cache file ")
                                                              for line in err.strip().splitlines())
@@ -367,7 +370,7 @@ def test_two_runners_into_one_cache_both_succeed(tmp_path):
 
 PARENT = textwrap.dedent("""
     import sys, threading, time
-    from pipeline.report.cache import Runner
+    from pipeline.store.pool import Runner
 
     def start():
         runner = Runner(sys.argv[1], n_jobs=2, progress=None)
@@ -399,7 +402,7 @@ def _alive(pid: int) -> bool:
 @pytest.mark.parametrize("where", ["main", "thread"])
 def test_workers_die_with_a_killed_parent(tmp_path, where):
     parent = subprocess.Popen([sys.executable, "-c", PARENT, str(tmp_path), where], stdout=subprocess.PIPE,
-                              text=True, cwd=cache.ROOT)
+                              text=True, cwd=keys.ROOT)
     try:
         pids = [int(p) for p in parent.stdout.readline().split()]
         assert len(pids) == 2 and all(_alive(p) for p in pids)

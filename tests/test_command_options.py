@@ -110,8 +110,8 @@ def test_report_options_in_one_line(tmp_path, argv, words):
     ("pipeline.sweep", [], "the following arguments are required: multirun_dir"),
     ("pipeline.sweep", ["{tmp}"], "multirun_dir: no metrics.json under"),     # was exit 1
     ("pipeline.collect", [], "the following arguments are required: sweep_dir"),
-    ("pipeline.report.golden", ["nope"], "figures: unknown nope"),            # was exit 0, nothing checked
-    ("pipeline.report.golden", ["--write", "nope"], "figures: unknown nope"),
+    ("pipeline.testing.golden", ["nope"], "figures: unknown nope"),            # was exit 0, nothing checked
+    ("pipeline.testing.golden", ["--write", "nope"], "figures: unknown nope"),
     ("pipeline.run", ["--cfg", "nope"], "argument --cfg/-c: invalid choice: 'nope'"),  # Hydra's own parser
 ])
 def test_argparse_commands_in_one_line(tmp_path, module, argv, words):

@@ -252,7 +252,7 @@ def test_a_guessed_bracket_gives_the_bisection_s_answer():
 
 
 #: how far the plain bisection's answer for Fig. 11's row may move between machines: 10 x its spread under
-#: the figure regression's rounding-level perturbations (pipeline.report.golden.PERTURBATIONS; the largest,
+#: the figure regression's rounding-level perturbations (pipeline.testing.golden.PERTURBATIONS; the largest,
 #: solver_tol_half, moves the voltages by 2.9e-6 V, x0_b the current by 1.7e-7 A), as golden.tolerances
 #: sets a run's; measured by scripts/supply_bracket_spread.py (docs/testing.md). A real change still fails:
 #: plant.params.l x 1.02 moves v_min by 0.13 V and the current by 3.6e-4 A (4600 and 210 tolerances).
@@ -265,8 +265,9 @@ def test_the_report_s_first_bracket_is_the_plain_bisection_s_answer(tmp_path):
     same run at the holding one, in 3 runs instead of 8. A failure here means the guess went stale (the
     table then still holds to tol, in more runs): put the plain bisection's ends in first_bracket."""
     from pipeline.report import motor
-    from pipeline.report.cache import Run, Runner
     from pipeline.setup.config import composition_session
+    from pipeline.store.pool import Runner
+    from pipeline.store.runs import Run
 
     task = [(motor.FIG[11], "dc_motor_lqr")]
     runner = Runner(tmp_path, n_jobs=1, progress=None)

@@ -29,10 +29,10 @@ import pandas as pd
 import pytest
 
 from pipeline.plots.style import SAVE_KWARGS, STYLE
-from pipeline.report import golden
-from pipeline.report.cache import resolved_config
 from pipeline.report.figures import render, thesis_title
 from pipeline.report.registry import FigureItem
+from pipeline.store.compose import resolved_config
+from pipeline.testing import golden
 
 ITEMS = {item.id: item for item in golden.items()}
 BASELINE_DIR = Path(__file__).parent / "baseline"

@@ -7,8 +7,10 @@ from pathlib import Path
 import pytest
 
 PKG = Path(__file__).resolve().parent.parent / "pipeline"
-#: bottom to top; a module may import its own layer and the ones below
-LAYERS = ("core", "model", "sim", "setup", "analysis", "plots", "report", "cli")
+#: bottom to top; a module may import its own layer and the ones below. ``store`` (the run store: runs,
+#: keys, entries, memos, the pool) sits below every reader of many runs; ``testing`` (the figure
+#: regression's tooling) on top, imported by no other layer (test_nothing_imports_the_test_tooling)
+LAYERS = ("core", "model", "sim", "setup", "store", "analysis", "plots", "report", "testing", "cli")
 
 
 def layer_of(module: str) -> int | None:
@@ -41,6 +43,13 @@ def test_imports_only_downward(path):
     # "from pipeline.model import plants" names a module of the same package: judge the package
     bad = [b for b in bad if layer_of(b.split(": ")[1]) > own]
     assert not bad, f"{path.relative_to(PKG)} imports upward: " + ", ".join(bad)
+
+
+def test_nothing_imports_the_test_tooling():
+    """pipeline/testing is the tests' (and make baselines'): no other module of the package imports it."""
+    bad = [f"{p.relative_to(PKG)} line {n}" for p in PKG.rglob("*.py") if p.relative_to(PKG).parts[0] != "testing"
+           for n, m in imports(p) if m == "pipeline.testing" or m.startswith("pipeline.testing.")]
+    assert not bad, f"the package imports its test tooling: {bad}"
 
 
 SCIENCE = ("scipy", "control", "numpy.linalg")

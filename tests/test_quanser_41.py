@@ -43,9 +43,9 @@ def test_quanser_inertia_does_not_reproduce_41(quanser):
 
 
 def test_report_table_recomputes_41_from_the_quanser_set(tmp_path):
-    from pipeline.report.cache import Runner
     from pipeline.report.report import Context
     from pipeline.report.tables import QUANSER, matrices_table, quanser_41_match
+    from pipeline.store.pool import Runner
 
     ctx = Context(Runner(tmp_path, n_jobs=1, progress=None))
     df = matrices_table(ctx)

@@ -12,9 +12,11 @@ from pipeline.analysis import stability as an
 from pipeline.model.plants.cart_pendulum import PRINTED_A, PRINTED_B, CartPendulum, CartPendulumParams
 from pipeline.report import registry as reg
 from pipeline.report import report as rp
-from pipeline.report.cache import Run, Runner, compose_run, scenario_run
 from pipeline.report.tables import implied_parameters
 from pipeline.setup.config import compose, to_plain
+from pipeline.store.compose import compose_run
+from pipeline.store.pool import Runner
+from pipeline.store.runs import Run, scenario_run
 
 SHORT = ("sim.t_end=1",)
 
@@ -84,7 +86,7 @@ def test_a_composition_session_without_hydras_internal_composes_as_hydra_does(mo
 def test_yaml_of_is_omegaconfs_yaml(overrides):
     from omegaconf import OmegaConf
 
-    from pipeline.report.cache import resolved_config, yaml_of
+    from pipeline.store.compose import resolved_config, yaml_of
 
     plain = resolved_config(overrides)
     assert yaml_of(plain) == OmegaConf.to_yaml(OmegaConf.create(plain))
@@ -105,36 +107,36 @@ def test_a_worker_builds_the_compiled_engine_whose_lock_is_free(monkeypatch, tmp
     import fcntl
     import threading
 
-    from pipeline.report import cache
     from pipeline.setup import warmup
+    from pipeline.store import pool
 
     done = []
     monkeypatch.setitem(warmup.WARMUPS, "single", lambda: done.append("single"))
     monkeypatch.setitem(warmup.WARMUPS, "batch", lambda: done.append("batch"))
     monkeypatch.setattr("pipeline.sim.compiled.CACHE_DIR", tmp_path)
-    cache._compiled_once(("single", "batch"))  # not a pool worker: compiles on first use, as before
+    pool._compiled_once(("single", "batch"))  # not a pool worker: compiles on first use, as before
     assert done == []
-    monkeypatch.setitem(cache._WARMED, "pending", {"single", "batch"})
+    monkeypatch.setitem(pool._WARMED, "pending", {"single", "batch"})
     with open(tmp_path / "report-single.lock", "w") as other:  # another worker compiles the single-run engine
         fcntl.flock(other, fcntl.LOCK_EX)
         threading.Timer(0.5, fcntl.flock, (other, fcntl.LOCK_UN)).start()
-        cache._compiled_once(("single", "batch"))
+        pool._compiled_once(("single", "batch"))
     assert done == ["batch", "single"]
-    cache._compiled_once(("single", "batch"))  # once per worker
+    pool._compiled_once(("single", "batch"))  # once per worker
     assert done == ["batch", "single"]
 
 
 def test_a_worker_loads_the_batch_kernel_only_for_a_task(monkeypatch, tmp_path):
-    from pipeline.report import cache
     from pipeline.setup import warmup
+    from pipeline.store import pool
 
     done = []
     monkeypatch.setitem(warmup.WARMUPS, "single", lambda: done.append("single"))
     monkeypatch.setitem(warmup.WARMUPS, "batch", lambda: done.append("batch"))
     monkeypatch.setattr("pipeline.sim.compiled.CACHE_DIR", tmp_path)
-    monkeypatch.setitem(cache._WARMED, "pending", {"single", "batch"})
-    cache._compiled_once(("single",))  # a run
-    cache._compiled_once(("single", "batch"))  # then a task
+    monkeypatch.setitem(pool._WARMED, "pending", {"single", "batch"})
+    pool._compiled_once(("single",))  # a run
+    pool._compiled_once(("single", "batch"))  # then a task
     assert done == ["single", "batch"]
 
 
@@ -180,7 +182,7 @@ def _kill_worker(cache_dir):
 
 
 def test_a_dead_worker_is_reported_and_the_pool_replaced(tmp_path):
-    from pipeline.report.cache import Task
+    from pipeline.store.runs import Task
 
     lines = []
     with Runner(tmp_path, n_jobs=2, progress=lines.append) as runner:
@@ -300,7 +302,7 @@ def _letters(text: str) -> str:
 
 
 def test_every_claim_quotes_the_thesis():
-    from pipeline.report.cache import ROOT
+    from pipeline.store.keys import ROOT
 
     path = ROOT.parent / "shared" / "seeds" / "cart_pendulum_thesis.txt"
     if not path.exists():
@@ -319,7 +321,7 @@ def _fill(cache_dir, overrides):
 
 
 def test_prefetch_task_fills_the_cache_for_the_runs(tmp_path):
-    from pipeline.report.cache import Task
+    from pipeline.store.runs import Task
 
     run = Run(("scenario=fig04_impulse", "sim.t_end=0.5"))
     lines = []

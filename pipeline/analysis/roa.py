@@ -223,11 +223,18 @@ def settings(cfg: Mapping[str, Any]) -> dict:
     }
 
 
-def region_of_attraction(cfg, label: str | None = None) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
-    """``(grid table, line table, summary)`` for the configured closed loop."""
+def region_of_attraction(cfg, label: str | None = None, perturb=None) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    """``(grid table, line table, summary)`` for the configured closed loop.
+
+    ``perturb`` (None but in the figure regression, pipeline/testing/golden.py): a rounding-level change,
+    ``perturb.built(setup, "roa")`` applied to the built objects before any run and
+    ``perturb.starts(setup, x0) -> x0`` to the starts the batch integrates from; the start columns
+    record the configured starts, as a run's t = 0 sample does."""
     started = time.monotonic()  # roa.max_wall_s counts from here
     built = build_setup(cfg)
     c, s = built.cfg, built.setup
+    if perturb is not None:
+        perturb.built(s, "roa")
     plant = s.plant
     if plant.angle_state is None:
         raise ConfigError(f"roa needs a plant with an angle state; {plant.name} has none")
@@ -252,8 +259,13 @@ def region_of_attraction(cfg, label: str | None = None) -> tuple[pd.DataFrame, p
         grid_x0, line_x0 = grid_x0[g], line_x0[ln]
     t0 = time.perf_counter()
     deadline = None if opt["max_wall_s"] is None else started + opt["max_wall_s"]
-    both, engine = run_starts(s, Runs(np.vstack((grid_x0, line_x0))), opt["engine"], opt["dt"],
-                              opt["n_jobs"], progress, deadline)
+    starts = np.vstack((grid_x0, line_x0))
+    both, engine = run_starts(s, Runs(starts if perturb is None else perturb.starts(s, starts)), opt["engine"],
+                              opt["dt"], opt["n_jobs"], progress, deadline)
+    if perturb is not None:
+        for j, name in enumerate(plant.state_names):
+            if f"{name}0" in both:
+                both[f"{name}0"] = starts[:, j]
     seconds = time.perf_counter() - t0
     grid = both.iloc[:len(grid_x0)].reset_index(drop=True)
     line = both.iloc[len(grid_x0):].reset_index(drop=True)

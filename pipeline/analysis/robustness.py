@@ -164,11 +164,15 @@ def run_metrics(setup, result, metrics_cfg: Mapping[str, Any]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def study(cfg, label: str | None = None) -> tuple[pd.DataFrame, dict]:
-    """``(one row per Monte Carlo run, summary)`` for the configured scenario and controller."""
+def study(cfg, label: str | None = None, perturb=None) -> tuple[pd.DataFrame, dict]:
+    """``(one row per Monte Carlo run, summary)`` for the configured scenario and controller;
+    ``perturb`` (None but in the figure regression, pipeline/testing/golden.py): a rounding-level
+    change, ``perturb.built(setup, "robustness")`` applied to the built objects before any run."""
     started = time.monotonic()  # robustness.max_wall_s counts from here
     built = build_setup(cfg)
     c, s = built.cfg, built.setup
+    if perturb is not None:
+        perturb.built(s, "robustness")
     opt = settings(c)
     check_batch_work(s.t_end, opt["dt"], "robustness.dt", opt["limits"])
     if s.plant.angle_state is None:

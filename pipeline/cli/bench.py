@@ -350,7 +350,7 @@ def media_drawing(cache_dir: str | None = None) -> dict:
     are made for other items too; simulated first, untimed, into ``cache_dir`` or a temporary cache)."""
     from pipeline.report import registry as reg
     from pipeline.report import report as rp
-    from pipeline.report.cache import Runner
+    from pipeline.store.pool import Runner
 
     rp.load_items()
     kinds = {"animation": [f for f in reg.FIGURES if f.media == "animation"],

@@ -1,5 +1,5 @@
 """A worker process dies with the process that started it, even when that one is killed with
-``kill -9`` and so cannot stop its workers: the report's pool (``pipeline.report.cache``) and a
+``kill -9`` and so cannot stop its workers: the report's pool (``pipeline.store.pool``) and a
 multirun's launcher processes (joblib's loky workers, ``pipeline.cli.common``) both call
 :func:`die_with_parent` when a worker starts.
 

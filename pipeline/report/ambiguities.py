@@ -12,7 +12,6 @@ from pipeline.analysis import stability as an
 from pipeline.plots.thesis import thesis_layout
 from pipeline.report import motor as mo
 from pipeline.report import two_wheel as tw
-from pipeline.report.cache import Run
 from pipeline.report.claims import (
     PARAM_SETS,
     RHO_MIN,
@@ -25,6 +24,7 @@ from pipeline.report.claims import (
 )
 from pipeline.report.registry import AmbiguityItem, FigureItem, ambiguity, figure
 from pipeline.report.tables import QUANSER, implied_parameters, plant_config, quanser_41_match
+from pipeline.store.runs import Run
 
 UNIT_STEP = ("signals.input.kind=step", "signals.input.amplitude=1")
 

@@ -15,9 +15,9 @@ import numpy as np
 
 from pipeline.analysis import stability as an
 from pipeline.plots.tuning import c1_plot, k_boundary_plot, sweep_plot
-from pipeline.report.cache import Run, scenario_run
 from pipeline.report.registry import Check, ClaimItem, FigureItem, Verdict, claim, figure
 from pipeline.setup.config import report_settings, thesis_figures
+from pipeline.store.runs import Run, scenario_run
 
 #: thresholds where the text has no number (conf/report/claims.yaml): each a stated choice
 CHOICES = report_settings("claims")

@@ -11,9 +11,9 @@ import pandas as pd
 
 from pipeline.plots.style import styled
 from pipeline.plots.thesis import thesis_layout
-from pipeline.report.cache import scenario_run
 from pipeline.report.registry import FigureItem, figure
 from pipeline.setup.config import thesis_figures
+from pipeline.store.runs import scenario_run
 
 
 def render(item: FigureItem, trajectories: Mapping[str, pd.DataFrame], extra: dict | None = None):

@@ -11,10 +11,10 @@ import pandas as pd
 from pipeline.analysis import io_lyapunov as io
 from pipeline.analysis.poles import closed_poles
 from pipeline.plots.linear import lyapunov_plot
-from pipeline.report.cache import Run
 from pipeline.report.claims import R
 from pipeline.report.motor import law_419
 from pipeline.report.registry import FigureItem, Section, TableItem, figure, section, table
+from pipeline.store.runs import Run
 
 GAIN_COLUMNS = ("on e1 = x − x_ref [N/m]", "on ẋ [N s/m]", "on θ [N/rad]", "on θ̇ [N s/rad]")
 

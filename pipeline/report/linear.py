@@ -16,10 +16,10 @@ from pipeline.analysis import external as ext
 from pipeline.analysis import frequency as fr
 from pipeline.analysis import poles as po
 from pipeline.plots.linear import bode_plot, pole_map, root_locus_plot, stability_map_plot
-from pipeline.report.cache import Run
 from pipeline.report.claims import FIG, SWEEPS, boundary, nominal
 from pipeline.report.registry import FigureItem, Section, TableItem, figure, section, table
 from pipeline.setup.config import report_settings
+from pipeline.store.runs import Run
 
 LINEAR = report_settings("tuning")["linear"]
 EXTERNAL = report_settings("external")

@@ -21,7 +21,6 @@ from pipeline.model.plants.dc_motor import DCMotorParams
 from pipeline.plots.motor import voltage_plot
 from pipeline.plots.thesis import thesis_layout
 from pipeline.report import claims as cl
-from pipeline.report.cache import Run, Task, compose_run, conf_version, memo_json, memo_ok
 from pipeline.report.claims import FIG, R
 from pipeline.report.registry import (
     CLAIMS,
@@ -36,6 +35,10 @@ from pipeline.report.registry import (
     table,
 )
 from pipeline.setup.config import report_settings
+from pipeline.store.compose import compose_run
+from pipeline.store.keys import conf_version
+from pipeline.store.memo import memo_json, memo_ok
+from pipeline.store.runs import Run, Task
 
 CODE = ("actuator=dc_motor_lqr",)          # Appendix C's code weights Q = diag(1e8, 1e-5, 100)
 TEXT = ("actuator=dc_motor_lqr_text",)     # the text's (4.20) Q = diag(1e-8, 1e-5, 100)
@@ -225,7 +228,7 @@ def bisect_row(cache_dir: str, scenario: str, actuator: str = "dc_motor_lqr") ->
     """One row's bisection in one worker of the report's first phase (a prefetch task): its
     runs go to the cache, so :func:`supply_table` later finds every one of them there. A memo
     marks the row done, so a warm report schedules no task."""
-    from pipeline.report.cache import Runner
+    from pipeline.store.pool import Runner
 
     def compute():
         row = supply_rows(Runner(cache_dir, n_jobs=1, progress=None), [(scenario, actuator)], {scenario})[0]

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from pipeline.store.paths import CACHE_DIR  # noqa: F401  (the run cache, ``--cache``: the run store's)
+
 #: the report (``--out``)
 OUT_DIR = Path("outputs/report")
-#: the run cache (``--cache``)
-CACHE_DIR = Path("outputs/cache")
 #: ``make bench``'s numbers, shown in the report's benchmark table
 BENCH_FILE = Path("outputs/bench/bench.json")

@@ -5,8 +5,8 @@ import platform
 import sys
 from importlib import metadata
 
-from pipeline.report.cache import code_version
 from pipeline.report.stamp import git as _git
+from pipeline.store.keys import code_version
 
 #: packages whose versions the report states (the pinned stack and what draws the figures)
 PACKAGES = ("pendulum-repro", "numpy", "scipy", "control", "pandas", "matplotlib", "pillow", "hydra-core", "omegaconf", "Jinja2",

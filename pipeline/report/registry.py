@@ -6,7 +6,7 @@ attraction) adds a module that appends to the lists below -- figures, tables,
 claims, ambiguities, and a :class:`Section` for each new heading -- and is named in
 :data:`ITEM_MODULES`; nothing else changes.
 
-Every item computes from run results (:class:`~pipeline.report.cache.RunResult`,
+Every item computes from run results (:class:`~pipeline.store.runs.RunResult`,
 whose trajectory is the saved CSV) at report time; nothing is typed in.
 """
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any
 
 import pandas as pd
 
-from pipeline.report.cache import Run, Task  # noqa: F401  (Task: the type prefetch returns)
+from pipeline.store.runs import Run, Task  # noqa: F401  (Task: the type prefetch returns)
 
 #: modules whose import registers report items, in order
 ITEM_MODULES: list[str] = [

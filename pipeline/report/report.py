@@ -19,23 +19,14 @@ from typing import Any
 
 from pipeline.core.io import write_atomic, write_json
 from pipeline.report import registry as reg
-from pipeline.report.cache import (
-    _PLAIN,
-    CACHE_DIR,
-    Run,
-    Runner,
-    config_hash,
-    data_hash,
-    error_line,
-    memo_json,
-    report_version,
-    resolved_config,
-    yaml_of,
-)
 from pipeline.report.paths import OUT_DIR
-
-flush_configs = _PLAIN.flush
-
+from pipeline.store.compose import flush_configs, resolved_config, yaml_of
+from pipeline.store.entries import error_line
+from pipeline.store.keys import config_hash, data_hash, report_version
+from pipeline.store.memo import memo_json
+from pipeline.store.paths import CACHE_DIR
+from pipeline.store.pool import Runner
+from pipeline.store.runs import Run
 
 
 class _Marks:
@@ -70,6 +61,9 @@ def load_items() -> None:
 
 class Context:
     """What an item sees: cached run results, composed configs, memoized computations."""
+
+    #: a change the analyses apply to what they build: none in the report (the figure regression's, pipeline.testing)
+    perturb = None
 
     def __init__(self, runner: Runner):
         self.runner = runner
@@ -115,7 +109,7 @@ def _runs_of(item, ctx) -> tuple[Run, ...]:
 
 
 def collect_tasks(ctx: Context, built: Built) -> list:
-    """The tables' prefetch tasks (:class:`~pipeline.report.cache.Task`), run with the runs."""
+    """The tables' prefetch tasks (:class:`~pipeline.store.runs.Task`), run with the runs."""
     tasks = []
     for item in reg.TABLES:
         if item.prefetch is not None:

@@ -18,10 +18,11 @@ from pipeline.core.io import write_atomic
 from pipeline.model.controllers import lqr_design
 from pipeline.model.plants import build_model, linear_matrices
 from pipeline.model.plants.cart_pendulum import PRINTED_A, PRINTED_B
-from pipeline.report.cache import Run, compose_run
 from pipeline.report.numbers import format_frame
 from pipeline.report.registry import TableItem, table
 from pipeline.setup.config import report_settings
+from pipeline.store.compose import compose_run
+from pipeline.store.runs import Run
 
 #: the thesis's Appendix A `Setup` script, line by line (the source's own primitives)
 APPENDIX_A = {"m": 0.16985, "L": 0.478, "M_total": 0.7374, "g": 9.81, "Beq": 5.4, "Bp": 2.4e-3}

@@ -16,10 +16,10 @@ import pandas as pd
 from pipeline.model.plants.two_wheel import pwm_voltage
 from pipeline.plots.two_wheel import tw_layout
 from pipeline.report import motor  # noqa: F401  (its sections come before this part's)
-from pipeline.report.cache import Run, scenario_run
 from pipeline.report.registry import FigureItem, Section, TableItem, figure, section, table
 from pipeline.setup.scenario import build_setup
 from pipeline.sim.metrics import partings
+from pipeline.store.runs import Run, scenario_run
 
 PARAM_SETS = {"document (Jw = 0)": "plant=two_wheel", "NXTway-GS (Jw = m R²/2)": "plant=two_wheel_nxtway"}
 NXT = ("plant=two_wheel_nxtway",)

@@ -2,7 +2,7 @@
 one small run through each, for each built-in controller law (each law has kernels of its own,
 pipeline/sim/kernels.py). numba's disk cache only helps a process that starts after its files
 were written, so processes that start together (the report's pool workers, pytest-xdist workers)
-run these under a lock each, one process per engine, before their work (pipeline/report/cache.py,
+run these under a lock each, one process per engine, before their work (pipeline/store/pool.py,
 tests/conftest.py)."""
 from __future__ import annotations
 
@@ -65,7 +65,7 @@ def preload() -> None:
     """Import what every worker of the report's pool imports for its first run or task -- numba and
     the compiled engines' modules (the warm-ups), python-control (an LQR design) -- in the parent,
     before it forks them: each worker then starts with them instead of importing them itself.
-    Importing compiles nothing and starts no numba thread (pipeline/report/cache.py)."""
+    Importing compiles nothing and starts no numba thread (pipeline/store/pool.py)."""
     import control  # noqa: F401  (the report's own process imports it later anyway, for its claims)
 
     from pipeline.sim import compiled, compiled_batch  # noqa: F401

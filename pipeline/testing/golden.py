@@ -26,20 +26,18 @@ Each golden quantity carries its own tolerance, *measured*, not guessed
   for the grid's rounding). Outcomes, strings, ``None`` and the sample count are
   exact; a perturbation that changes one of them makes ``--write`` fail.
 
-``python -m pipeline.report.golden --write`` (``make baselines``) regenerates the data
+``python -m pipeline.testing.golden --write`` (``make baselines``) regenerates the data
 *and* the tolerances, with a ``provenance`` record (perturbations, factor, floors,
 date, versions, BLAS kernel); the perturbation runs happen only there, never in
-``make test``. ``python -m pipeline.report.golden`` checks the stored files against
+``make test``. ``python -m pipeline.testing.golden`` checks the stored files against
 fresh runs; ``--noise`` also against the perturbed runs (each difference as a
 multiple of its tolerance).
 """
 from __future__ import annotations
 
-import contextlib
 import copy
 import ctypes
 import datetime
-import importlib
 import json
 import math
 import platform
@@ -53,8 +51,18 @@ import numpy as np
 import pandas as pd
 
 from pipeline.core.arguments import ArgumentParser
-from pipeline.core.io import write_json
-from pipeline.report.report import Context
+from pipeline.core.io import _jsonable, write_json
+from pipeline.report import figures  # noqa: F401  (registers the thesis figures)
+from pipeline.report.beyond import ROBUST_LOOPS
+from pipeline.report.registry import FIGURES
+from pipeline.report.report import Context, load_items
+from pipeline.setup.scenario import build_setup
+from pipeline.setup.scenario import run as run_scenario
+from pipeline.sim.metrics import compute_metrics
+from pipeline.sim.simulate import simulate
+from pipeline.store.compose import resolved_config
+from pipeline.store.memo import canonical
+from pipeline.store.runs import RunResult, scenario_run
 
 GOLDEN_DIR = Path(__file__).resolve().parents[2] / "tests" / "golden"
 COLUMNS = ("x", "x_dot", "theta", "theta_dot", "F", "x_ref",          # cart
@@ -251,24 +259,18 @@ def grid_read(extra, ctx=None) -> tuple[frozenset, float | None]:
     and their quantiles, read on its ``sim.dt_out`` record) and that grid's step; they get the
     settling times' tolerance rule."""
     if _is_robustness(extra) and ctx is not None:
-        from pipeline.report.beyond import ROBUST_LOOPS
-
         steps = {float(ctx.analysis_config("robustness", ROBUST_LOOPS[c])["sim"]["dt_out"]) for c in extra}
         if len(steps) != 1:
             raise ValueError(f"the robustness loops record on different grids {sorted(steps)}")
         return frozenset(k for k in flatten(extra) if ".settling_time" in k), steps.pop()
     if not (isinstance(extra, dict) and str(extra.get("metric", "")).startswith("settling")):
         return frozenset(), None
-    from pipeline.report.cache import scenario_run
-
     paths = {"raw", "values"} | {f"{k}[{i}]" for k in ("raw", "values") for i in range(len(extra.get(k) or ()))}
     return frozenset(paths), _dt_out(scenario_run(extra["scenario"]))
 
 
 def _is_robustness(extra) -> bool:
     """A robustness figure's data: ``{controller: {"summary", "table"}}`` (pipeline.report.beyond)."""
-    from pipeline.report.beyond import ROBUST_LOOPS
-
     return isinstance(extra, dict) and bool(extra) and set(extra) <= set(ROBUST_LOOPS) and \
         all(isinstance(v, dict) and set(v) == {"summary", "table"} for v in extra.values())
 
@@ -406,9 +408,6 @@ def _value(data: dict, section: str, key):
 
 def fresh(run) -> tuple[pd.DataFrame, dict]:
     """Simulate ``run`` now (no cache), through the same composition as the report."""
-    from pipeline.report.cache import resolved_config
-    from pipeline.setup.scenario import run as run_scenario
-
     result, metrics, _ = run_scenario(resolved_config(run.overrides))
     # the report reads the trajectory back from CSV; repr round-trips, so the values are the same
     return result.trajectory, metrics
@@ -481,11 +480,6 @@ def perturb_setup(setup, p: Perturbation) -> bool:
 def perturbed(run, p: Perturbation) -> tuple[pd.DataFrame, dict] | None:
     """Simulate ``run`` under ``p`` (None: ``p`` changes nothing in this run, e.g. gains of an
     open loop), as :func:`pipeline.setup.scenario.run` does with the perturbation in between."""
-    from pipeline.report.cache import resolved_config
-    from pipeline.setup.scenario import build_setup
-    from pipeline.sim.metrics import compute_metrics
-    from pipeline.sim.simulate import simulate
-
     cfg, changed = perturbed_config(resolved_config(run.overrides), p)
     built = build_setup(cfg)
     x0 = np.array(built.setup.x0, float)
@@ -501,65 +495,34 @@ def perturbed(run, p: Perturbation) -> tuple[pd.DataFrame, dict] | None:
     return result.trajectory, compute_metrics(result, built.setup, built.cfg.get("metrics") or {})
 
 
-#: the analyses that build their own setups (pipeline.analysis.<module>.build_setup), which
-#: :func:`analysis_perturbed` reaches for the ``gains`` and ``x0`` perturbations
-ANALYSIS_MODULES = ("roa", "robustness")
+@dataclass(frozen=True)
+class AnalysisPerturbation:
+    """``p``'s changes of the built objects, handed to the region of attraction and the robustness
+    study as their ``perturb`` argument (:func:`perturb_setup`: the gains after the Riccati solve; the
+    initial state), as a run gets them between ``build_setup`` and ``simulate``. The region of
+    attraction's starts are its grid and line, not ``setup.x0``: ``x0`` moves each of them by
+    +/- X0_DELTA per state for the simulation (the recorded start columns keep the configured starts,
+    as a run's t = 0 sample); a start on or past the fall angle is left as configured (its outcome is
+    decided at t = 0 on it). ``params``, ``design`` and ``solver`` reach the analyses through their
+    configs (:meth:`FigureContext.analysis_config`)."""
 
+    p: Perturbation
 
-@contextlib.contextmanager
-def analysis_perturbed(p: Perturbation | None):
-    """Within the block, the region of attraction and the robustness study see ``p``'s changes of the
-    built objects (:func:`perturb_setup`: the gains after the Riccati solve; the initial state), as a
-    run does between ``build_setup`` and ``simulate``. The region of attraction's starts are its grid
-    and line, not ``setup.x0``: ``x0`` moves each of them by +/- X0_DELTA per state for the
-    simulation, the recorded start columns keep the configured starts (as a run's t = 0 sample); a
-    start on or past the fall angle is left as configured (its outcome is decided at t = 0 on it).
-    ``params``, ``design`` and ``solver`` reach the analyses through their configs
-    (:meth:`FigureContext.analysis_config`)."""
-    if p is None or p.kind not in ("gains", "x0"):
-        yield
-        return
-    from dataclasses import replace as dc_replace
+    def built(self, setup, analysis: str) -> None:
+        if analysis != "roa" or self.p.kind == "gains":   # the region's starts: starts() below
+            perturb_setup(setup, self.p)
 
-    from pipeline.core.patching import replaced
-
-    def wrap_build(module):
-        def make(original):
-            def build_setup(cfg):
-                built = original(cfg)
-                if module != "roa" or p.kind == "gains":   # the region's starts: run_starts below
-                    perturb_setup(built.setup, p)
-                return built
-            return build_setup
-        return make
-
-    def wrap_starts(original):
-        def run_starts(setup, runs, *args, **kwargs):
-            if p.kind != "x0":
-                return original(setup, runs, *args, **kwargs)
-            signs = _signs(np.random.default_rng(p.seed + 1), runs.x0.shape)
-            # a start on or past the fall angle (or the IO laws' singularity) is judged at t = 0 on the
-            # configured start, exact on every machine (the grid's +/-90 deg edge is the fall angle)
-            fall = np.asarray(setup.plant.fall_margin(runs.x0.T, setup.fall_angle), float)
-            sing = setup.controller.singularity_margin(runs.x0.T)
-            at_edge = (fall <= 0) | (False if sing is None else np.asarray(sing, float) <= 0)
-            signs[at_edge] = 0.0
-            frame, engine = original(setup, dc_replace(runs, x0=runs.x0 + X0_DELTA * signs), *args, **kwargs)
-            for j, name in enumerate(setup.plant.state_names):
-                if f"{name}0" in frame:
-                    frame[f"{name}0"] = runs.x0[:, j]
-            return frame, engine
-        return run_starts
-
-    with contextlib.ExitStack() as stack:
-        for module in ANALYSIS_MODULES:
-            importlib.import_module(f"pipeline.analysis.{module}")
-            ok = stack.enter_context(replaced("pipeline.analysis", module, "build_setup", wrap_build(module)))
-            if not ok:
-                raise RuntimeError(f"pipeline.analysis.{module}.build_setup not found: {p.name} would not reach it")
-        if not stack.enter_context(replaced("pipeline.analysis", "roa", "run_starts", wrap_starts)):
-            raise RuntimeError("pipeline.analysis.roa.run_starts not found")
-        yield
+    def starts(self, setup, x0: np.ndarray) -> np.ndarray:
+        if self.p.kind != "x0":
+            return x0
+        signs = _signs(np.random.default_rng(self.p.seed + 1), x0.shape)
+        # a start on or past the fall angle (or the IO laws' singularity) is judged at t = 0 on the
+        # configured start, exact on every machine (the grid's +/-90 deg edge is the fall angle)
+        fall = np.asarray(setup.plant.fall_margin(x0.T, setup.fall_angle), float)
+        sing = setup.controller.singularity_margin(x0.T)
+        at_edge = (fall <= 0) | (False if sing is None else np.asarray(sing, float) <= 0)
+        signs[at_edge] = 0.0
+        return x0 + X0_DELTA * signs
 
 
 # ---------------------------------------------------------------------------- tolerances
@@ -657,25 +620,19 @@ def provenance() -> dict:
         "date": datetime.date.today().isoformat(),
         "versions": versions,
         "machine": {"arch": platform.machine(), "blas_core": _blas_core()},
-        "generator": "python -m pipeline.report.golden --write (make baselines)",
+        "generator": "python -m pipeline.testing.golden --write (make baselines)",
     }
 
 
 # ---------------------------------------------------------------------------- figures
 
 def thesis_items():
-    from pipeline.report import figures  # noqa: F401  (registers the thesis figures)
-    from pipeline.report.registry import FIGURES
-
     return [f for f in FIGURES if f.section == "thesis"]
 
 
 def items():
     """Every figure under regression: the thesis figures, :data:`EXTRA`, then every other static
     figure of the report in its registration order, but :data:`NOT_COVERED`."""
-    from pipeline.report.registry import FIGURES
-    from pipeline.report.report import load_items
-
     load_items()
     extra = {f.id: f for f in FIGURES if f.id in EXTRA}
     first = thesis_items() + [extra[i] for i in EXTRA]
@@ -695,12 +652,12 @@ class FigureContext(Context):
         super().__init__(runner=None)
         self.simulate = simulate or fresh
         self.perturbation = perturbation
+        self.perturb = AnalysisPerturbation(perturbation) if perturbation and perturbation.kind in ("gains", "x0") \
+            else None
         self.overrides = tuple(overrides)
         self._memos: dict = {}
 
     def config(self, run) -> dict:
-        from pipeline.report.cache import resolved_config
-
         key = run.overrides
         if key not in self._configs:
             cfg = resolved_config(run.overrides + self.overrides)
@@ -717,18 +674,13 @@ class FigureContext(Context):
         return self._configs[key]
 
     def result(self, run):
-        from pipeline.report.cache import RunResult
-
         df, metrics = self.simulate(run.with_overrides(*self.overrides))
         return RunResult(run=run, config=self.config(run), trajectory=df, metrics=metrics)
 
     def memo(self, kind: str, payload, compute):
-        from pipeline.report.cache import _canonical, _jsonable
-
-        key = (kind, _canonical(_jsonable(payload)))
+        key = (kind, canonical(_jsonable(payload)))
         if key not in self._memos:
-            with analysis_perturbed(self.perturbation):
-                self._memos[key] = json.loads(_canonical(_jsonable(compute())))
+            self._memos[key] = json.loads(canonical(_jsonable(compute())))
         return self._memos[key]
 
 
@@ -816,8 +768,6 @@ class _Memo:
 
 
 def _dt_out(run) -> float:
-    from pipeline.report.cache import resolved_config
-
     return float((resolved_config(run.overrides).get("sim") or {}).get("dt_out", 0.01))
 
 
@@ -892,7 +842,7 @@ def check(only: list[str] | None = None, noise: bool = False) -> int:
 
 
 def main(argv=None) -> int:
-    p = ArgumentParser(prog="python -m pipeline.report.golden")
+    p = ArgumentParser(prog="python -m pipeline.testing.golden")
     p.add_argument("figures", nargs="*", help="figure ids (default: all)")
     p.add_argument("--write", action="store_true",
                    help="regenerate tests/golden/*.json: data and measured tolerances (make baselines)")
