@@ -42,7 +42,7 @@ from hydra.experimental.callback import Callback  # hydra-core >= 1.3.2 is pinne
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline.core import interrupt
-from pipeline.core.arguments import one_line_errors
+from pipeline.core.arguments import parse_as_ours
 from pipeline.core.io import write_atomic, write_failure, write_json
 from pipeline.core.patching import replaced
 from pipeline.core.validation import ConfigError
@@ -646,8 +646,9 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
                        for a in sys.argv[1:])
         with interrupt.one_line("the jobs that finished are kept, the one interrupted removed" if multirun
                                 else "nothing written"), \
-                _composed_once(sys.argv[1:]), _composition_errors_in_one_line(), one_line_errors(), \
+                _composed_once(sys.argv[1:]), _composition_errors_in_one_line(), \
                 _hydra_errors_raised(), _workers_die_with_this_process():
+            _hydra_options_checked(sys.argv[1:])
             try:
                 app()
             except KeyboardInterrupt:
@@ -717,14 +718,33 @@ def _workers_die_with_this_process():
             _core.Parallel = _JOBLIB.pop("Parallel")
 
 
+def _hydra_options_checked(argv: list[str]) -> None:
+    """Hydra's own options (``--cfg nope``, a parser the command does not build) checked first by one
+    of ours holding them (:func:`pipeline.core.arguments.parse_as_ours`): a usage error is one line,
+    exit 2. Hydra's parser comes from ``get_args_parser``, which Hydra's ``main`` calls too (an
+    internal, called and not replaced: docs/architecture.md); where it is missing, Hydra parses alone."""
+    try:
+        from hydra._internal.utils import get_args_parser
+    except ImportError:
+        return
+    parse_as_ours(get_args_parser(), argv)
+
+
 @contextlib.contextmanager
 def _hydra_errors_raised():
     """Within the block, what Hydra's own machinery raises (a launcher refusing ``n_jobs=0``, a
     sweeper refusing ``interval(1,2)``, ``--shell-completion`` without a verb) reaches the command,
-    which prints one line (:func:`hydra_error_line`), instead of Hydra's traceback and exit 1.
-    ``run_and_report`` is Hydra's internal (hydra-core pinned); where it is missing, Hydra reports as always."""
-    with replaced("hydra._internal", "utils", "run_and_report", lambda original: lambda func: func()):
+    which prints one line (:func:`hydra_error_line`), instead of Hydra's traceback and exit 1: Hydra's
+    documented ``HYDRA_FULL_ERROR=1`` (re-raise, do not report), set for the block only."""
+    before = os.environ.get("HYDRA_FULL_ERROR")
+    os.environ["HYDRA_FULL_ERROR"] = "1"
+    try:
         yield
+    finally:
+        if before is None:
+            os.environ.pop("HYDRA_FULL_ERROR", None)
+        else:
+            os.environ["HYDRA_FULL_ERROR"] = before
 
 
 def hydra_error_line(exc: BaseException, argv: list[str]) -> str:

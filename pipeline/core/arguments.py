@@ -2,24 +2,17 @@
 
 argparse prints its usage and then ``<prog>: error: <message>``; every command's contract is one line
 ``error: ...`` on stderr and exit 2. The argparse commands build their parser from
-:class:`ArgumentParser`; the Hydra commands get the same for Hydra's own parser (``--cfg nope``)
-through :func:`one_line_errors` (``pipeline.cli.common.hydra_command``). Only argparse is imported.
+:class:`ArgumentParser`; the Hydra commands check Hydra's own options (``--cfg nope``) with one too,
+built on Hydra's parser as its parent (:func:`parse_as_ours`, ``pipeline.cli.common.hydra_command``).
+Only argparse is imported.
 """
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
 import re
 import sys
 from pathlib import Path
-
-from pipeline.core.patching import replaced
-
-
-def _error(parser: argparse.ArgumentParser, message: str):
-    parser.exit(2, f"error: {message} (see {parser.prog} --help)\n")
-
 
 #: the name a command was started under, ``pendulum-repro <command>`` (set by ``pipeline.cli.main``):
 #: its usage line shows that rather than the ``python -m`` form the parser is built with
@@ -49,15 +42,14 @@ class ArgumentParser(argparse.ArgumentParser):
         return super().add_argument(*args, **kwargs)
 
     def error(self, message: str):
-        _error(self, message)
+        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
 
 
-@contextlib.contextmanager
-def one_line_errors():
-    """Within the block every argparse parser (Hydra's own, which a command does not build) reports
-    a usage error as :class:`ArgumentParser` does."""
-    with replaced("argparse", "ArgumentParser", "error", lambda original: _error):
-        yield
+def parse_as_ours(parent: argparse.ArgumentParser, argv: list[str]) -> argparse.Namespace:
+    """``argv`` parsed with ``parent``'s options (argparse's ``parents=``) by an :class:`ArgumentParser`:
+    a usage error of a parser the command does not build (Hydra's) is one line, exit 2, before that
+    parser sees it."""
+    return ArgumentParser(parents=[parent], add_help=False).parse_args(argv)
 
 
 def path_arg(text: str) -> Path:
