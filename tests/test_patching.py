@@ -40,3 +40,59 @@ def test_a_missing_internal_runs_the_block_with_nothing_replaced(library, where)
     with replaced(*where, lambda fn: pytest.fail("nothing to replace")) as done:
         assert not done and library().method() == "original"
     assert library.__dict__["method"] is original
+
+
+#: every library internal the package still replaces (pipeline.core.patching.replaced), or calls where
+#: the library has no public way (docs/architecture.md, "Library internals"), and the sha256 (first 16
+#: hex digits) of its source under the version constraints.txt pins. A new pinned version that
+#: changes one fails here: read the new source, check the replacement still does what it says, and
+#: record the new digest (or replace the internal with a public way and drop its line).
+INTERNALS = {
+    ("hydra._internal.hydra", "Hydra.get_mode"): "43522c0954f208c7",
+    ("hydra._internal.hydra", "Hydra.compose_config"): "e21337d49fb95309",
+    ("hydra._internal.config_loader_impl", "ConfigLoaderImpl.load_sweep_config"): "f0f08ddc55823f72",
+    ("hydra._internal.config_repository", "ConfigRepository.load_config"): "f89f498120b5f750",
+    ("hydra._internal.utils", "get_args_parser"): "04b75c232e40bb4e",  # called, not replaced
+    ("hydra_plugins.hydra_joblib_launcher._core", "launch"): "43f0e15cc79fcba3",  # the caller of its Parallel
+    ("numba.np.linalg", "ensure_blas"): "ec3c83c81a9d3c53",
+    ("numba.core.caching", "Cache.load_overload"): "ac6e3d6ab0ac1e8e",
+    ("numba.core.caching", "IndexDataCacheFile._load_index"): "27048a88ba1d8308",
+}
+
+
+def _source_digest(module: str, name: str) -> str:
+    """The digest of ``name``'s definition as the library's file holds it (read from the file, so a
+    replacement in force in this process, e.g. the suite's config-read memo, does not count)."""
+    import ast
+    import hashlib
+    import importlib.util
+
+    path = importlib.util.find_spec(module).origin
+    text = open(path, encoding="utf-8").read()
+    body = ast.parse(text).body
+    for part in name.split("."):
+        node = next(n for n in body if isinstance(n, (ast.ClassDef, ast.FunctionDef)) and n.name == part)
+        body = node.body
+    return hashlib.sha256(ast.get_source_segment(text, node).encode()).hexdigest()[:16]
+
+
+@pytest.mark.parametrize("module, name", sorted(INTERNALS), ids=lambda v: v)
+def test_each_internal_is_the_pinned_versions(module, name):
+    assert _source_digest(module, name) == INTERNALS[(module, name)], (
+        f"{module}.{name} changed with the installed version: check its replacement (docs/architecture.md)")
+
+
+def test_the_internals_listed_are_the_ones_replaced():
+    """Every ``replaced(...)`` in the package names an internal listed above (and so in the docs)."""
+    import re
+    from pathlib import Path
+
+    pkg = Path(__file__).resolve().parent.parent / "pipeline"
+    found = set()
+    for p in pkg.rglob("*.py"):
+        for module, owner, name in re.findall(r'replaced\("([\w.]+)", "(\w+)", "(\w+)"', p.read_text()):
+            # the owner a class of the module, or a submodule (numba.np's linalg: its function ensure_blas)
+            found.add((module, f"{owner}.{name}") if owner[0].isupper() else (f"{module}.{owner}", name))
+    assert found <= set(INTERNALS), sorted(found - set(INTERNALS))
+    doc = (pkg.parent / "docs" / "architecture.md").read_text()
+    assert all(name.split(".")[-1] in doc for _, name in INTERNALS), "docs/architecture.md lists every internal"
