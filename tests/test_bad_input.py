@@ -8,6 +8,7 @@ See docs/bad-input.md.
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 import sys
 import time
@@ -363,3 +364,12 @@ def test_rows_on_a_breakpoint_are_found_without_a_rows_by_pieces_matrix():
         tracemalloc.stop()
     assert res.engine == "compiled" and len(res.trajectory) == 2001
     assert peak < 16e6, f"{peak / 1e6:.0f} MB"  # measured: under 1 MB
+
+
+@pytest.mark.parametrize("key", ["sim.dt_out", "sim.rtol", "sim.atol", "sim.method", "sim.engine", "sim.batch_engine",
+                                 "sim.fall_angle_deg", "sim.stop_on_fall", "signals.input.kind"])
+def test_a_deleted_setting_is_named_not_filled_in_by_code(key):
+    """conf/ holds every default once: a setting deleted from the config (``~sim.rtol``) is an error
+    naming it, not a second default in code."""
+    with pytest.raises(ConfigError, match=rf"^{re.escape(key)} is missing"):
+        build_setup(compose([f"~{key}"]))

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.core.validation import ConfigError, checked, choice, integer
+from pipeline.core.validation import ConfigError, checked, choice, integer, setting
 
 KINDS = ("none", "constant", "step", "square", "impulse")
 
@@ -85,7 +85,7 @@ def signal_from_config(cfg: Mapping[str, Any] | None, key: str) -> Signal:
         return Signal()
     if not isinstance(cfg, Mapping):
         raise ConfigError(f"{key} must be a mapping (kind, amplitude, offset, t0, period, area, width), got {cfg!r}")
-    kind = choice(f"{key}.kind", cfg.get("kind", "none"), KINDS)
+    kind = choice(f"{key}.kind", setting(cfg, "kind", key), KINDS)
     values = {}
     for name, rule in (("amplitude", None), ("offset", None), ("t0", "nonnegative"),
                        ("period", "positive"), ("area", None), ("width", "positive")):

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from pipeline.core.validation import ConfigError, checked, choice, flag, mapping, number, plain_name
+from pipeline.core.validation import ConfigError, checked, choice, flag, mapping, number, plain_name, setting
 from pipeline.model.actuators import build_actuator
 from pipeline.model.controllers import build_controller
 from pipeline.model.plants import build_model, build_sim_plant
@@ -209,7 +209,7 @@ def build_setup(cfg) -> Built:
     plant_cfg = mapping("plant", c.get("plant"), PLANT_KEYS)
     sim = mapping("sim", c.get("sim"), SIM_KEYS)
     t_end = checked("sim.t_end", sim.get("t_end"), "positive")
-    dt_out = checked("sim.dt_out", sim.get("dt_out", 0.01), "positive")
+    dt_out = checked("sim.dt_out", setting(sim, "dt_out", "sim"), "positive")
     if dt_out > t_end:
         raise ConfigError(f"sim.dt_out={dt_out:g} is longer than sim.t_end={t_end:g}: the trajectory would be "
                           f"the initial row and the end; make sim.dt_out <= sim.t_end")
@@ -218,12 +218,12 @@ def build_setup(cfg) -> Built:
     lim = limits(sim)
     wall = sim.get("max_wall_s")
     wall = math.inf if wall is None else checked("sim.max_wall_s", wall, "positive")
-    rtol = checked("sim.rtol", sim.get("rtol", 1e-7), "positive")
+    rtol = checked("sim.rtol", setting(sim, "rtol", "sim"), "positive")
     if rtol < MIN_RTOL:
         raise ConfigError(f"sim.rtol={rtol:g} is below scipy's floor {MIN_RTOL:.3g} (it would be raised silently)")
     if rtol >= 1:  # an error of 100 % controls nothing: fig09 with rtol=1e308 'fell' at 0.12 s
         raise ConfigError(f"sim.rtol={rtol:g} must be < 1 (a relative tolerance of 100 % or more controls nothing)")
-    stop_on_fall = flag("sim.stop_on_fall", sim.get("stop_on_fall", True))
+    stop_on_fall = flag("sim.stop_on_fall", setting(sim, "stop_on_fall", "sim"))
 
     sig = mapping("signals", c.get("signals"), ("reference", "input", "noise", "pwm"))
     signals = {key: signal_from_config(sig.get(key), f"signals.{key}") for key in ("reference", "input")}
@@ -244,7 +244,7 @@ def build_setup(cfg) -> Built:
             raise ConfigError(f"signals.noise.{state}: not a state of {plant.name} "
                               f"({', '.join(plant.state_names)})")
         noise[state] = noise_from_config(spec, f"signals.noise.{state}", t_end)
-    method = choice("sim.method", sim.get("method", "auto"), METHODS)
+    method = choice("sim.method", setting(sim, "method", "sim"), METHODS)
     setup = Setup(
         plant=plant, controller=controller, actuator=actuator,
         x0=initial_state(plant_cfg, plant.state_names), t_end=t_end,
@@ -252,13 +252,13 @@ def build_setup(cfg) -> Built:
         dt_out=dt_out,
         method=integration_method(method, actuator), method_explicit=method != "auto",
         rtol=rtol,
-        atol=checked("sim.atol", sim.get("atol", 1e-9), "positive"),
+        atol=checked("sim.atol", setting(sim, "atol", "sim"), "positive"),
         max_step=max_step,
-        fall_angle=math.radians(checked("sim.fall_angle_deg", sim.get("fall_angle_deg", 90.0), "positive")),
+        fall_angle=math.radians(checked("sim.fall_angle_deg", setting(sim, "fall_angle_deg", "sim"), "positive")),
         stop_on_fall=stop_on_fall,
         max_wall_s=wall,
-        engine=choice("sim.engine", sim.get("engine", "compiled"), ENGINES),
-        batch_engine=choice("sim.batch_engine", sim.get("batch_engine", "compiled"), BATCH_ENGINES),
+        engine=choice("sim.engine", setting(sim, "engine", "sim"), ENGINES),
+        batch_engine=choice("sim.batch_engine", setting(sim, "batch_engine", "sim"), BATCH_ENGINES),
     )
     check_memory(setup, lim)
     metric_settings(c.get("metrics"))  # refused now, not after the simulation
@@ -430,7 +430,7 @@ def unread_keys(cfg, config_name: str = "config") -> dict[str, str]:
         for key in ("sim", "signals", "metrics"):
             out[key] = "pipeline.linearize simulates nothing (it reads plant, controller and actuator)"
         return out
-    kind, which = plant.get("model", "nonlinear"), plant.get("linear_model")
+    kind, which = plant.get("model"), plant.get("linear_model")
     if kind == "nonlinear":
         out["plant.linear_model"] = "read only with plant.model=linear; this run integrates the nonlinear model"
     law, design = ctrl.get("name"), ctrl.get("linear_model")
@@ -454,13 +454,13 @@ def unread_keys(cfg, config_name: str = "config") -> dict[str, str]:
                                     f"the controller)")
     for name in ("reference", "input"):
         sig = (c.get("signals") or {}).get(name) or {}
-        reads = SIGNAL_READS.get(sig.get("kind", "none")) if isinstance(sig, Mapping) else None
+        reads = SIGNAL_READS.get(sig.get("kind")) if isinstance(sig, Mapping) else None
         if reads is None:
             continue
         for field_name in ("amplitude", "offset", "t0", "period", "area", "width"):
             if field_name not in reads:
                 out.setdefault(f"signals.{name}.{field_name}",
-                               f"a {sig.get('kind', 'none')} signal reads {', '.join(reads) or 'nothing'}"
+                               f"a {sig['kind']} signal reads {', '.join(reads) or 'nothing'}"
                                + (f" (set signals.{name}.kind)" if not reads else ""))
     plant_cls = (PLANTS.get(plant.get("name")) or (None, None))[1]
     if plant_cls is not None and plant_cls.angle_state is None:

@@ -56,6 +56,7 @@ from pipeline.report import figures  # noqa: F401  (registers the thesis figures
 from pipeline.report.beyond import ROBUST_LOOPS
 from pipeline.report.registry import FIGURES
 from pipeline.report.report import Context, load_items
+from pipeline.setup.config import report_settings
 from pipeline.setup.scenario import build_setup
 from pipeline.setup.scenario import run as run_scenario
 from pipeline.sim.metrics import compute_metrics
@@ -101,15 +102,14 @@ CLASS_COLUMNS = {(t, c) for t in ("grid", "table") for c in ("outcome", "recover
 # ---------------------------------------------------------------------------- tolerance rule
 
 EPS = float(np.finfo(float).eps)
-#: relative size of the rounding-level perturbations of gains, parameters and weights (ulp)
-ULPS = 4
-#: absolute perturbation of each initial state (its units)
-X0_DELTA = 1e-12
-#: tolerance = SAFETY_FACTOR x the measured spread ...
-SAFETY_FACTOR = 10.0
-#: ... but at least FLOOR_ULPS ulp of the quantity's magnitude, and at least FLOOR_ABS
-FLOOR_ULPS = 16
-FLOOR_ABS = 1e-12
+#: the rule's settings (conf/report/regression.yaml): the perturbations' size in ulp and of the initial
+#: state; tolerance = SAFETY_FACTOR x the measured spread, at least FLOOR_ULPS ulp of the magnitude and FLOOR_ABS
+_RULE = report_settings("regression")
+ULPS = int(_RULE["ulps"])
+X0_DELTA = float(_RULE["x0_delta"])
+SAFETY_FACTOR = float(_RULE["safety_factor"])
+FLOOR_ULPS = int(_RULE["floor_ulps"])
+FLOOR_ABS = float(_RULE["floor_abs"])
 #: the design inputs of a controller / actuator config perturbed by ``design_*``
 DESIGN_KEYS = ("Q", "R", "k3", "k4", "c1", "c2", "c3")
 
@@ -446,9 +446,9 @@ def perturbed_config(cfg: dict, p: Perturbation) -> tuple[dict, bool]:
                     block[k] = _scale_numbers(v, rng)
                     changed |= block[k] != v
     elif p.kind == "solver":
-        sim = cfg.setdefault("sim", {})
-        sim["rtol"] = sim.get("rtol", 1e-7) / 2
-        sim["atol"] = sim.get("atol", 1e-9) / 2
+        sim = cfg["sim"]
+        sim["rtol"] = sim["rtol"] / 2
+        sim["atol"] = sim["atol"] / 2
         changed = True
     return cfg, changed
 
@@ -768,7 +768,7 @@ class _Memo:
 
 
 def _dt_out(run) -> float:
-    return float((resolved_config(run.overrides).get("sim") or {}).get("dt_out", 0.01))
+    return float(resolved_config(run.overrides)["sim"]["dt_out"])
 
 
 def golden_file(item, memo: _Memo) -> dict:
