@@ -144,12 +144,11 @@ def test_c2_lower_limit(fig11):
     assert abs(po.loop_poles(fig11, {"controller.c2": b["boundary"]}).real.max()) < 1e-2
 
 
-def test_stability_map_and_its_boundary(fig11):
+def test_stability_map_and_its_stable_fraction(fig11):
     m = po.stability_map(fig11, "controller.k3", [1.0, 90.0], "controller.k4", [1.0, 16.0])
     assert m["max_real"][1][1] == pytest.approx(float(po.loop_poles(fig11).real.max()), abs=1e-9)
     assert m["max_real"][1][1] < 0 < m["max_real"][0][0]
     synthetic = {"grid1": [1, 2, 3], "max_real": [[1, 1], [-1, 1], [-1, 1]]}
-    assert po.lower_boundary(synthetic) == [2, None]
     assert po.stable_fraction(synthetic) == pytest.approx(2 / 6)
 
 

@@ -64,14 +64,6 @@ def poles(params: Mapping, gains: Mapping) -> np.ndarray:
     return np.roots(characteristic_coefficients(params, gains))
 
 
-def hurwitz_margins(coeffs) -> dict:
-    """Routh–Hurwitz for s⁴ + a3 s³ + a2 s² + a1 s + a0: stable iff every ai > 0, a3 a2 > a1 and
-    Δ3 = a3 a2 a1 − a1² − a3² a0 > 0."""
-    _, a3, a2, a1, a0 = (float(c) for c in coeffs)
-    return {"a3": a3, "a2": a2, "a1": a1, "a0": a0, "a3a2-a1": a3 * a2 - a1,
-            "delta3": a3 * a2 * a1 - a1 * a1 - a3 * a3 * a0}
-
-
 def c1_boundary_routh_hurwitz(params: Mapping, gains: Mapping) -> dict:
     """The c1 where (4.19)'s linearized loop loses stability, in closed form.
 

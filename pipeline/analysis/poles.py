@@ -83,20 +83,6 @@ def stable_fraction(m: dict) -> float:
     return float(np.mean(a < 0))
 
 
-def lower_boundary(m: dict) -> list[float | None]:
-    """For each ``p2`` of a :func:`stability_map`, the smallest ``p1`` of the grid above which every
-    point is stable (None: no such value on the grid): the map's stability boundary, column by column."""
-    a = np.asarray(m["max_real"], float)
-    out = []
-    for j in range(a.shape[1]):
-        stable = a[:, j] < 0
-        i = len(stable)
-        while i > 0 and stable[i - 1]:
-            i -= 1
-        out.append(m["grid1"][i] if i < len(stable) else None)
-    return out
-
-
 def pairs(p) -> list[list[float]]:
     """Poles as ``[re, im]`` pairs in :func:`sorted_poles` order (JSON-able)."""
     return [[float(z.real), float(z.imag)] for z in sorted_poles(p)]

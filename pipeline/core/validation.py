@@ -181,15 +181,6 @@ def wall_budget(key: str, value: Any) -> float | None:
     return checked(key, value, "positive")
 
 
-def finite_array(key: str, value: Any, what: str) -> np.ndarray:
-    """``value`` as a float array; raise naming ``key`` if any entry is inf or NaN
-    (a derived quantity -- model matrix, gain -- that overflowed)."""
-    arr = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise ConfigError(f"{key}: {what} is not finite (overflow); the values are too large or too small")
-    return arr
-
-
 def setting(section: Mapping[str, Any] | None, key: str, prefix: str) -> Any:
     """``section[key]``, which ``conf/`` always sets: a missing one is an error naming
     ``<prefix>.<key>`` (code holds no second default to fall back on)."""

@@ -33,11 +33,6 @@ def _res(ctx, run: Run):
     return ctx.result(run)
 
 
-def _final_x(ctx, run):
-    res = _res(ctx, run)
-    return float(res.trajectory["x"].iloc[-1]) if res.ok else None
-
-
 def _peaks(ctx, run) -> str:
     res = _res(ctx, run)
     if not res.ok:

@@ -52,12 +52,6 @@ def lyapunov_data(ctx) -> dict:
     return {"curves": curves}
 
 
-def lyapunov_words(ctx) -> str:
-    c = lyapunov_data(ctx)["curves"]
-    return "; ".join(f"{k}: V rises by {v['rise']:.3g} from t = {v['t0']:.2f} s to {v['t1']:.2f} s and increases "
-                     f"during {100 * v['share_rising']:.0f} % of the run" for k, v in c.items())
-
-
 section(Section(
     "law419", "The law (4.19) itself", "tables",
     "(4.10) adds ν3 to the linearizing input; (4.19) subtracts it, since (4.18) 'elimina o sinal de controle ν'. "
