@@ -10,11 +10,12 @@ import sys
 from pathlib import Path
 
 import pandas as pd
-from hydra.experimental.callback import Callback  # hydra-core >= 1.3.2 is pinned
 from omegaconf import DictConfig
 
 from pipeline.analysis.roa import merge_shards, region_of_attraction
-from pipeline.cli.common import announce, budget_note, hydra_command, into_run_dir, shown, write_config
+from pipeline.cli import cases as shared
+from pipeline.cli.cases import Analysis, case_key, hydra_label
+from pipeline.cli.common import announce, budget_note, hydra_command, shown, write_config
 from pipeline.core.io import read_case_summary, read_table, write_atomic, write_case_summary
 from pipeline.plots.roa import heatmap, save_figure
 
@@ -29,44 +30,16 @@ def _read_case(d: Path) -> tuple[pd.DataFrame, pd.DataFrame | None, dict]:
 
 
 def cases(root: Path) -> dict[Path, tuple[pd.DataFrame, pd.DataFrame | None, dict, bool]]:
-    """Every complete case under ``root``: directory -> ``(grid, line, summary, merged)``.
-
-    The shards of a case (``<case>/shard-<k>-of-<N>/``, ``roa.shards``) are merged into one
-    case (:func:`pipeline.analysis.roa.merge_shards`); a case whose shards are incomplete is
-    reported and left out.
-    """
-    root = Path(root)
-    whole: dict[Path, tuple] = {}
-    parts: dict[Path, list] = {}
-    for path in sorted(root.glob("**/summary.json")):
-        if any(part.startswith(".") for part in path.relative_to(root).parts):
-            continue  # a staging directory: a run not (yet) complete
-        if not (path.parent / "roa.csv").is_file():
-            continue
-        try:
-            grid, line, summ = _read_case(path.parent)
-        except (ValueError, TypeError) as exc:
-            print(f"roa: {path.parent}: left out: {exc}", file=sys.stderr, flush=True)
-            continue
-        if summ.get("merged_from"):
-            continue  # merged from shards by write_summary: merged again from the shards below
-        if "shard" in summ:
-            parts.setdefault(path.parent.parent, []).append((grid, line, summ))
-        else:
-            whole[path.parent] = (grid, line, summ, False)
-    for d, ps in parts.items():
-        try:
-            whole[d] = (*merge_shards(ps), True)
-        except (ValueError, KeyError) as exc:
-            print(f"roa: {d}: shards not merged: {exc}", file=sys.stderr, flush=True)
-    return dict(sorted(whole.items()))
+    """Every complete case under ``root``: directory -> ``(grid, line, summary, merged)``, the shards
+    of a case (``roa.shards``) merged (:func:`pipeline.analysis.roa.merge_shards`)."""
+    return shared.cases(ROA, root)
 
 
-def collect(root: Path, found: dict | None = None) -> tuple[pd.DataFrame, dict[str, pd.DataFrame], dict[str, dict]]:
-    """Every case under ``root`` (shards merged): summary table, grids, summaries."""
+def collect(root: Path, found: dict | None = None) -> tuple[pd.DataFrame, tuple[dict, dict]]:
+    """Every case under ``root`` (shards merged): summary table, and the grids and summaries by case."""
     frames, summaries, rows = {}, {}, []
     for d, (grid, _, summ, _) in (cases(root) if found is None else found).items():
-        key = str(d.relative_to(root)) if d != Path(root) else summ["label"]
+        key = case_key(root, d, summ)
         frames[key] = grid
         summaries[key] = summ
         rows.append({"case": key, "controller": summ["controller"].get("name"),
@@ -76,7 +49,7 @@ def collect(root: Path, found: dict | None = None) -> tuple[pd.DataFrame, dict[s
                      "largest_recoverable_abs_angle_deg": summ["largest_recoverable_abs_angle_deg"],
                      **{f"n_{k}": v for k, v in summ["outcomes"].items()},
                      "engine": summ["engine"]})  # no seconds: summary.csv is the same for identical runs
-    return pd.DataFrame(rows), frames, summaries
+    return pd.DataFrame(rows), (frames, summaries)
 
 
 def _write_case(out: Path, grid: pd.DataFrame, line: pd.DataFrame, summary: dict) -> None:
@@ -86,48 +59,20 @@ def _write_case(out: Path, grid: pd.DataFrame, line: pd.DataFrame, summary: dict
     save_figure(heatmap({summary["label"]: grid}, {summary["label"]: summary}), out / "heatmap")
 
 
+ROA = Analysis("roa", "roa.csv", _read_case, merge_shards, _write_case, collect,
+               lambda table, by_case: heatmap(*by_case), "heatmap")
+
+
 def write_summary(root: Path) -> pd.DataFrame:
-    """``summary.csv`` and ``heatmap.png``/``.svg`` of every case under ``root``.
-
-    A sharded case also gets its merged ``roa.csv``, ``roa_line.csv``, ``summary.json`` and
-    heatmap in its own directory (above the shards), as the unsharded run would write them.
-    """
-    root = Path(root)
-    found = cases(root)  # read once: a damaged case is reported once
-    for d, (grid, line, summ, merged) in found.items():
-        if merged:
-            into_run_dir(lambda cfg, out, overrides: _write_case(out, grid, line, summ), None, d, [],
-                         overwrite=True, key="roa.shards")
-    table, frames, summaries = collect(root, found)
-    if not len(table):
-        return table
-    write_atomic(root / "summary.csv", table.to_csv(index=False, float_format="%.6g"))
-    save_figure(heatmap(frames, summaries), root / "heatmap")
-    print(f"roa: summary of {len(table)} case(s) -> {root / 'summary.csv'}", flush=True)
-    return table
+    """``summary.csv`` and the side-by-side ``heatmap.png``/``.svg`` of every case under ``root``; a
+    sharded case also gets its merged ``roa.csv``, ``roa_line.csv``, ``summary.json`` and heatmap."""
+    return shared.write_summary(ROA, root)
 
 
-
-
-class SummaryCallback(Callback):
+class SummaryCallback(shared.SummaryCallback):
     """Hydra callback: after ``python -m pipeline.roa -m``, the summary of all jobs."""
 
-    def on_multirun_end(self, config, **kwargs) -> None:
-        write_summary(Path(config.hydra.sweep.dir))
-
-
-def hydra_label(cfg, *groups: str) -> str:
-    """``plant/actuator/controller`` (the config groups chosen), e.g. ``cart_pendulum/ideal/lqr_recomputed``.
-
-    Outside a Hydra app (tests, the report) the names inside the config stand in.
-    """
-    try:
-        from hydra.core.hydra_config import HydraConfig
-
-        ch = HydraConfig.get().runtime.choices
-        return "/".join(str(ch.get(g)) for g in groups)
-    except ValueError:  # HydraConfig not set
-        return "/".join(str((cfg.get(g) or {}).get("name")) for g in groups)
+    write_summary = staticmethod(write_summary)
 
 
 def task(cfg: DictConfig, out: Path, overrides: list[str]) -> dict:

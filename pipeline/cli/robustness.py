@@ -10,12 +10,12 @@ import sys
 from pathlib import Path
 
 import pandas as pd
-from hydra.experimental.callback import Callback  # hydra-core >= 1.3.2 is pinned
 from omegaconf import DictConfig
 
 from pipeline.analysis.robustness import merge_shards, study
-from pipeline.cli.common import announce, budget_note, hydra_command, into_run_dir, shown, write_config
-from pipeline.cli.roa import hydra_label
+from pipeline.cli import cases as shared
+from pipeline.cli.cases import Analysis, case_key, hydra_label
+from pipeline.cli.common import announce, budget_note, hydra_command, shown, write_config
 from pipeline.core.io import read_case_summary, read_table, write_atomic, write_case_summary
 from pipeline.plots.roa import save_figure
 from pipeline.plots.robustness import figure
@@ -32,44 +32,16 @@ def _read_case(d: Path) -> tuple[pd.DataFrame, dict]:
 
 
 def cases(root: Path) -> dict[Path, tuple[pd.DataFrame, dict, bool]]:
-    """Every complete case under ``root``: directory -> ``(runs table, summary, merged)``.
-
-    The shards of a case (``<case>/shard-<k>-of-<N>/``, ``robustness.shards``) are merged into
-    one case (:func:`pipeline.analysis.robustness.merge_shards`); a case whose shards are
-    incomplete is reported and left out.
-    """
-    root = Path(root)
-    whole: dict[Path, tuple] = {}
-    parts: dict[Path, list] = {}
-    for path in sorted(root.glob("**/summary.json")):
-        if any(part.startswith(".") for part in path.relative_to(root).parts):
-            continue  # a staging directory: a run not (yet) complete
-        if not (path.parent / "runs.csv").is_file():
-            continue
-        try:
-            table, summ = _read_case(path.parent)
-        except (ValueError, TypeError, IndexError) as exc:
-            print(f"robustness: {path.parent}: left out: {exc}", file=sys.stderr, flush=True)
-            continue
-        if summ.get("merged_from"):
-            continue  # merged from shards by write_summary: merged again from the shards below
-        if "shard" in summ:
-            parts.setdefault(path.parent.parent, []).append((table, summ))
-        else:
-            whole[path.parent] = (table, summ, False)
-    for d, ps in parts.items():
-        try:
-            whole[d] = (*merge_shards(ps), True)
-        except (ValueError, KeyError) as exc:
-            print(f"robustness: {d}: shards not merged: {exc}", file=sys.stderr, flush=True)
-    return dict(sorted(whole.items()))
+    """Every complete case under ``root``: directory -> ``(runs table, summary, merged)``, the shards
+    of a case (``robustness.shards``) merged (:func:`pipeline.analysis.robustness.merge_shards`)."""
+    return shared.cases(ROBUSTNESS, root)
 
 
 def collect(root: Path, found: dict | None = None) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
     """Every case under ``root`` (shards merged): one summary row per case, the run tables."""
     rows, tables = [], {}
     for d, (table, summ, _) in (cases(root) if found is None else found).items():
-        key = str(d.relative_to(root)) if d != Path(root) else summ["label"]
+        key = case_key(root, d, summ)
         tables[key] = table
         row = {"case": key, "study": summ["study"], "scenario": summ["scenario"],
                "controller": summ["controller"].get("name"), "actuator": summ["actuator"].get("name"),
@@ -89,34 +61,20 @@ def _write_case(out: Path, table: pd.DataFrame, summary: dict) -> None:
     save_figure(figure({summary["label"]: table}), out / "distributions")
 
 
+ROBUSTNESS = Analysis("robustness", "runs.csv", _read_case, merge_shards, _write_case, collect,
+                      lambda table, tables: figure(tables, table), "robustness")
+
+
 def write_summary(root: Path) -> pd.DataFrame:
-    """``summary.csv`` and ``robustness.png``/``.svg`` of every case under ``root``.
-
-    A sharded case also gets its merged ``runs.csv``, ``summary.json`` and distributions
-    figure in its own directory (above the shards), as the unsharded study would write them.
-    """
-    root = Path(root)
-    found = cases(root)  # read once: a damaged case is reported once
-    for d, (table, summ, merged) in found.items():
-        if merged:
-            into_run_dir(lambda cfg, out, overrides: _write_case(out, table, summ), None, d, [],
-                         overwrite=True, key="robustness.shards")
-    table, tables = collect(root, found)
-    if not len(table):
-        return table
-    write_atomic(root / "summary.csv", table.to_csv(index=False, float_format="%.6g"))
-    save_figure(figure(tables, table), root / "robustness")
-    print(f"robustness: summary of {len(table)} case(s) -> {root / 'summary.csv'}", flush=True)
-    return table
+    """``summary.csv`` and ``robustness.png``/``.svg`` of every case under ``root``; a sharded case also
+    gets its merged ``runs.csv``, ``summary.json`` and distributions figure."""
+    return shared.write_summary(ROBUSTNESS, root)
 
 
-
-
-class SummaryCallback(Callback):
+class SummaryCallback(shared.SummaryCallback):
     """Hydra callback: after ``python -m pipeline.robustness -m``, the summary of all jobs."""
 
-    def on_multirun_end(self, config, **kwargs) -> None:
-        write_summary(Path(config.hydra.sweep.dir))
+    write_summary = staticmethod(write_summary)
 
 
 def task(cfg: DictConfig, out: Path, overrides: list[str]) -> dict:
