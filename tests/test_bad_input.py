@@ -78,7 +78,7 @@ def test_cli_refuses_in_one_line_and_writes_nothing(tmp_path, module, args, key)
 @pytest.mark.parametrize("name", ['"../../escaped"', '"a/b"', '".."', '""', "null"])
 def test_a_scenario_name_that_is_not_one_path_component_is_refused(tmp_path, monkeypatch, name):
     # scenario.name is the run directory's name (hydra.run.dir: outputs/runs/${scenario.name}/...): a
-    # quoted "../../escaped" used to put the run beside outputs/, outside outputs/runs
+    # quoted "../../escaped" would put the run beside outputs/, outside outputs/runs
     monkeypatch.chdir(tmp_path)
     proc = in_process("pipeline.cli.run", "scenario=fig09_step_reference", f"scenario.name={name}", "sim.t_end=1")
     assert proc.returncode == 2, proc.stderr
@@ -317,7 +317,7 @@ def test_real_booleans_are_accepted():
     (["sim.t_end='${nope}'"], "sim.t_end: does not resolve"),
     (["plant.params.M='${deg:abc}'"], "plant.params.M: does not resolve"),
     (["plant.params.M='${plant.params.M}'"], "plant.params.M: does not resolve"),
-    # a horizon whose sample count overflows: math.floor(inf) was an internal OverflowError
+    # a horizon whose sample count overflows (math.floor(inf)): the limit's key, not an internal OverflowError
     (["sim.t_end=1e308"], "sim.limits.samples"),
     (["scenario=fig10_square_reference", "sim.t_end=1e308", "sim.dt_out=1e302"], "signals.reference.period"),
     (["scenario=fig12_noise_x_square", "sim.t_end=1e308", "sim.dt_out=1e302"], "signals.noise.x.sample_time"),

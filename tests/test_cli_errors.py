@@ -20,20 +20,20 @@ BAD = [
     ("+sim.method=LSODA", ("sim.method", "++sim.method=LSODA")),
     ("sim.no_such_key=1", ("sim.no_such_key",)),
     ("sim.t_end=[", ("override 'sim.t_end=['",)),
-    # a group set to a number: Hydra's ValueError used to print its whole traceback
+    # a group set to a number: Hydra's ValueError names no override; the line names it
     ("sim=5", ("sim=5:", "Config group override must be a string", "option names")),
     ("controller=true", ("controller=true:", "option names")),
     # the metrics section is checked while the run is built (was: an internal TypeError after the run)
     ("metrics=4", ("metrics must be a mapping",)),
     ("+metrics.foo=1", ("metrics has unknown key(s): foo",)),
     ("metrics.ref_band_rel=-1", ("metrics.ref_band_rel must be >= 0",)),
-    # a key added at the root composes (Hydra's +) but nothing reads it: was a run with the horizon unchanged
+    # a key added at the root composes (Hydra's +) but nothing reads it: refused, not a run with the horizon unchanged
     ("+t_end=5", ("unknown top-level key(s): t_end", "sim")),
     ("++foo.bar=1", ("unknown top-level key(s): foo",)),
     # found by the bad-input audit (session 7): Hydra's plain ValueErrors were all "a config group: ..."
     ("sim.t_end=" + "9" * 5000, ("override sim.t_end=999", "(5010 characters)", "4300 digits")),
     ("plant.perturbation.params.x=5", ("plant.perturbation.params.x=5", "invalid literal for int()")),
-    ("controller.name=[a]", ("controller.name must be one of",)),  # was an internal TypeError (unhashable)
+    ("controller.name=[a]", ("controller.name must be one of",)),  # not an internal TypeError (unhashable)
 ]
 
 

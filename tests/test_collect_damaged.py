@@ -1,7 +1,7 @@
 """``pendulum-repro collect`` on a sweep with a damaged case: the case is left out with one line
 naming its directory and file, the others are summarised; a sweep with no readable case is exit 2
-with nothing written. A truncated ``roa.csv`` used to end in ``KeyError: 'theta0'`` after
-``summary.csv`` was already rewritten, a broken ``summary.json`` in a JSON error naming no file."""
+with nothing written: a truncated ``roa.csv`` is found before ``summary.csv`` is rewritten (not a
+``KeyError: 'theta0'`` after it), a broken ``summary.json`` is named (not a JSON error naming no file)."""
 from __future__ import annotations
 
 import shutil
@@ -101,7 +101,7 @@ def _run_sweep(root, run_json: str, overrides: str = "- controller.c1=12\n"):
 
 
 def test_a_run_json_not_written_by_a_command_falls_back_on_the_files(tmp_path, capsys):
-    """``"command": 5`` (a run.json written by hand) was a TypeError traceback; the job's files decide."""
+    """``"command": 5`` (a run.json written by hand) is no TypeError traceback: the job's files decide."""
     _run_sweep(tmp_path / "sweep", '{"command": 5}')
     assert collect_cli.main([str(tmp_path / "sweep")]) == 0
     assert "pipeline.run, 2 row(s)" in capsys.readouterr().out
@@ -134,7 +134,7 @@ def test_run_json_names_the_command_that_wrote_it(tmp_path):
 
 
 def test_a_summary_that_cannot_be_written_is_one_line(tmp_path, capsys):
-    """summary.csv a directory: write_atomic's IsADirectoryError was a traceback (collect and sweep)."""
+    """summary.csv a directory: write_atomic's IsADirectoryError is one line, not a traceback (collect and sweep)."""
     from pipeline.cli import sweep as sweep_cli
 
     _run_sweep(tmp_path / "sweep", '{"command": ["python", "-m", "pipeline.cli.run"]}')

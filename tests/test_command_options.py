@@ -1,7 +1,8 @@
 """Bad options of the argparse commands (``pipeline.report``, ``pipeline.supply_voltage``): one line
-``error: <option> ...``, exit 2, nothing built or written. An output directory under a file used to
-end in a ``NotADirectoryError`` traceback (``--out``) or in a report of failed items (``--cache``); a
-``--tol`` below the floats' spacing bisected for ever. docs/bad-input.md."""
+``error: <option> ...``, exit 2, nothing built or written: an output directory under a file
+(``--out``, ``--cache``) is refused before anything is built, not met as a traceback or as failed
+items, and a ``--tol`` below the floats' spacing, which no bisection reaches, is refused.
+docs/bad-input.md."""
 from __future__ import annotations
 
 import contextlib
@@ -53,8 +54,8 @@ def test_supply_voltage_refuses_in_one_line_and_writes_nothing(tmp_path, a_file,
 
 
 def test_overrides_after_the_scenario_list_are_overrides(tmp_path):
-    """``--scenarios fig09 key=value``: argparse's greedy list took the override for a scenario name
-    ('unknown scenario'); now it is an override (here one Hydra cannot compose, named in the line)."""
+    """``--scenarios fig09 key=value``: argparse's greedy list would take the override for a scenario
+    name ('unknown scenario'); it is an override (here one Hydra cannot compose, named in the line)."""
     code, lines = _run(supply_voltage.main, ["--scenarios", "fig09_step_reference", "sim.no_such_key=1",
                                              "--out", str(tmp_path / "sv")])
     assert code == 2 and len(lines) == 1 and "no_such_key" in lines[0] and "unknown scenario" not in lines[0], lines
@@ -82,8 +83,8 @@ def test_a_tolerance_below_the_float_spacing_ends():
 @pytest.mark.parametrize("argv, words", [
     (["--jobs", "abc"], "argument --jobs: invalid int value: 'abc' (see python -m pipeline.report --help)"),
     (["--nope"], "unrecognized arguments: --nope"),
-    (["--figure", "nope"], "--figure: unknown figure 'nope'"),  # was printed on stdout
-    (["--figure", ""], "--figure: unknown figure ''"),           # was the whole report, built
+    (["--figure", "nope"], "--figure: unknown figure 'nope'"),  # on stderr, as every error
+    (["--figure", ""], "--figure: unknown figure ''"),           # not read as "every figure"
 ])
 def test_report_options_in_one_line(tmp_path, argv, words):
     """argparse printed its usage line before the error: two lines; the unknown figure went to stdout."""
@@ -99,18 +100,18 @@ def test_report_options_in_one_line(tmp_path, argv, words):
 @pytest.mark.parametrize("module, argv, words", [
     ("pipeline.supply_voltage", ["--tol", "abc"], "argument --tol: invalid float value"),
     ("pipeline.supply_voltage", ["--scenarios", "fig09_step_reference", "+t_end=5"],
-     "unknown top-level key(s): t_end"),                                       # was ignored: a whole table
+     "unknown top-level key(s): t_end"),                                       # not ignored: no table built
     ("pipeline.supply_voltage", ["--scenarios", "fig09_step_reference", "sim=5"],
-     "sim=5: Config group override must be a string"),                        # was "ValueError: ..."
+     "sim=5: Config group override must be a string"),                        # named, not "ValueError: ..."
     ("pipeline.supply_voltage", ["--scenarios", "fig09_step_reference", "actuator=ideal"],
-     "actuator=ideal: each row's actuator is chosen with --actuators"),      # was "actuator=dc_motor_lqr reports ..."
+     "actuator=ideal: each row's actuator is chosen with --actuators"),      # the option that sets it, named
     ("pipeline.supply_voltage", ["--scenarios", "fig09_step_reference", "scenario=fig10_square_reference"],
      "each row's scenario is chosen with --scenarios"),                       # every row would have run fig10
     ("pipeline.run_all", ["--nope"], "unrecognized arguments: --nope (see python -m pipeline.run_all --help)"),
     ("pipeline.sweep", [], "the following arguments are required: multirun_dir"),
-    ("pipeline.sweep", ["{tmp}"], "multirun_dir: no metrics.json under"),     # was exit 1
+    ("pipeline.sweep", ["{tmp}"], "multirun_dir: no metrics.json under"),     # exit 2 with the reason
     ("pipeline.collect", [], "the following arguments are required: sweep_dir"),
-    ("pipeline.testing.golden", ["nope"], "figures: unknown nope"),            # was exit 0, nothing checked
+    ("pipeline.testing.golden", ["nope"], "figures: unknown nope"),            # not exit 0 with nothing checked
     ("pipeline.testing.golden", ["--write", "nope"], "figures: unknown nope"),
     ("pipeline.run", ["--cfg", "nope"], "argument --cfg/-c: invalid choice: 'nope'"),  # Hydra's own parser
 ])
@@ -127,15 +128,15 @@ def test_argparse_commands_in_one_line(tmp_path, module, argv, words):
 
 
 @pytest.mark.parametrize("argv, words", [
-    (["--repeat", "0"], "--repeat must be an integer >= 1"),       # was a best time of inf
+    (["--repeat", "0"], "--repeat must be an integer >= 1"),       # no run: no best time
     (["--n-jobs", "0"], "--n-jobs must be an integer >= 1"),
-    (["--verify", "abc"], "--verify must be 'all' or an integer >= 0"),  # was int('abc') minutes in
+    (["--verify", "abc"], "--verify must be 'all' or an integer >= 0"),  # before the benchmarks, not after
     (["--verify", "-3"], "--verify must be 'all' or an integer >= 0"),
-    (["--out", "{tmp}"], "is a directory"),                             # was a failed write at the end
+    (["--out", "{tmp}"], "is a directory"),                             # before the benchmarks, not at the write
     (["--out", "{f}/bench.json"], "--out: cannot write to"),
 ])
 def test_bench_refuses_its_options_before_it_runs(tmp_path, a_file, argv, words):
-    """Refused before the first benchmark: each of these used to fail at its first use or at the end."""
+    """Refused before the first benchmark, not at its first use or at the end (minutes in)."""
     from pipeline.cli import bench
 
     code, lines = _run(bench.main, [x.format(tmp=tmp_path, f=a_file) for x in argv] + ["--no-doc"])

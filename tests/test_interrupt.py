@@ -1,10 +1,10 @@
 """A signal stops a long compiled run within a few steps, with or without a wall-clock budget: the
 kernel reads the clock through the interpreter every 32 steps (``pipeline.sim.compiled._now``), where
 the pending handler runs, and the handler's exception comes out of ``simulate`` as itself (numba
-wraps it in a ``SystemError``). With ``sim.max_wall_s=null`` the kernel used to read no clock, so a
-Ctrl-C waited for the end of the integration. A compiled batch goes in slices of bounded work
-(``compiled_batch.SLICE_RUN_STEPS``), and the handler runs between two; without progress it used to
-be one call, so a Ctrl-C waited for the whole grid. The command's side (exit 130, nothing written) is
+wraps it in a ``SystemError``). It reads the clock with ``sim.max_wall_s=null`` too: without a read,
+a Ctrl-C would wait for the end of the integration. A compiled batch goes in slices of bounded work
+(``compiled_batch.SLICE_RUN_STEPS``), and the handler runs between two, with or without progress: in
+one call, a Ctrl-C would wait for the whole grid. The command's side (exit 130, nothing written) is
 tests/test_runs.py's killed-run test."""
 from __future__ import annotations
 

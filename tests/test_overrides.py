@@ -183,7 +183,7 @@ def test_an_empty_or_repeated_perturbation_list_is_refused():
 
 def test_a_copied_scenario_cannot_take_a_thesis_figure(tmp_path, monkeypatch):
     """conf/report/thesis.yaml names each figure's scenario: a copy with the same scenario.figure (a user's
-    zz_my_fig09_tweak.yaml, last in file order) used to become the report's Fig. 9."""
+    zz_my_fig09_tweak.yaml, last in file order) does not become the report's Fig. 9."""
     import shutil
 
     from pipeline.setup import config

@@ -851,7 +851,7 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     known = [item.id for item in items()]
     unknown = [f for f in args.figures if f not in known]
-    if unknown:  # was skipped in silence: exit 0 having checked (or written) nothing
+    if unknown:  # not skipped in silence: exit 0 having checked (or written) nothing
         print(f"error: figures: unknown {', '.join(unknown)}; under regression are {', '.join(known)}",
               file=sys.stderr)
         return 2
