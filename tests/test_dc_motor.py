@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from pipeline.analysis import supply_voltage as sv
 from pipeline.analysis.supply_voltage import CLOSED_LOOP, min_supply_voltage
 from pipeline.cli.linearize import linearization_report
 from pipeline.core.validation import ConfigError
@@ -219,79 +218,6 @@ def test_bisection_rounds_bracket_a_threshold():
         assert b.lo < thresholds[k] <= b.hi and b.hi - b.lo <= 0.05
         assert b.at_hi["v"] == b.hi
     assert brackets["c"].lo < 12.0  # the probe held, so the bracket became [0, 12]
-
-
-def test_a_guessed_bracket_gives_the_bisection_s_answer():
-    """A first bracket (conf/report/supply.yaml first_bracket): where it is the plain bisection's own
-    answer the row ends on the very same two voltages in 2 runs; a wrong guess (both ends hold, both
-    fall, reversed around the threshold) still ends straddling the threshold within tol."""
-    from pipeline.analysis.supply_voltage import Bracket, bisect
-
-    threshold, tol = 15.4, 0.25
-    tried = []
-
-    def evaluate(todo):
-        tried.extend(v for _, v in todo)
-        return [{"outcome": "ok" if v >= threshold else "fallen", "v": v} for _, v in todo]
-
-    plain = {0: Bracket(19.06, {"outcome": "ok", "v": 19.06}, lower=12.0)}
-    bisect(plain, evaluate, tol)
-    n_plain, answer = len(tried), (plain[0].lo, plain[0].hi)
-    guesses = {"right": answer, "both hold": (16.0, 17.0), "both fall": (13.0, 14.0), "wide": (14.0, 18.5),
-               "just right": (15.3, 15.45)}
-    for name, guess in guesses.items():
-        tried.clear()
-        b = Bracket(19.06, {"outcome": "ok", "v": 19.06}, lower=12.0, guess=guess)
-        bisect({0: b}, evaluate, tol)
-        assert b.lo < threshold <= b.hi and b.hi - b.lo <= tol, name
-        assert b.at_hi["v"] == b.hi and b.runs == len(tried), name
-        if name == "right":
-            assert (b.lo, b.hi) == answer and tried == [answer[1], answer[0]] and n_plain > 2
-        if name == "just right":
-            assert tried == [15.45, 15.3]
-
-
-#: how far the plain bisection's answer for Fig. 11's row may move between machines: 10 x its spread under
-#: the figure regression's rounding-level perturbations (pipeline.testing.golden.PERTURBATIONS; the largest,
-#: solver_tol_half, moves the voltages by 2.9e-6 V, x0_b the current by 1.7e-7 A), as golden.tolerances
-#: sets a run's; measured by scripts/supply_bracket_spread.py (docs/testing.md). A real change still fails:
-#: plant.params.l x 1.02 moves v_min by 0.13 V and the current by 3.6e-4 A (4600 and 210 tolerances).
-BRACKET_TOL = {"v_min": 2.9e-5, "v_fail": 2.9e-5, "peak_ia_at_v_min": 1.7e-6}
-
-
-def test_the_report_s_first_bracket_is_the_plain_bisection_s_answer(tmp_path):
-    """Fig. 11's row of the report's min_supply_voltage (the cheapest: its clipped runs end at 10 s) bisected
-    from [12 V, unlimited peak] and from conf/report/supply.yaml's first bracket: the same two ends and the
-    same run at the holding one, in 3 runs instead of 8. A failure here means the guess went stale (the
-    table then still holds to tol, in more runs): put the plain bisection's ends in first_bracket."""
-    from pipeline.report import motor
-    from pipeline.setup.config import composition_session
-    from pipeline.store.pool import Runner
-    from pipeline.store.runs import Run
-
-    task = [(motor.FIG[11], "dc_motor_lqr")]
-    runner = Runner(tmp_path, n_jobs=1, progress=None)
-    with composition_session():  # the runs share one composition of their group set, as in the report
-        guessed = motor.supply_rows(runner, task, {motor.FIG[11]})[0]
-        plain = sv.table_rows(task, lambda todo: [runner.get(Run(tuple(sv.overrides_for(s, a, (), v)), s)).metrics
-                                                  for s, a, v in todo], motor.REPORT_TOL, motor.SUPPLY_V)[0]
-    assert {k: guessed[k] for k in ("x_settles_at_v_min", "note")} == {k: plain[k] for k in ("x_settles_at_v_min",
-                                                                                             "note")}
-    # two paths: the guess's ends are numbers stored in conf/ (computed on one CPU), the plain bisection's
-    # are this machine's (they differed in the 13th digit on another CPU); each within its measured tolerance
-    for key, tol in BRACKET_TOL.items():
-        assert guessed[key] == pytest.approx(plain[key], rel=0, abs=tol), key
-    assert guessed["v_min"] - guessed["v_fail"] <= motor.REPORT_TOL and guessed["runs"] == 3 < plain["runs"]
-
-
-def test_a_malformed_first_bracket_names_its_key():
-    from pipeline.report.motor import supply_guesses
-
-    assert supply_guesses({"first_bracket": {9: [15.0, 15.5]}}) == {("fig09_step_reference", "dc_motor_lqr"):
-                                                                       (15.0, 15.5)}
-    for bad in ({9: [15.5, 15.0]}, {9: [15.0]}, {9: "15"}, {7: [1.0, 2.0]}, {9: [True, 2.0]}, {9: [-1.0, 2.0]}):
-        with pytest.raises(ConfigError, match="first_bracket"):
-            supply_guesses({"first_bracket": bad})
 
 
 def test_the_motor_lag_leaves_a_lightly_damped_pair():

@@ -15,16 +15,3 @@ figures: [9, 10, 11, 12, 13]
 # finding that does not depend on it is the least supply each scenario needs (table 'min_supply_voltage').
 assumed_supply_v: 12.0
 tol: 0.25   # V: bisect each row until its bracket [falls, holds] is narrower than this
-
-# A first bracket [falls, holds] per figure (V), tried before the bisection, the holding end first: where
-# both runs behave as guessed (and the two are within tol) the row is done in 2 runs instead of 6-9 (the
-# unlimited run aside); where one does not, the bisection goes on from what the runs showed, so a wrong or
-# stale guess costs runs, never the tolerance of the answer (the row's `runs` column counts them). Values: the ends the
-# plain bisection from [12 V falls, unlimited peak holds] found on this code (the table's "falls at" and
-# "holds at", full precision, so the table reads the same); `first_bracket: {}` bisects from scratch.
-first_bracket:
-  9: [15.308403258802254, 15.528963476055738]
-  10: [33.73787306758491, 33.96197485178681]
-  11: [21.910395440754012, 22.108603349569094]
-  12: [33.60630722457786, 33.829052659882784]
-  13: [38.44242472590186, 38.57332781860434]

@@ -11,11 +11,7 @@ For each closed-loop thesis scenario (Figs 9-13) and each motor-actuator variant
   upper end -- with ``v_max`` at that peak the clip never acts, so the run is the
   unlimited one and ``ok`` -- and 0 V (no drive) is the lower end; with ``lower`` (e.g.
   12 V, the supply the report assumes; the thesis states none) that voltage is tried first: a run that falls there
-  is the lower end (one that holds, the upper end). With ``guess`` (a first bracket
-  ``(falls, holds)``, e.g. the ends a previous bisection found: conf/report/supply.yaml) its two
-  voltages are tried before anything else, the holding end first; where both hold as guessed the
-  row is done in two runs, and where one does not the bisection goes on from what the runs showed
-  (a wrong guess costs runs; the row still ends within ``tol``). Every end but 0 V is a run that was made;
+  is the lower end (one that holds, the upper end). Every end but 0 V is a run that was made;
 - tolerance: bisect until the bracket is narrower than ``tol`` (default in conf/supply_voltage.yaml); the row
   gives both ends, ``v_min`` (smallest voltage found ``ok``) and ``v_fail`` (largest
   found failing). The rows are bisected together in rounds (one voltage per row and round,
@@ -68,11 +64,11 @@ class Bracket:
     ``hi`` the smallest found holding, ``at_hi`` that run's metrics. Every end other than
     0 V is a run that was made."""
 
-    def __init__(self, hi: float, at_hi: dict, lower: float = 0.0, guess: tuple[float, float] | None = None):
+    def __init__(self, hi: float, at_hi: dict, lower: float = 0.0):
         self.lo, self.hi, self.at_hi, self.runs = 0.0, hi, at_hi, 0
-        #: voltages tried before bisecting, each only while it lies inside the bracket: a guessed
-        #: bracket ``(falls, holds)``, the holding end first, then ``lower`` (e.g. the report's assumed 12 V)
-        self.probes = [float(v) for v in (*reversed(guess or ()), lower) if v > 0.0]
+        #: voltages tried before bisecting, each only while it lies inside the bracket: ``lower`` (e.g.
+        #: the report's assumed 12 V)
+        self.probes = [float(lower)] if lower > 0.0 else []
 
     @property
     def probe(self) -> float | None:
@@ -161,19 +157,16 @@ def _row_run(args) -> dict:
     return _run(*args)
 
 
-def table_rows(tasks, evaluate, tol: float, lower: float = 0.0, narrow=None, guesses=None) -> list[dict]:
+def table_rows(tasks, evaluate, tol: float, lower: float = 0.0, narrow=None) -> list[dict]:
     """The table's rows for ``tasks`` (``[(scenario, actuator), ...]``), every run through
     ``evaluate([(scenario, actuator, v_max or None), ...]) -> [metrics, ...]`` (so a caller
     can run a round in parallel, or through a cache). The rows are bisected together, one
     voltage per row and round; a row's voltages depend only on its own runs. Rows whose
-    scenario is not in ``narrow`` (None: every row) get only the first probe at ``lower``.
-    ``guesses``: ``{(scenario, actuator): (falls, holds)}``, a first bracket a narrowed row tries
-    before bisecting (:class:`Bracket`)."""
+    scenario is not in ``narrow`` (None: every row) get only the first probe at ``lower``."""
     frees = evaluate([(s, a, None) for s, a in tasks])
     rows = [start_row(s, a, free, tol) for (s, a), free in zip(tasks, frees)]
     narrowed = [narrow is None or s in narrow for s, _ in tasks]
-    brackets = {i: Bracket(float(free["peak_abs_Va"]), free, lower,
-                           (guesses or {}).get(tasks[i]) if narrowed[i] else None)
+    brackets = {i: Bracket(float(free["peak_abs_Va"]), free, lower)
                 for i, free in enumerate(frees) if free["outcome"] == "ok"}
     chosen = {i: b for i, b in brackets.items() if narrowed[i]}
     bisect(chosen, lambda todo: evaluate([(*tasks[i], v) for i, v in todo]), tol)

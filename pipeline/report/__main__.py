@@ -53,7 +53,6 @@ def _refused(args) -> int:
     from pipeline.core.validation import ConfigError
 
     try:
-        from pipeline.report.motor import supply_guesses  # reads conf/scenario/ (a malformed file: one line)
         from pipeline.report.report import figure_formats
 
         if args.jobs is not None and args.jobs < 1:
@@ -64,7 +63,6 @@ def _refused(args) -> int:
             writable_dir(path, key)
         check_out(args.out, args.replace_foreign)
         figure_formats()
-        supply_guesses()
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -169,25 +169,6 @@ SUPPLY_REST_COMMAND = ("python -m pipeline.supply_voltage --scenarios " + " ".jo
                        + f" --actuators dc_motor_lqr --lower {SUPPLY_V:g} --tol {REPORT_TOL:g} --jobs 2")
 
 
-def supply_guesses(settings: dict = SUPPLY) -> dict[tuple[str, str], tuple[float, float]]:
-    """``first_bracket`` of conf/report/supply.yaml as :func:`~pipeline.analysis.supply_voltage.table_rows`'s
-    ``guesses`` (code weights); a malformed entry is a ConfigError naming it (``python -m pipeline.report``
-    checks it before building: exit 2)."""
-    from pipeline.core.validation import ConfigError
-
-    out = {}
-    for n, pair in (settings.get("first_bracket") or {}).items():
-        key = f"conf/report/supply.yaml: first_bracket.{n}"
-        if n not in CLOSED:
-            raise ConfigError(f"{key}: no closed-loop figure {n} (figures {', '.join(map(str, CLOSED))})")
-        numbers = isinstance(pair, list) and len(pair) == 2 and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) for v in pair)
-        if not numbers or not 0 < pair[0] < pair[1]:
-            raise ConfigError(f"{key} must be [falls, holds] with 0 < falls < holds (V), got {pair!r}")
-        out[(FIG[n], "dc_motor_lqr")] = (float(pair[0]), float(pair[1]))
-    return out
-
-
 def supply_runs(ctx=None) -> tuple[Run, ...]:
     """What the bisection starts from (run in the report's first, parallel phase): each scenario with
     unlimited voltage and at 12 V (code weights), and with the text weights (unlimited)."""
@@ -210,7 +191,7 @@ def supply_rows(runner, tasks, bisected) -> list[dict]:
     def evaluate(todo):
         return results([Run(tuple(sv.overrides_for(s, a, (), v)), s) for s, a, v in todo])
 
-    rows = sv.table_rows(tasks, evaluate, REPORT_TOL, SUPPLY_V, narrow=bisected, guesses=supply_guesses())
+    rows = sv.table_rows(tasks, evaluate, REPORT_TOL, SUPPLY_V, narrow=bisected)
     for row in rows:
         if not row.pop("narrowed", True):
             row["note"] += f" — not narrowed at report time (noise runs are slow): {SUPPLY_REST_COMMAND}"
@@ -236,8 +217,8 @@ def bisect_row(cache_dir: str, scenario: str, actuator: str = "dc_motor_lqr") ->
     return memo_json(cache_dir, "supply_row", _row_payload(scenario, actuator), compute)
 
 
-#: a scheduling weight only (rough CPU seconds of a row bisected from scratch, about 8 motor runs; with
-#: the guessed first bracket 2): the rows start before the regions of attraction
+#: a scheduling weight only (rough CPU seconds of a row, about 8 motor runs): the rows start before the
+#: regions of attraction
 SUPPLY_TASK_SECONDS = 8.0
 
 
@@ -264,10 +245,8 @@ table(TableItem(
     f"Criterion: outcome ok over the scenario's horizon. Bracket: the unlimited run's peak |Va| (holds: with v_max "
     f"there the clip never acts) and a first probe at {SUPPLY_V:g} V (the supply the project assumes; the thesis "
     f"states none), which falls in every "
-    f"scenario, so every bracket end is a run that was made. Tried before those: a guessed bracket per figure "
-    f"(conf/report/supply.yaml first_bracket, the ends this bisection found), one run at each end, kept only "
-    f"where both runs agree with it (a wrong guess costs runs; the row still ends within the tolerance; 'runs' counts every run of the "
-    f"row). Bisected at report time to {REPORT_TOL:g} V: "
+    f"scenario, so every bracket end is a run that was made ('runs' counts every run of the row). Bisected at "
+    f"report time to {REPORT_TOL:g} V: "
     f"{', '.join(f'Fig. {n}' for n in REPORT_SUPPLY)} (each run cached, so a warm report re-runs none)"
     + (f"; Figs {', '.join(str(n) for n in SUPPLY_REST)} keep the bracket of the runs made anyway, "
        f"`{SUPPLY_REST_COMMAND}` narrows them" if SUPPLY_REST else "")
