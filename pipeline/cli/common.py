@@ -51,6 +51,9 @@ MARKER = "run.json"                 # written last: the run's files are all ther
 STAGING = ".partial-"               # prefix of the hidden staging directory inside a run directory
 FAILURES = ".failures"              # per-job failure records of a multirun (inside the sweep dir)
 TRACE_ENV = ("PENDULUM_TRACEBACK", "HYDRA_FULL_ERROR")
+#: the user's own HYDRA_FULL_ERROR while a command sets it for Hydra (:func:`_hydra_errors_raised`); in
+#: the environment, so a multirun's job processes read the user's wish too
+_USER_FULL_ERROR = "PENDULUM_USER_HYDRA_FULL_ERROR"
 _SWEEP_ENV = "PENDULUM_SWEEP_STATE"  # the parent's view of the sweep dir, for launcher processes
 TRACE_HINT = "set PENDULUM_TRACEBACK=1 for the full trace"
 
@@ -122,7 +125,10 @@ def internal_line(exc: BaseException) -> str:
 
 
 def _want_trace() -> bool:
-    return any(os.environ.get(k, "") not in ("", "0") for k in TRACE_ENV)
+    asked = {k: os.environ.get(k, "") for k in TRACE_ENV}
+    if _USER_FULL_ERROR in os.environ:  # HYDRA_FULL_ERROR is the command's own, not the user's
+        asked["HYDRA_FULL_ERROR"] = os.environ[_USER_FULL_ERROR]
+    return any(v not in ("", "0") for v in asked.values())
 
 
 def failure_line(exc: BaseException) -> str:
@@ -737,10 +743,12 @@ def _hydra_errors_raised():
     which prints one line (:func:`hydra_error_line`), instead of Hydra's traceback and exit 1: Hydra's
     documented ``HYDRA_FULL_ERROR=1`` (re-raise, do not report), set for the block only."""
     before = os.environ.get("HYDRA_FULL_ERROR")
+    os.environ[_USER_FULL_ERROR] = before or ""  # what asks for a trace (_want_trace) is still the user's
     os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
         yield
     finally:
+        os.environ.pop(_USER_FULL_ERROR, None)
         if before is None:
             os.environ.pop("HYDRA_FULL_ERROR", None)
         else:
