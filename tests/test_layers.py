@@ -64,7 +64,7 @@ def test_report_computes_no_science(path):
     assert not bad, f"report/{path.name} computes science: {sorted(set(bad))}"
 
 
-@pytest.mark.parametrize("path", sorted(p for d in ("report", "analysis", "sim", "model", "setup", "core")
+@pytest.mark.parametrize("path", sorted(p for d in ("report", "store", "analysis", "sim", "model", "setup", "core")
                                         for p in (PKG / d).rglob("*.py")), ids=lambda p: str(p.relative_to(PKG)))
 def test_matplotlib_only_in_plots(path):
     """Every drawing lives in pipeline/plots/ (and the commands that save figures)."""

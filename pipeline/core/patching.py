@@ -6,7 +6,9 @@ error in one line, read each config file once per report; numba's, to answer its
 probe without importing scipy.linalg and to read a damaged cache entry as a miss
 (pipeline/sim/compiled.py). Each goes through :func:`replaced`, which restores the original on
 the way out and, where another version of the library has moved or renamed the internal, runs the
-block with nothing replaced -- the library then behaves as it always does.
+block with nothing replaced -- the library then behaves as it always does. Every one is listed in
+docs/architecture.md ("Library internals") with the reason no public way does it, and
+tests/test_patching.py fails when a new pinned version changes one.
 """
 from __future__ import annotations
 
