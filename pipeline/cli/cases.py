@@ -69,8 +69,10 @@ def write_summary(kind: Analysis, root: Path) -> pd.DataFrame:
     found = cases(kind, root)  # read once: a damaged case is reported once
     for d, (*parts, merged) in found.items():
         if merged:
-            into_run_dir(lambda cfg, out, overrides, parts=parts: kind.write_case(out, *parts), None, d, [],
-                         overwrite=True, key=f"{kind.name}.shards")
+            def write(cfg, out, overrides, parts=parts):
+                kind.write_case(out, *parts)
+            write.__module__ = kind.write_case.__module__  # run.json names the command (collect reads it)
+            into_run_dir(write, None, d, [], overwrite=True, key=f"{kind.name}.shards")
     table, figure_data = kind.collect(root, found)
     if not len(table):
         return table
