@@ -5,9 +5,9 @@ import platform
 import sys
 from importlib import metadata
 
-from pipeline.report.cache import code_version
 from pipeline.report.stamp import git as _git
 from pipeline.setup.config import data_dir
+from pipeline.store.keys import code_version
 
 #: where the project's measured timings live (``make bench`` writes them); the provenance page links it, the
 #: report itself measures and shows none. An installed wheel carries docs/ as package data
