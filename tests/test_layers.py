@@ -7,8 +7,10 @@ from pathlib import Path
 import pytest
 
 PKG = Path(__file__).resolve().parent.parent / "pipeline"
-#: bottom to top; a module may import its own layer and the ones below
-LAYERS = ("core", "model", "sim", "setup", "analysis", "plots", "report", "cli")
+#: bottom to top; a module may import its own layer and the ones below. ``store`` (the run store: runs,
+#: keys, entries, memos, the pool) sits below every reader of many runs; ``testing`` (the figure
+#: regression's tooling) on top, imported by no other layer (test_nothing_imports_the_test_tooling)
+LAYERS = ("core", "model", "sim", "setup", "store", "analysis", "plots", "report", "testing", "cli")
 
 
 def layer_of(module: str) -> int | None:
@@ -43,6 +45,13 @@ def test_imports_only_downward(path):
     assert not bad, f"{path.relative_to(PKG)} imports upward: " + ", ".join(bad)
 
 
+def test_nothing_imports_the_test_tooling():
+    """pipeline/testing is the tests' (and make baselines'): no other module of the package imports it."""
+    bad = [f"{p.relative_to(PKG)} line {n}" for p in PKG.rglob("*.py") if p.relative_to(PKG).parts[0] != "testing"
+           for n, m in imports(p) if m == "pipeline.testing" or m.startswith("pipeline.testing.")]
+    assert not bad, f"the package imports its test tooling: {bad}"
+
+
 SCIENCE = ("scipy", "control", "numpy.linalg")
 
 
@@ -55,7 +64,7 @@ def test_report_computes_no_science(path):
     assert not bad, f"report/{path.name} computes science: {sorted(set(bad))}"
 
 
-@pytest.mark.parametrize("path", sorted(p for d in ("report", "analysis", "sim", "model", "setup", "core")
+@pytest.mark.parametrize("path", sorted(p for d in ("report", "store", "analysis", "sim", "model", "setup", "core")
                                         for p in (PKG / d).rglob("*.py")), ids=lambda p: str(p.relative_to(PKG)))
 def test_matplotlib_only_in_plots(path):
     """Every drawing lives in pipeline/plots/ (and the commands that save figures)."""

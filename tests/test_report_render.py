@@ -27,7 +27,11 @@ def test_format_number_significant_digits_counts_and_missing():
     assert format_number(12002.0) == "12002"                   # not 1.2e+04
     assert format_number(None) == "—" and format_number(float("nan")) == "—"
     assert format_number(True) == "yes" and format_number(np.bool_(False)) == "no"
-    assert format_number(4.027e-08) == "4.027e-08"             # a small value keeps its exponent
+    assert format_number(4.027e-08) == "4.03e-08"              # a small value keeps its exponent, 3 digits
+    # issue 23's example, Table 1 − Appendix A for J at the params table's 6 digits: not -3.40006e-05
+    assert format_number(-3.40006e-05, digits=6) == "-3.4e-05"
+    assert format_number(8.8098e-05, digits=6) == "8.81e-05" and format_number(0.56755, digits=6) == "0.56755"
+    assert format_number(2.5e-05, digits=2) == "2.5e-05"       # fewer digits asked: fewer given
     assert format_number("ok") == "ok"
 
 
@@ -49,7 +53,8 @@ def _t3_like(monkeypatch, raw, side):
     grid = cl.SWEEPS["k4"][2]
     data = {"param": "k4", "grid": grid, "metric": "overshoot_x", "raw": raw,
             "values": [cl.counted("overshoot_x", v) for v in raw], "floor": cl.OVERSHOOT_FLOOR_M,
-            "side": side, "outcomes": ["ok"] * len(grid), "ylabel": "", "nominal": 16.0, "scenario": "fig09"}
+            "side": side, "outcomes": ["ok"] * len(grid), "ylabel": "cart overshoot [m]", "nominal": 16.0,
+            "scenario": "fig09"}
     monkeypatch.setattr(cl, "sweep_data", lambda ctx, key: data)
     return cl._sweep_verdict(None, "k4")
 
@@ -69,7 +74,7 @@ def test_t3_solver_zeros_are_no_overshoot_and_no_trend_is_claimed(monkeypatch):
 
 def test_sweep_rule_still_finds_a_monotone_overshoot(monkeypatch):
     v = _t3_like(monkeypatch, [0.0, 0.004, 0.01, 0.02, 0.03, 0.05], [5.0] * 6)
-    assert v.verdict == "reproduced" and "overshoot_x: rises with k4" in v.summary
+    assert v.verdict == "reproduced" and "cart overshoot [m]: rises with k4" in v.summary
     assert "peak |θ|" not in v.summary                      # a constant side quantity is not reported
 
 
@@ -160,7 +165,7 @@ def small_build(tmp_path_factory):
     mp = pytest.MonkeyPatch()
     mp.setattr(reg, "FIGURES", [figs["fig09"]])
     mp.setattr(reg, "CLAIMS", [claims["C09"]])
-    mp.setattr(reg, "TABLES", [tables["matrices_41"], tables["params"], tables["bench"]])
+    mp.setattr(reg, "TABLES", [tables["matrices_41"], tables["params"]])
     # two entries showing one figure: drawn once (in its section), linked from both
     mp.setattr(reg, "AMBIGUITIES", [reg.AmbiguityItem(a, "cart", "a topic", "sources", "chosen", "other",
                                                       figures=("fig09",)) for a in ("AX", "AY")])
@@ -260,7 +265,7 @@ def test_no_table_cell_prints_a_float_repr(small_build):
         m = number.match(cell.strip())
         if m:
             sig = len((m.group(1) + m.group(2)).lstrip("0"))
-            assert sig <= digits, cell
+            assert sig <= (settings()["scientific_digits"] if m.group(3) else digits), cell
             assert not cell.strip().endswith(".0"), cell               # counts print as ints
 
 
@@ -272,10 +277,40 @@ def test_thesis_figures_are_labelled_reproductions(small_build):
     assert "Reproduction of thesis Fig. 9" in (out / "report.md").read_text()
 
 
-def test_bench_table_quotes_the_dated_performance_doc(small_build):
+def test_timings_are_linked_from_provenance_not_shown(small_build):
+    """The benchmark numbers live in docs/performance.md; the provenance page links that file (the link resolves
+    from the output folder) and no page of the science report carries a timing table."""
+    from pipeline.report.provenance import PERF_DOC
+
     summary, out, pages = small_build
-    df = pd.read_csv(out / summary["tables"]["bench"]["csv"])
-    assert "(not measured yet)" not in df["quantity"].tolist()
-    assert df["value"].iloc[-1].startswith("Measured ") and "make bench" in df["value"].iloc[-1]
-    assert len(df) >= 2
+    assert "bench" not in {t.id for t in reg.TABLES}
+    prov = (out / "provenance.html").read_text()
+    hrefs = re.findall(r'href="([^"#]*performance\.md)"', prov)
+    assert len(hrefs) == 1 and (out / hrefs[0]).resolve() == PERF_DOC.resolve()
+    md_links = re.findall(r"\]\(([^)#]*performance\.md)\)", (out / "report.md").read_text())
+    assert len(md_links) == 1 and (out / md_links[0]).resolve() == PERF_DOC.resolve()
+    assert "make bench" not in _all_html(out).replace(prov, "")
     assert json.loads((out / "report.json").read_text())["failures"] == []
+
+
+def test_markdown_tables_keep_their_columns(small_build):
+    """A '|' inside a cell (max |x|, |Va|) is escaped: every row of every Markdown table, the embedded tables
+    and the page's own, has as many cell borders as its header."""
+    summary, out, pages = small_build
+    border = re.compile(r"(?<!\\)\|")
+    texts = [(out / "report.md").read_text()] + [p.read_text() for p in (out / "tables").glob("*.md")]
+    tables = 0
+    for text in texts:
+        block = []
+        for line in text.splitlines() + [""]:
+            if line.startswith("|"):
+                block.append(line)
+                continue
+            if block:
+                tables += 1
+                widths = {len(border.findall(row)) for row in block}
+                assert len(widths) == 1, block[:3]
+            block = []
+    assert tables >= 4
+    assert "peak \\|θ\\|" in (out / "report.md").read_text()       # C09's summary, escaped
+

@@ -9,6 +9,7 @@ rewritten by :func:`link_across`, on another; in Markdown an ``<a id>`` before t
 """
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -16,6 +17,8 @@ from jinja2 import Environment, FileSystemLoader, StrictUndefined, select_autoes
 
 from pipeline.core.io import write_atomic
 from pipeline.report.numbers import format_number
+from pipeline.report.provenance import PERF_DOC
+from pipeline.report.tables import md_cell
 from pipeline.setup.config import data_dir, report_settings
 
 TEMPLATES = data_dir("report_templates")
@@ -88,13 +91,15 @@ def render_report(out: Path, summary: dict, built, sections) -> None:
     env = Environment(loader=FileSystemLoader(str(TEMPLATES)), undefined=StrictUndefined,
                       autoescape=select_autoescape(["html.j2"]), trim_blocks=True, lstrip_blocks=True)
     env.filters["fmt"] = format_number
+    env.filters["md_cell"] = md_cell
     shown = _sections(summary, built, sections)
     placed = {f["id"] for s in shown if s["kind"] == "figures" for f in s["entries"]}
     # figures drawn in a figures section: elsewhere (an ambiguity) they are linked, not drawn twice;
     # one shown only in ambiguities is drawn at its first (the template adds it to ``placed``)
     context = {"sections": shown, "summary": summary,
                "figures": built.figures, "env": summary["environment"],
-               "documents": report_settings("sources")["documents"]}  # the sources, cited
+               "documents": report_settings("sources")["documents"],  # the sources, cited
+               "performance_doc": Path(os.path.relpath(PERF_DOC, out)).as_posix()}
     write_atomic(out / "report.md", env.get_template("report.md.j2").render(**context, placed=set(placed)))
     pages_nav = [{"file": f, "title": t} for f, t, _ in PAGES]
     html = {}
