@@ -178,7 +178,7 @@ def test_a_bad_track_is_refused_naming_the_key(overrides, words):
 # --- anti-windup of the motor LQR's torque integral (actuator.anti_windup) --------------------------
 
 #: Fig. 11's release under the motor at 18 V: 4 V below the supply it needs without anti-windup
-#: (22.0 V, conf/report/supply.yaml) and 4 V above the one it needs with it (13.8 V, docs/hardware.md)
+#: (22.0 V, the report's supply table) and 4 V above the one it needs with it (13.8 V, docs/hardware.md)
 SUPPLY = 18.0
 
 

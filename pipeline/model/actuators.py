@@ -119,8 +119,8 @@ class Ideal(Actuator):
         u = force_clip(np.asarray(u_cmd, dtype=float), self.force_limit)
         return u, self._none, u  # the applied inputs are also the reported outputs
 
-    def describe(self):  # the limit only where set: an unlimited actuator describes itself as before
-        return {"name": self.name} if self.force_limit is None else {"name": self.name, "force_limit": self.force_limit}
+    def describe(self):
+        return {"name": self.name, "force_limit": self.force_limit}
 
     def compiled_actuator(self, n_inputs):
         return CompiledActuator(ideal_apply, (math.inf if self.force_limit is None else self.force_limit,))
