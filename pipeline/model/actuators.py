@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -34,6 +34,29 @@ from pipeline.model.plants import checked_model
 from pipeline.model.plants.base import LinearPlant, Plant
 from pipeline.model.plants.dc_motor import DCMotor, DCMotorParams, torque_integrator_system, torque_output
 from pipeline.model.plants.two_wheel import pwm_voltage
+
+
+@dataclass(frozen=True)
+class CompiledActuator:
+    """An actuator as the compiled engines run it (docs/extending.md), like a controller's
+    :class:`~pipeline.model.controllers.base.CompiledLaw` and a plant's
+    :class:`~pipeline.model.plants.base.CompiledPlant`.
+
+    - ``apply(x, xa0, xa1, u0, u1, p) -> (f0, f1, dxa0, dxa1, out0, out1, out2)``: the inputs applied
+      to the plant (``f1 = 0.0`` for a one-input plant), the derivatives of the actuator's own states,
+      and the values of its ``output_names`` (as many as it has, the rest 0.0). ``x``: the plant state
+      in its first entries (indexable), ``xa0, xa1``: the actuator's states (0.0 where it has none),
+      ``u0, u1``: the command (``u1 = 0.0`` for one input), ``p``: :attr:`params` as a tuple. A plain
+      module-level Python function of floats, compiled with numba like a law.
+    - ``params``: its numbers, flat; ``n_states``: 0, 1 or 2.
+    """
+
+    apply: Callable
+    params: tuple[float, ...]
+    n_states: int = 0
+
+    def __post_init__(self):
+        object.__setattr__(self, "params", tuple(float(v) for v in self.params))
 
 
 class Actuator:
@@ -61,11 +84,10 @@ class Actuator:
     def describe(self) -> dict:
         return {"name": self.name}
 
-    def compiled_form(self, n_inputs: int) -> tuple[str, tuple] | None:
-        """``(kind, parameters)`` for the compiled engines, which carry the kinds ``ideal`` (force limit,
-        inf: none), ``pwm``
-        (v_max, limit, mu, Vb, Vo) and ``dc_motor`` (:attr:`DCMotorLQR.drive_coefficients`, one input);
-        None: no compiled form."""
+    def compiled_actuator(self, n_inputs: int) -> CompiledActuator | None:
+        """The actuator for the compiled engines (:class:`CompiledActuator`) driving a plant of
+        ``n_inputs`` inputs; None: it has none, and its runs are integrated by scipy (single runs) or
+        the numpy batch, with a note saying so."""
         return None
 
     def linearization(self) -> dict | None:
@@ -100,8 +122,14 @@ class Ideal(Actuator):
     def describe(self):
         return {"name": self.name, "force_limit": self.force_limit}
 
-    def compiled_form(self, n_inputs):
-        return "ideal", (math.inf if self.force_limit is None else float(self.force_limit),)
+    def compiled_actuator(self, n_inputs):
+        return CompiledActuator(ideal_apply, (math.inf if self.force_limit is None else self.force_limit,))
+
+
+def ideal_apply(x, xa0, xa1, u0, u1, p):
+    """The ideal actuator's :class:`CompiledActuator` form: the command clipped to ``+/- p[0]``."""
+    f0, f1 = force_clip(u0, p[0]), force_clip(u1, p[0])
+    return f0, f1, 0.0, 0.0, f0, f1, 0.0
 
 
 Builder = Callable[[Mapping[str, Any], Plant], Actuator]
@@ -170,8 +198,16 @@ class PWMDriver(Actuator):
         return {"name": self.name, "mu": self.mu, "Vb": self.Vb, "Vo": self.Vo, "limit": self.limit,
                 "v_max": self.v_max}
 
-    def compiled_form(self, n_inputs):
-        return "pwm", (self.v_max, float(self.limit), self.mu, self.Vb, self.Vo)
+    def compiled_actuator(self, n_inputs):
+        return CompiledActuator(pwm_apply, (self.v_max, float(self.limit), self.mu, self.Vb, self.Vo))
+
+
+def pwm_apply(x, xa0, xa1, u0, u1, p):
+    """The PWM driver's :class:`CompiledActuator` form, ``p = (v_max, limit, mu, Vb, Vo)``: (7) of each
+    command's duty."""
+    f0 = pwm_voltage(pwm_duty(u0, p[0], p[1] != 0.0), p[2], p[3], p[4])
+    f1 = pwm_voltage(pwm_duty(u1, p[0], p[1] != 0.0), p[2], p[3], p[4])
+    return f0, f1, 0.0, 0.0, f0, f1, 0.0
 
 
 @register("pwm_driver")
@@ -200,10 +236,25 @@ def motor_lqr_design(params, Q, R) -> dict:
             "K1m": float(K[0, 0]), "K2m": K[0, 1:], "P": P, "poles": poles}
 
 
+def motor_lqr_free_voltage(z, omega, ia, k_z, k_omega, k_ia):
+    """Appendix C's motor LQR ``Va = -K [z, omega, ia]``, before the supply's limit."""
+    return -(k_z * z + k_omega * omega + k_ia * ia)
+
+
 def motor_lqr_voltage(z, omega, ia, k_z, k_omega, k_ia, v_max):
     """Appendix C's motor LQR ``Va = -K [z, omega, ia]``, clipped to ``+/- v_max`` (``inf``: unlimited)."""
-    va = -(k_z * z + k_omega * omega + k_ia * ia)
+    va = motor_lqr_free_voltage(z, omega, ia, k_z, k_omega, k_ia)
     return min(max(va, -v_max), v_max)
+
+
+def conditional_integration(dz, z, omega, ia, k_z, k_omega, k_ia, v_max):
+    """Anti-windup of the torque integral by conditional integration (clamping): ``dz/dt = 0`` while
+    the LQR's voltage ``-K [z, omega, ia]`` lies beyond the supply's ``+/- v_max`` and integrating would
+    drive it further beyond (its rate through ``z``, ``-K1m dz/dt``, has the voltage's sign)."""
+    free = motor_lqr_free_voltage(z, omega, ia, k_z, k_omega, k_ia)
+    if abs(free) > v_max and -k_z * dz * free > 0.0:
+        return 0.0
+    return dz
 
 
 def motor_drive(omega, ia, va, f_cmd, n, a_omega, a_ia, b_va, Kt):
@@ -216,6 +267,18 @@ def motor_drive(omega, ia, va, f_cmd, n, a_omega, a_ia, b_va, Kt):
     dia = a_omega * omega + a_ia * ia + b_va * va   # (3.35); omega is the cart's
     tau = Kt * ia
     return n * tau, tau - f_cmd / n, dia
+
+
+def motor_apply(x, xa0, xa1, u0, u1, p):
+    """The motor LQR's :class:`CompiledActuator` form, ``p = (speed state's index,``
+    :attr:`DCMotorLQR.drive_coefficients` ``, anti-windup (1: conditional integration))``: state
+    ``(z, ia)``, outputs ``(Va, ia, F_delivered)``."""
+    omega = p[1] * x[int(p[0])]
+    va = motor_lqr_voltage(xa0, omega, xa1, p[2], p[3], p[4], p[5])
+    force, dz, dia = motor_drive(omega, xa1, va, u0, p[1], p[6], p[7], p[8], p[9])
+    if p[10] != 0.0:
+        dz = conditional_integration(dz, xa0, omega, xa1, p[2], p[3], p[4], p[5])
+    return force, 0.0, dz, dia, va, xa1, force
 
 
 class DCMotorLQR(Actuator):
@@ -237,7 +300,9 @@ class DCMotorLQR(Actuator):
       Appendix C's ``A1`` integrates ``+tau`` (``dz/dt = C x``), so the reference enters
       with a minus sign and the integral action drives ``tau`` to ``tau_ref``;
     - ``v_max``: ``Va`` is clipped to ``+/- v_max`` (None: unlimited); the integrator
-      keeps integrating while clipped (no anti-windup: the thesis shows none).
+      keeps integrating while clipped (no anti-windup: the thesis shows none), or, with
+      ``anti_windup="conditional"``, holds while clipped and integrating would clip further
+      (:func:`conditional_integration`).
 
     Actuator state ``[z, ia]``; trajectory columns ``Va``, ``ia``, ``F_delivered``.
     """
@@ -248,7 +313,7 @@ class DCMotorLQR(Actuator):
     output_names = ("Va", "ia", "F_delivered")
 
     def __init__(self, params, design: dict, *, variant: str, speed_index: int,
-                 reflect_inertia: bool, v_max: float | None, source: str | None = None):
+                 reflect_inertia: bool, v_max: float | None, source: str | None = None, anti_windup: str = "none"):
         self.motor = DCMotor(params)
         self.params, self.design, self.variant, self.source = params, design, variant, source
         self.K = np.asarray(design["K"], dtype=float).reshape(-1)
@@ -256,6 +321,7 @@ class DCMotorLQR(Actuator):
         self.n = params.drive_ratio
         self.speed_index = speed_index
         self.reflect_inertia, self.v_max = reflect_inertia, v_max
+        self.anti_windup = anti_windup
         A, B = self.motor.jacobian()
         self._row = (float(A[1, 0]), float(A[1, 1]), float(B[1, 0]), float(params.Kt))  # row 2 of (3.36), Kt
 
@@ -265,8 +331,11 @@ class DCMotorLQR(Actuator):
         and :func:`motor_drive` take after the state (from ``_k``, so a refreshed gain counts)."""
         return (self.n, *self._k, math.inf if self.v_max is None else float(self.v_max), *self._row)
 
-    def compiled_form(self, n_inputs):
-        return ("dc_motor", self.drive_coefficients) if n_inputs == 1 else None
+    def compiled_actuator(self, n_inputs):
+        if n_inputs != 1:
+            return None
+        return CompiledActuator(motor_apply, (self.speed_index, *self.drive_coefficients,
+                                              float(self.anti_windup == "conditional")), 2)
 
     def plant_for(self, plant: Plant) -> Plant:
         if not self.reflect_inertia:
@@ -288,18 +357,23 @@ class DCMotorLQR(Actuator):
         omega = n * x[self.speed_index]
         va = motor_lqr_voltage(xa[0], omega, xa[1], k_z, k_omega, k_ia, v_max)
         force, dz, dia = motor_drive(omega, xa[1], va, u_cmd[0], n, *row)
+        if self.anti_windup == "conditional":
+            dz = conditional_integration(dz, xa[0], omega, xa[1], k_z, k_omega, k_ia, v_max)
         # sequences, not arrays: one run's right-hand side concatenates them anyway
         return (force,), (dz, dia), (va, xa[1], force)
 
     def describe(self) -> dict:
         d = self.design
-        return {"name": self.name, "variant": self.variant, "source": self.source,
-                "Q": np.diag(d["Q"]).tolist(), "R": float(np.asarray(d["R"]).reshape(-1)[0]),
-                "K": self.K.tolist(), "K1m": d["K1m"], "K2m": list(d["K2m"]),
-                "reflect_inertia": self.reflect_inertia, "v_max": self.v_max,
-                "drive_ratio": self.n, "params": dict(vars(self.params)),
-                "reflected_mass": self.params.Jm * self.n ** 2,
-                "reflected_damping": self.params.Bm * self.n ** 2}
+        out = {"name": self.name, "variant": self.variant, "source": self.source,
+               "Q": np.diag(d["Q"]).tolist(), "R": float(np.asarray(d["R"]).reshape(-1)[0]),
+               "K": self.K.tolist(), "K1m": d["K1m"], "K2m": list(d["K2m"]),
+               "reflect_inertia": self.reflect_inertia, "v_max": self.v_max,
+               "drive_ratio": self.n, "params": dict(vars(self.params)),
+               "reflected_mass": self.params.Jm * self.n ** 2,
+               "reflected_damping": self.params.Bm * self.n ** 2}
+        if self.anti_windup != "none":  # only where switched on: the thesis's motor describes itself as before
+            out["anti_windup"] = self.anti_windup
+        return out
 
     def linearization(self) -> dict:
         d = self.design
@@ -311,7 +385,10 @@ class DCMotorLQR(Actuator):
                             "dz/dt = Kt ia - tau_ref, Va = -K [z, omega, ia]"}
 
 
-ACTUATOR_KEYS = {"name", "variant", "source", "motor", "Q", "R", "reflect_inertia", "v_max", "speed_state"}
+ACTUATOR_KEYS = {"name", "variant", "source", "motor", "Q", "R", "reflect_inertia", "v_max", "speed_state",
+                 "anti_windup"}
+#: ``actuator.anti_windup``: none (the thesis), or conditional integration of the torque integral
+ANTI_WINDUP = ("none", "conditional")
 
 
 @register("dc_motor_lqr")
@@ -332,6 +409,10 @@ def _dc_motor_lqr(cfg, model):
     v_max = cfg.get("v_max")
     v_max = None if v_max is None else checked("actuator.v_max", v_max, "positive")
     reflect = flag("actuator.reflect_inertia", setting(cfg, "reflect_inertia", "actuator"))  # conf/actuator/
+    anti_windup = choice("actuator.anti_windup", setting(cfg, "anti_windup", "actuator"), ANTI_WINDUP)
+    if anti_windup != "none" and v_max is None:  # nothing clips: the setting would change nothing
+        raise ConfigError(f"actuator.anti_windup={anti_windup} needs a supply limit actuator.v_max (it is null: "
+                          f"the voltage never clips)")
     design = motor_lqr_design(params, Q, R)  # ConfigError naming actuator.Q, actuator.R if no stabilising K
     return DCMotorLQR(params, design, variant=str(cfg.get("variant", "custom")), speed_index=model.index(speed),
-                      reflect_inertia=reflect, v_max=v_max, source=cfg.get("source"))
+                      reflect_inertia=reflect, v_max=v_max, source=cfg.get("source"), anti_windup=anti_windup)
