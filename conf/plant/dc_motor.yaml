@@ -3,6 +3,7 @@
 name: dc_motor
 param_set: appendix_a
 model: nonlinear
+linear_model: recomputed  # with model=linear: the Jacobian of these params (the only linear model it has)
 params:                 # Appendix A (`Setup` lines 23-30)
   Ra: 34.2387
   La: 0.0363

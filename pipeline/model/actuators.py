@@ -156,7 +156,7 @@ def register(name: str):
 
 def build_actuator(cfg: Mapping[str, Any] | None, model: Plant) -> Actuator:
     cfg = mapping("actuator", cfg)
-    name = cfg.get("name", "ideal")
+    name = setting(cfg, "name", "actuator")
     if name not in ACTUATORS:
         raise ConfigError(f"actuator.name must be one of {', '.join(ACTUATORS)}; got {name!r}")
     return ACTUATORS[name](cfg or {}, model)
@@ -414,5 +414,5 @@ def _dc_motor_lqr(cfg, model):
         raise ConfigError(f"actuator.anti_windup={anti_windup} needs a supply limit actuator.v_max (it is null: "
                           f"the voltage never clips)")
     design = motor_lqr_design(params, Q, R)  # ConfigError naming actuator.Q, actuator.R if no stabilising K
-    return DCMotorLQR(params, design, variant=str(cfg.get("variant", "custom")), speed_index=model.index(speed),
+    return DCMotorLQR(params, design, variant=str(setting(cfg, "variant", "actuator")), speed_index=model.index(speed),
                       reflect_inertia=reflect, v_max=v_max, source=cfg.get("source"), anti_windup=anti_windup)

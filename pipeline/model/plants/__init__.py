@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.core.validation import ConfigError, checked, choice, integer, mapping, params_from_config
+from pipeline.core.validation import ConfigError, checked, choice, integer, mapping, params_from_config, setting
 from pipeline.model.plants.base import LinearPlant, Plant
 from pipeline.model.plants.cart_pendulum import PRINTED_A, PRINTED_B, CartPendulum, CartPendulumParams
 from pipeline.model.plants.dc_motor import DCMotor, DCMotorParams
@@ -119,10 +119,10 @@ def perturbation(plant_cfg: Mapping[str, Any]) -> tuple[float, int, tuple[str, .
     spec = mapping("plant.perturbation", plant_cfg.get("perturbation"), ("fraction", "seed", "params"))
     if not spec:
         return None
-    fraction = checked("plant.perturbation.fraction", spec.get("fraction", 0.0), "nonnegative")
+    fraction = checked("plant.perturbation.fraction", setting(spec, "fraction", "plant.perturbation"), "nonnegative")
     if fraction >= 1:
         raise ConfigError(f"plant.perturbation.fraction must be < 1, got {fraction:g}")
-    seed = integer("plant.perturbation.seed", spec.get("seed", 0))
+    seed = integer("plant.perturbation.seed", setting(spec, "seed", "plant.perturbation"))
     return (fraction, seed, perturbation_keys(plant_cfg)) if fraction > 0 else None
 
 
@@ -152,13 +152,13 @@ def build_sim_plant(plant_cfg: Mapping[str, Any], model: Plant) -> Plant:
     With ``plant.perturbation`` it is built from the perturbed parameters, while
     ``model`` -- what the controller is designed on -- stays nominal.
     """
-    kind = choice("plant.model", plant_cfg.get("model", "nonlinear"), ("nonlinear", "linear"))
+    kind = choice("plant.model", setting(plant_cfg, "model", "plant"), ("nonlinear", "linear"))
     pert = perturbation(plant_cfg)
     true = model if pert is None else checked_model(type(model), perturbed_params(model.params, *pert),
                                                     "plant.params (perturbed by plant.perturbation)")
     if kind == "nonlinear":
         return true
-    which = plant_cfg.get("linear_model", "recomputed")
+    which = setting(plant_cfg, "linear_model", "plant")
     if pert is not None and which == "printed":
         raise ConfigError("plant.perturbation needs plant.linear_model=recomputed: "
                           "the printed matrices have no parameters to perturb")
