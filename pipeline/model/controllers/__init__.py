@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from pipeline.core.validation import ConfigError, checked, choice, number, setting, weight_matrix
+from pipeline.model.controllers import sliding_mode
 from pipeline.model.controllers.base import Controller, OpenLoop
 from pipeline.model.controllers.feedback_linearization import IOLinearization, IOLyapunov
 from pipeline.model.controllers.lqr import LQR, design_lqr
@@ -154,3 +155,20 @@ def _io_lyapunov(cfg, plant_cfg, model):
     gains.update({k: checked(f"controller.{k}", cfg.get(k), "positive") for k in ("c1", "c2", "c3")})
     variant = choice("controller.variant", str(setting(cfg, "variant", "controller")), IOLyapunov.VARIANTS)
     return IOLyapunov(model, variant=variant, cos_guard=_cos_guard(cfg), **gains)
+
+
+@register("sliding_mode", keys=("sliding_poles", "eta", "boundary_layer", "b_guard"))
+def _sliding_mode(cfg, plant_cfg, model):
+    """Sliding mode on an Ackermann-Utkin surface (:mod:`~pipeline.model.controllers.sliding_mode`)."""
+    _cart_only(model, "sliding_mode")
+    raw = setting(cfg, "sliding_poles", "controller")
+    if isinstance(raw, (str, bytes)) or not hasattr(raw, "__len__"):
+        raise ConfigError(f"controller.sliding_poles must be a list of numbers, got {raw!r}")
+    poles = [number(f"controller.sliding_poles[{i}]", v) for i, v in enumerate(raw)]
+    guard = checked("controller.b_guard", setting(cfg, "b_guard", "controller"), "positive")
+    if guard >= 1:
+        raise ConfigError(f"controller.b_guard must be < 1, got {guard:g}")
+    return sliding_mode.build(cfg, model, poles,
+                              checked("controller.eta", setting(cfg, "eta", "controller"), "positive"),
+                              checked("controller.boundary_layer", setting(cfg, "boundary_layer", "controller"),
+                                      "positive"), guard)

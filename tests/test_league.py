@@ -1,0 +1,85 @@
+"""The controller league (docs/league.md): sliding mode, LQG, the scorecard."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pipeline
+from pipeline.analysis.league import total_variation_rate
+from pipeline.core.validation import ConfigError
+from pipeline.model.controllers.sliding_mode import ackermann_surface
+from pipeline.setup.config import compose
+from pipeline.setup.scenario import build_setup, composed
+from pipeline.sim.linearization import closed_loop_poles
+
+pytestmark = pytest.mark.xdist_group("league")
+LEAGUE = compose(config_name="league").league
+
+
+def _setup(*overrides):
+    return build_setup(composed(list(overrides))).setup
+
+
+# --- sliding mode ---------------------------------------------------------------------------
+
+def test_the_ackermann_utkin_surface_has_the_chosen_sliding_eigenvalues():
+    """Ackermann & Utkin (1998): k' = e_n' P1(A) gives k'B = 1 and, under the equivalent control
+    u_eq = -k'A x, the motion x' = (A - B k'A) x on s = 0 has the roots of P1; the n-th eigenvalue
+    is 0, the direction s itself (s' = 0)."""
+    s = _setup("scenario=fig11_release_10deg", "controller=sliding_mode")
+    A, B = s.controller.model.jacobian()
+    poles = [-2.0, -3.0, -4.0]
+    k = ackermann_surface(A, B, poles)
+    assert abs(k @ B.ravel() - 1.0) < 1e-12
+    eig = np.sort(np.linalg.eigvals(A - np.outer(B.ravel(), k @ A)).real)
+    assert np.allclose(eig, [-4.0, -3.0, -2.0, 0.0], rtol=0, atol=1e-9)
+    moved = np.sort(np.linalg.eigvals(A - np.outer(B.ravel(), ackermann_surface(A, B, [-2.04, -3.0, -4.0]) @ A)).real)
+    assert np.max(np.abs(moved - [-4.0, -3.0, -2.0, 0.0])) > 1e-2   # a 2 % change of one pole shows
+
+
+@pytest.mark.parametrize("plant", ["cart_pendulum", "cart_pendulum_table1"])
+def test_the_nonlinear_sliding_law_linearizes_to_the_surface_poles_and_the_layer_pole(plant):
+    """The law runs on the model's affine terms (3.30); linearized at the upright (finite differences of
+    the right-hand side the engines integrate) its loop has the sliding poles and -eta / phi.
+    Tolerance: the finite differences leave 2.0e-10 (measured, both parameter sets); 10x that. A 2 %
+    change of a sliding pole moves its eigenvalue by 0.04."""
+    s = _setup("scenario=fig11_release_10deg", "controller=sliding_mode", f"plant={plant}")
+    c = s.controller
+    expected = np.sort([*c.poles, -c.eta / c.phi])
+    got = np.sort(closed_loop_poles(s).real)
+    assert np.max(np.abs(got - expected)) < 2e-9
+    assert abs(expected[0] - (-10.0)) < 1e-12 and c.eta / c.phi == pytest.approx(10.0)  # conf's 2 / 0.2
+
+
+def test_chattering_falls_as_the_boundary_layer_widens_and_comes_from_the_noise():
+    """Total variation of F per second on Fig. 12 (noise on the measured x): each wider layer chatters
+    less; without the noise (Fig. 9) the law does not chatter at any width (the plant is ideal and
+    continuous): measured 7.7 / 1.8 / 0.80 N/s with noise, 0.35 / 0.35 / 0.19 without."""
+    ch = LEAGUE.chattering
+    noisy, quiet = [], []
+    for phi in (0.01, 0.1, 1.0):
+        for scenario, out in ((ch.scenario, noisy), ("fig09_step_reference", quiet)):
+            r = pipeline.run(scenario, "controller=sliding_mode", f"controller.boundary_layer={phi}",
+                             f"sim.dt_out={ch.dt_out}")
+            assert r.metrics["outcome"] == "ok" and r.metrics["engine"] == "compiled"
+            out.append(total_variation_rate(r.trajectory["t"], r.trajectory["F"]))
+    assert noisy[0] > 2 * noisy[1] > 2 * noisy[2]
+    assert all(n > 2 * q for n, q in zip(noisy, quiet))
+    assert max(quiet) < 0.5
+
+
+@pytest.mark.parametrize("override, key", [
+    ("controller.sliding_poles=[-1,-2]", "controller.sliding_poles"),
+    ("controller.sliding_poles=[-1,-2,3]", "controller.sliding_poles"),
+    ("controller.boundary_layer=0", "controller.boundary_layer"),
+    ("controller.eta=-1", "controller.eta"),
+    ("controller.b_guard=1.5", "controller.b_guard"),
+])
+def test_bad_sliding_mode_settings_name_their_key(override, key):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        _setup("scenario=fig11_release_10deg", "controller=sliding_mode", override)
+
+
+def test_total_variation_rate_of_a_known_signal():
+    t = np.linspace(0.0, 2.0, 2001)
+    assert total_variation_rate(t, np.sin(2 * np.pi * t)) == pytest.approx(4.0, rel=1e-5)  # 4 per period
