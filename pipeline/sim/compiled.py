@@ -188,9 +188,9 @@ def law_of(c):
     law = c.compiled_law()
     if law is None:
         raise Unsupported(f"controller {c.name}")
-    if c.n_states > 1 or (c.n_states == 1 and law.update is None):
-        raise Unsupported(f"controller {c.name} with {c.n_states} internal states (a compiled law has at most "
-                          f"one, with its update)")
+    if (c.n_states > 1 and not law.vector) or (c.n_states and law.update is None):
+        raise Unsupported(f"controller {c.name} with {c.n_states} internal states (a compiled law has one, "
+                          f"or several with vector=True, and its update)")
     return law
 
 
@@ -211,8 +211,9 @@ def supports(s) -> str | None:
 # --- the closed loop -----------------------------------------------------------------------
 
 # The law's functions, compile-time constants of each copy of the templates below (kernels_for);
-# None here: the templates are never compiled as they are.
+# None here: the templates are never compiled as they are. VECTOR: the law's CompiledLaw.vector.
 LAW = MARGIN = UPDATE = None
+VECTOR = False
 
 
 @_jit
@@ -223,6 +224,14 @@ def _no_margin(y, p):
 @_jit
 def _no_update(y, xc, r, p):
     return 0.0
+
+
+def _xc(z, at, nc):
+    """The controller's state as its law reads it: the ``nc`` states from ``z[at]`` (a view) for a
+    vector law, else the one float (0.0 without a state)."""
+    if VECTOR:
+        return z[at:at + nc]
+    return z[at] if nc else 0.0
 
 
 def _command(y, xc, r, M, m, u):
@@ -239,7 +248,7 @@ def _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra):
     n_p, na, nc, m = ints[I_NP], ints[I_NA], ints[I_NC], ints[I_M]
     for i in range(n_p):
         y[i] = z[i] + off[i]
-    xc = z[n_p + na] if nc else 0.0
+    xc = _xc(z, n_p + na, nc)
     if held:
         for i in range(m):
             u_cmd[i] = u_held[i]
@@ -279,8 +288,13 @@ def _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra):
             for j in range(m):
                 acc += pB[i, j] * u_app[j]
             dz[i] = acc
-    if nc:  # the controller's internal state
-        dz[n_p + na] = UPDATE(y, xc, r, M[5])
+    if nc:  # the controller's internal state(s)
+        if VECTOR:
+            dxc = UPDATE(y, xc, r, M[5])
+            for i in range(nc):
+                dz[n_p + na + i] = dxc[i]
+        else:
+            dz[n_p + na] = UPDATE(y, xc, r, M[5])
 
 
 def _margins(z, off, M, fall_angle, y):
@@ -416,7 +430,7 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
             if sampled:
                 for i in range(n_p):
                     y[i] = z[i] + off[i]
-                _command(y, z[n_p + ints[I_NA]] if ints[I_NC] else 0.0, r, M, m, u_held)
+                _command(y, _xc(z, n_p + ints[I_NA], ints[I_NC]), r, M, m, u_held)
                 held = True
         if _beyond_guard(z):
             outcome, msg, t_event = FAILED, 2, a
@@ -618,7 +632,8 @@ def _row_signals(rows_z, offs, rs, uins, rows_u, M, y_out, ucmd_out, extra_out):
             extra_out[k, i] = extra[i]
 
 
-_TEMPLATES = {"_command": (_command, {"inline": "always"}), "_loop": (_loop, {}), "_margins": (_margins, {}),
+_TEMPLATES = {"_xc": (_xc, {"inline": "always"}), "_command": (_command, {"inline": "always"}),
+              "_loop": (_loop, {}), "_margins": (_margins, {}),
               "_integrate": (_integrate, {}), "_row_signals": (_row_signals, {})}
 
 
@@ -626,14 +641,15 @@ def kernels_for(law) -> tuple:
     """``(integrate, row_signals)``: the engine's kernels with ``law`` (a
     :class:`~pipeline.model.controllers.base.CompiledLaw`) compiled in, made once per law and process."""
     fns = (law.output, law.margin, law.update)
-    return _kernels(fns, kernels.tree_key(*fns))
+    return _kernels(fns, kernels.tree_key(*fns), law.vector)
 
 
 @functools.cache
-def _kernels(fns, key):
+def _kernels(fns, key, vector):
     output, margin, update = (None if f is None else kernels.jit_tree(f, key, False) for f in fns)
     made = kernels.specialise(_TEMPLATES, {"LAW": output, "MARGIN": margin or _no_margin,
-                                           "UPDATE": update or _no_update}, key)
+                                           "UPDATE": update or _no_update, "VECTOR": vector},
+                              key + ("_vector" if vector else ""))
     return made["_integrate"], made["_row_signals"]
 
 

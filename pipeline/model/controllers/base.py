@@ -28,6 +28,10 @@ class CompiledLaw:
     - ``margin(y, p) -> float``: a value whose zero crossing means the law is undefined (the run
       ends ``singular``), or None;
     - ``update(y, xc, r, p) -> float``: ``d xc / dt`` of a controller with one internal state, or None;
+    - ``vector``: True for a controller with several internal states (``n_states > 1``): ``xc`` is then
+      all of them (indexable, an array view in the single-run engine) and ``update`` returns a tuple of
+      their derivatives, one per state. The compiled batch kernel holds one controller state: such a
+      law's batches run on numpy (noted on stderr);
     - ``model_at``: for a law built on a model of the plant, where in ``params`` that model's
       parameters start (the plant's ``compiled_form`` parameters, in order); where they are the
       simulated plant's and nothing is measured with noise, the batch kernel hands the law the
@@ -39,6 +43,7 @@ class CompiledLaw:
     margin: Callable | None = None
     update: Callable | None = None
     model_at: int | None = None
+    vector: bool = False
 
     def __post_init__(self):
         object.__setattr__(self, "params", tuple(float(v) for v in self.params))
