@@ -83,3 +83,56 @@ def test_bad_sliding_mode_settings_name_their_key(override, key):
 def test_total_variation_rate_of_a_known_signal():
     t = np.linspace(0.0, 2.0, 2001)
     assert total_variation_rate(t, np.sin(2 * np.pi * t)) == pytest.approx(4.0, rel=1e-5)  # 4 per period
+
+
+# --- LQG ------------------------------------------------------------------------------------
+
+def _matched(got, expected) -> float:
+    """The largest distance of ``expected``'s poles from ``got``'s, each used once, relative to the largest pole."""
+    got = list(got)
+    worst = 0.0
+    for p in expected:
+        i = int(np.argmin([abs(p - q) for q in got]))
+        worst = max(worst, abs(p - got.pop(i)))
+    return worst / np.max(np.abs(expected))
+
+
+@pytest.mark.parametrize("plant", ["cart_pendulum", "cart_pendulum_table1"])
+def test_lqg_separation_the_loop_s_poles_are_the_controller_s_and_the_estimator_s(plant):
+    """Separation principle: plant (A, B, C) and observer-based controller interconnected by python-control
+    have eig(A - B K) (ct.lqr) and eig(A - L C) (ct.lqe), to 1e-9 (measured: 2e-14). The engines' own
+    right-hand side, linearized by finite differences, has them too: measured 2.7e-12, tolerance 3e-11.
+    A 2 % change of the process noise moves an estimator pole by far more (asserted)."""
+    s = _setup("scenario=fig13_noise_x_theta_square", "controller=lqg", f"plant={plant}")
+    d = s.controller.linear_design()
+    union = np.concatenate([d["poles_controller"], d["poles_estimator"]])
+    assert len(union) == 8 and np.all(union.real < 0)
+    assert _matched(d["poles_closed_design"], union) < 1e-9
+    assert _matched(closed_loop_poles(s), union) < 3e-11
+    moved = _setup("scenario=fig13_noise_x_theta_square", "controller=lqg", f"plant={plant}",
+                   "controller.process_noise=0.0102").controller.linear_design()["poles_estimator"]
+    assert _matched(moved, d["poles_estimator"]) > 1e-4
+
+
+def test_lqg_reads_no_velocity():
+    """The law and the estimator read only y[0] = x and y[2] = theta (3.30) of the measured state."""
+    c = _setup("scenario=fig13_noise_x_theta_square", "controller=lqg").controller
+    rng = np.random.default_rng(1)
+    xc, y = rng.normal(size=4), rng.normal(size=4)
+    y2 = y.copy()
+    y2[[1, 3]] = rng.normal(size=2) * 100
+    assert np.array_equal(c.output(0.0, xc, y, 0.3), c.output(0.0, xc, y2, 0.3))
+    assert np.array_equal(c.update(0.0, xc, y, 0.3), c.update(0.0, xc, y2, 0.3))
+    y2[0] += 1e-3
+    assert not np.array_equal(c.update(0.0, xc, y, 0.3), c.update(0.0, xc, y2, 0.3))
+
+
+@pytest.mark.parametrize("scenario", ["fig12_noise_x_square", "fig13_noise_x_theta_square"])
+def test_lqg_runs_compiled_as_scipy_does_on_figs_12_and_13(scenario):
+    """Four estimator states in the compiled engine (CompiledLaw.vector): the same trajectory as the scipy
+    reference within test_compiled's rule (TOL_FACTOR * rtol of each column's scale); the pendulum held."""
+    from tests.test_compiled import _compare
+
+    c, _ = _compare(_setup(f"scenario={scenario}", "controller=lqg"))
+    assert c.outcome == "ok"
+    assert {"x_hat", "theta_dot_hat"} <= set(c.trajectory.columns)

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from pipeline.core.validation import ConfigError, checked, choice, number, setting, weight_matrix
-from pipeline.model.controllers import sliding_mode
+from pipeline.model.controllers import lqg, sliding_mode
 from pipeline.model.controllers.base import Controller, OpenLoop
 from pipeline.model.controllers.feedback_linearization import IOLinearization, IOLyapunov
 from pipeline.model.controllers.lqr import LQR, design_lqr
@@ -172,3 +172,25 @@ def _sliding_mode(cfg, plant_cfg, model):
                               checked("controller.eta", setting(cfg, "eta", "controller"), "positive"),
                               checked("controller.boundary_layer", setting(cfg, "boundary_layer", "controller"),
                                       "positive"), guard)
+
+
+@register("lqg", keys=("linear_model", "Q", "R", "process_noise", "measurement_noise"))
+def _lqg(cfg, plant_cfg, model):
+    """The LQR of ``lqr_design`` on a Kalman-Bucy estimate from ``y = [x, theta]`` (:mod:`.lqg`)."""
+    _cart_only(model, "lqg")
+    d = lqr_design(cfg, plant_cfg, model)
+    A, B, C = d["A"], d["B"], model.C
+    qn = checked("controller.process_noise", setting(cfg, "process_noise", "controller"), "positive")
+    raw = setting(cfg, "measurement_noise", "controller")
+    if isinstance(raw, (str, bytes)) or not hasattr(raw, "__len__") or len(raw) != C.shape[0]:
+        raise ConfigError(f"controller.measurement_noise: {C.shape[0]} intensities (one per measured output "
+                          f"{', '.join(model.output_names)}), got {raw!r}")
+    rn = [checked(f"controller.measurement_noise[{i}]", v, "positive") for i, v in enumerate(raw)]
+    L, est_poles = lqg.design_estimator(A, B, C, qn, rn)
+    measured = tuple(model.index(n) for n in model.output_names)
+    ref = model.index(model.reference_state)
+    design = {"linear_model": d["linear_model"], "Q": d["Q"].diagonal().tolist(), "R": d["R"].tolist(),
+              "process_noise": qn, "measurement_noise": rn}
+    linear = {"design_model": d["linear_model"], "K": d["K"], "L": L, "poles_controller": d["poles"],
+              "poles_estimator": est_poles, "poles_closed_design": lqg.separation_poles(A, B, C, d["K"], L)}
+    return lqg.LQG(A, B, C, d["K"], L, ref, measured, design, linear)
