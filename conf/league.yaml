@@ -1,5 +1,27 @@
-# The controller league (pipeline/analysis/league.py, docs/league.md).
+# The controller league (pipeline/analysis/league.py, pendulum-repro league, docs/league.md): every row's
+# columns measured the same way. A row is a label and the overrides its runs get; a user adds one with
+#   pendulum-repro league --config-dir mine --row "mine=controller=pole_placement"
 league:
+  rows:
+    LQR (4.1 printed): [controller=lqr]
+    LQR + Kalman: [controller=lqg]
+    (4.7): [controller=io_linearization]
+    (4.19): [controller=io_lyapunov]
+    sliding mode: [controller=sliding_mode]
+  # region of attraction (conf/roa.yaml's rule: upright and the cart settled at t_end), on a coarser
+  # grid than `pendulum-repro roa`'s 101 x 101, and its line search at 1 deg
+  roa: ["roa.grid.theta.n=21", "roa.grid.theta_dot.n=21", "roa.line.step=${deg:1}", "roa.progress=false"]
+  # Monte Carlo success (conf/robustness.yaml's rule and scenario, Fig. 9) at each parameter error
+  monte_carlo:
+    fractions: [0.1, 0.2, 0.3]
+    n: 50
+    overrides: ["robustness.progress=false"]
+    bootstrap: {resamples: 2000, confidence: 0.95, seed: 0}
+  effort_scenario: fig09_step_reference       # RMS and peak force, the cart's settling time (Fig. 9)
+  # RMS theta and x under the thesis's noise: Fig. 13's noise on the measured x and theta, held at the
+  # origin (no square wave, no initial angle), so that the numbers are the noise's alone
+  noise_scenario: fig13_noise_x_theta_square
+  noise_overrides: ["signals.reference.kind=none", "plant.initial_state.theta=0.0"]
   # sliding mode's chattering against its boundary layer: the thesis's Fig. 12 (noise on the
   # measured cart position), the command sampled every dt_out
   chattering:

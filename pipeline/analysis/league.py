@@ -1,10 +1,40 @@
-"""The controller league (docs/league.md): measurements that are the same for every controller.
+"""The controller league (docs/league.md): one scorecard, every row's columns measured the same way.
 
-- :func:`total_variation_rate`: chattering, the total variation of the command per second.
+A row is a label and the overrides its runs get (``conf/league.yaml: league.rows``; a user's controller
+is a row like any other). Per row:
+
+- ``roa_fraction``, ``roa_largest_deg``: the region of attraction of :mod:`pipeline.analysis.roa` on
+  the grid ``league.roa`` sets (the fraction of starts recovered with the cart settled; the largest
+  recoverable angle of its line search);
+- ``mc_<f>``, ``mc_<f>_lo``, ``mc_<f>_hi``: Monte Carlo success (:mod:`pipeline.analysis.robustness`,
+  its rule and scenario) with every parameter perturbed by up to ``f``, and a bootstrap interval
+  (:func:`bootstrap_interval`);
+- ``rms_F``, ``peak_F``, ``settling_x``: on ``league.effort_scenario`` (Fig. 9), ``settling_x`` NaN
+  when the cart has not settled within the horizon;
+- ``rms_theta_deg``, ``rms_x_err``: on ``league.noise_scenario`` (Fig. 13's noise, held at the origin:
+  ``league.noise_overrides``);
+
+and :func:`total_variation_rate`, the chattering measure.
 """
 from __future__ import annotations
 
+import math
+import time
+from collections.abc import Mapping, Sequence
+
 import numpy as np
+import pandas as pd
+
+from pipeline.core.validation import ConfigError
+
+#: the scorecard's columns in order, with what each is (docs/league.md)
+COLUMNS = {
+    "roa_fraction": "ROA: fraction of the grid recovered, cart settled",
+    "roa_largest_deg": "ROA: largest recoverable |theta0| (deg)",
+    "rms_F": "Fig. 9: RMS force (N)", "peak_F": "Fig. 9: peak |F| (N)",
+    "settling_x": "Fig. 9: cart settling time (s)",
+    "rms_theta_deg": "Fig. 13 noise: RMS theta (deg)", "rms_x_err": "Fig. 13 noise: RMS x - x_ref (m)",
+}
 
 
 def total_variation_rate(t, u) -> float:
@@ -13,3 +43,82 @@ def total_variation_rate(t, u) -> float:
     two grids compare only at the same ``h``."""
     t, u = np.asarray(t, float), np.asarray(u, float)
     return float(np.abs(np.diff(u)).sum() / (t[-1] - t[0]))
+
+
+def bootstrap_interval(success, resamples: int, confidence: float, seed: int) -> tuple[float, float]:
+    """The percentile bootstrap interval of the mean of ``success`` (booleans): ``resamples`` draws
+    with replacement from ``numpy.random.default_rng(seed)``."""
+    s = np.asarray(success, float)
+    if not s.size:
+        return math.nan, math.nan
+    rng = np.random.default_rng(seed)
+    means = s[rng.integers(0, s.size, size=(int(resamples), s.size))].mean(axis=1)
+    a = (1.0 - confidence) / 2.0
+    return float(np.quantile(means, a)), float(np.quantile(means, 1.0 - a))
+
+
+def rows(league: Mapping) -> dict[str, list[str]]:
+    """``league.rows`` checked: label -> overrides (a list of ``key=value`` strings)."""
+    out = {}
+    for label, overrides in dict(league.get("rows") or {}).items():
+        if isinstance(overrides, str) or not isinstance(overrides, Sequence) or not all(
+                isinstance(o, str) and "=" in o for o in overrides):
+            raise ConfigError(f"league.rows.{label}: a list of key=value overrides, got {overrides!r}")
+        out[str(label)] = [str(o) for o in overrides]
+    if not out:
+        raise ConfigError("league.rows: no rows")
+    return out
+
+
+def _rms(v) -> float:
+    v = np.asarray(v, float)
+    return float(np.sqrt(np.mean(v ** 2)))
+
+
+def score_row(overrides: list[str], league: Mapping, search: list[str] = ()) -> dict:
+    """The scorecard's measurements of one row (module docstring); ``search``: the overrides that put a
+    user's config folder on Hydra's search path."""
+    from pipeline.analysis.roa import region_of_attraction
+    from pipeline.analysis.robustness import study
+    from pipeline.setup.config import compose
+    from pipeline.setup.scenario import run
+
+    extra = [*overrides, *search]
+    out: dict = {}
+    t0 = time.process_time()
+    _, _, roa = region_of_attraction(compose([*extra, *league["roa"]], config_name="roa"))
+    out["roa_fraction"], out["roa_largest_deg"] = roa["fraction_recovered"], roa["largest_recoverable_abs_angle_deg"]
+    out["roa_engine"] = roa["engine"]
+    mc, boot = league["monte_carlo"], league["monte_carlo"]["bootstrap"]
+    for f in mc["fractions"]:
+        table, _ = study(compose([*extra, *mc["overrides"], f"robustness.n={mc['n']}", f"robustness.fraction={f}"],
+                                 config_name="robustness"))
+        key = f"mc_{int(round(100 * f))}"
+        out[key] = float(table["success"].mean())
+        out[f"{key}_lo"], out[f"{key}_hi"] = bootstrap_interval(table["success"], boot["resamples"],
+                                                                boot["confidence"], boot["seed"])
+    result, metrics, _ = run(compose([f"scenario={league['effort_scenario']}", *extra]))
+    tr = result.trajectory
+    force = tr["F"]
+    out["rms_F"], out["peak_F"] = _rms(force), float(np.max(np.abs(force)))
+    out["settling_x"] = math.nan if metrics.get("settling_time_x") is None else float(metrics["settling_time_x"])
+    out["effort_outcome"] = metrics["outcome"]
+    result, metrics, _ = run(compose([f"scenario={league['noise_scenario']}", *league["noise_overrides"], *extra]))
+    tr = result.trajectory
+    out["rms_theta_deg"] = math.degrees(_rms(tr["theta"]))
+    out["rms_x_err"] = _rms(tr["x"] - tr["x_ref"])
+    out["noise_outcome"] = metrics["outcome"]
+    out["cpu_s"] = time.process_time() - t0
+    return out
+
+
+def scorecard(league: Mapping, search: list[str] = (), only: Sequence[str] | None = None) -> pd.DataFrame:
+    """One row per ``league.rows`` entry (``only``: those labels), columns as :func:`score_row`'s."""
+    table = rows(league)
+    if only:
+        missing = [o for o in only if o not in table]
+        if missing:
+            raise ConfigError(f"league row(s) {', '.join(missing)} not in league.rows ({', '.join(table)})")
+        table = {k: table[k] for k in only}
+    return pd.DataFrame([{"row": label, "overrides": " ".join(ov), **score_row(ov, league, search)}
+                         for label, ov in table.items()])

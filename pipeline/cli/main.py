@@ -23,6 +23,7 @@ COMMANDS = {
     "collect": ("pipeline.cli.collect", "a finished sweep's summary.csv (run, roa or robustness)", True),
     "bench": ("pipeline.cli.bench", "benchmarks into outputs/bench/bench.json", True),
     "identify": ("pipeline.cli.identify", "fit the plant's friction to a measured free response", True),
+    "league": ("pipeline.cli.league", "the controller league's scorecard (conf/league.yaml, --row of your own)", True),
 }
 
 

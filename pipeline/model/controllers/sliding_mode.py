@@ -20,8 +20,6 @@ designed to enforce sliding modes with the desired dynamic properties after a fi
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from pipeline.core.validation import ConfigError
@@ -42,14 +40,14 @@ def ackermann_surface(A, B, poles) -> np.ndarray:
 
 
 def saturation(v):
-    """``sat(v)``: ``v`` clipped to [-1, 1]."""
-    return max(-1.0, min(1.0, v))
+    """``sat(v)``: ``v`` clipped to [-1, 1], written with ``abs`` so that it also broadcasts over a batch."""
+    return 0.5 * (abs(v + 1.0) - abs(v - 1.0))
 
 
 def sliding_law(y, xc, r, p):
     """``u = -(a + eta sat(s / phi)) / b`` for the compiled engines: ``p = (k1..k4, eta, phi, b_guard,
     b at the upright, the model's 7 coefficients)`` (:meth:`SlidingMode.compiled_law`)."""
-    sn, c = math.sin(y[2]), math.cos(y[2])
+    sn, c = np.sin(y[2]), np.cos(y[2])   # numpy's: the same law serves the numpy batch
     f2, g2, f4, g4 = affine_terms(sn, c, y[1], y[3], p[8], p[9], p[10], p[11], p[12], p[13], p[14])
     s = p[0] * (y[0] - r) + p[1] * y[1] + p[2] * y[2] + p[3] * y[3]
     a = p[0] * y[1] + p[1] * f2 + p[2] * y[3] + p[3] * f4
@@ -60,7 +58,7 @@ def sliding_law(y, xc, r, p):
 def gain_margin(y, p):
     """``b(theta) / b(0) - b_guard``, with ``b`` at ``x_dot = theta_dot = 0``: its zero is where the law
     loses its grip on ``s`` (``d`` is the same positive number in both, so it is left out)."""
-    return (p[1] * p[9] + p[3] * p[8] * math.cos(y[2])) / p[7] - p[6]
+    return (p[1] * p[9] + p[3] * p[8] * np.cos(y[2])) / p[7] - p[6]
 
 
 class SlidingMode(Controller):
