@@ -1,7 +1,10 @@
 """The controller league (docs/league.md): sliding mode, LQG, the scorecard."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+import pandas as pd
 import pytest
 
 import pipeline
@@ -11,6 +14,7 @@ from pipeline.model.controllers.sliding_mode import ackermann_surface
 from pipeline.setup.config import compose
 from pipeline.setup.scenario import build_setup, composed
 from pipeline.sim.linearization import closed_loop_poles
+from tests.conftest import in_process, one_line
 
 pytestmark = pytest.mark.xdist_group("league")
 LEAGUE = compose(config_name="league").league
@@ -136,3 +140,56 @@ def test_lqg_runs_compiled_as_scipy_does_on_figs_12_and_13(scenario):
     c, _ = _compare(_setup(f"scenario={scenario}", "controller=lqg"))
     assert c.outcome == "ok"
     assert {"x_hat", "theta_dot_hat"} <= set(c.trajectory.columns)
+
+
+# --- the scorecard --------------------------------------------------------------------------
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "custom_controller"
+#: a small league: what is asserted holds at any size
+SMALL = ('league.roa=["roa.grid.theta.n=5","roa.grid.theta_dot.n=5","roa.line.step=0.5","roa.progress=false"]',
+         "league.monte_carlo.n=8", "league.monte_carlo.fractions=[0.2]")
+
+
+def test_a_user_controller_is_a_row_of_the_league_cli(tmp_path, monkeypatch):
+    """docs/extending.md's controller from outside the package (examples/custom_controller: pole placement,
+    its module on the path, its yaml in a config folder) added with --row next to a built-in row; every
+    column filled, the same measurement as a plain run of the same config."""
+    monkeypatch.syspath_prepend(str(EXAMPLE))
+    out = tmp_path / "league"
+    proc = in_process("pipeline.cli.league", "--rows", "(4.19)", "--row", "poles=controller=pole_placement",
+                      "--config-dir", str(EXAMPLE / "conf"), "--out", str(out), *SMALL)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    card = pd.read_csv(out / "scorecard.csv")
+    assert card["row"].tolist() == ["(4.19)", "poles"]
+    assert {"scorecard.json", "scorecard.png", "scorecard.svg"} <= {p.name for p in out.iterdir()}
+    for col in ("roa_fraction", "mc_20", "mc_20_lo", "mc_20_hi", "rms_F", "peak_F", "rms_theta_deg", "rms_x_err"):
+        assert card[col].notna().all(), col
+    assert ((card["mc_20_lo"] <= card["mc_20"]) & (card["mc_20"] <= card["mc_20_hi"])).all()
+    mine = card.set_index("row").loc["poles"]
+    metrics = pipeline.run(LEAGUE.effort_scenario, "controller=pole_placement", config_dir=EXAMPLE / "conf").metrics
+    assert mine["peak_F"] == pytest.approx(metrics["peak_abs_F"], rel=1e-5)   # the CSV's 6 digits
+    assert "poles" in proc.stdout
+
+
+@pytest.mark.parametrize("args, words", [
+    (("--row", "nolabel"), ("--row", "LABEL=")),
+    (("--row", "(4.19)=controller=lqr"), ("--row", "already")),
+    (("--rows", "nosuchrow"), ("nosuchrow", "league.rows")),
+    (("league.rows.bad=3",), ("league.rows.bad",)),
+])
+def test_bad_league_input_is_one_line_and_writes_nothing(tmp_path, args, words):
+    out = tmp_path / "league"
+    one_line(in_process("pipeline.cli.league", "--out", str(out), *args), *words)
+    assert not out.exists()
+
+
+def test_the_bootstrap_interval_covers_the_rate_and_shrinks_with_n():
+    from pipeline.analysis.league import bootstrap_interval
+
+    rng = np.random.default_rng(3)
+    small, big = rng.random(40) < 0.7, rng.random(4000) < 0.7
+    lo, hi = bootstrap_interval(small, 2000, 0.95, 0)
+    assert lo < small.mean() < hi and 0.15 < hi - lo < 0.4       # ~ 2 * 1.96 * sqrt(0.21 / 40) = 0.28
+    lo2, hi2 = bootstrap_interval(big, 2000, 0.95, 0)
+    assert hi2 - lo2 < 0.05 and lo2 < 0.7 < hi2
+    assert bootstrap_interval([True] * 10, 100, 0.95, 0) == (1.0, 1.0)
