@@ -74,6 +74,8 @@ EXTRA = ("motor_fig09", "motor_fig10", "motor_fig11", "motor_fig12", "motor_fig1
 NOT_COVERED: dict[str, str] = {
     "swing_up_staircase": "integers (swings per bound) and one bisected boundary, computed by the figure's data "
                           "function with no run behind it; tests/test_swing_up.py checks them against the paper",
+    "league_scorecard_bars": "bars of the league's scorecard, whose measurements are ROA and Monte Carlo classes "
+                             "and single runs' peaks covered elsewhere; tests/test_league.py checks the league",
     "identification_residuals": "residuals of a fit to a noisy simulated experiment: measurement noise by design; "
                                 "tests/test_identification.py checks the fit, its standard errors and the residuals' "
                                 "level against the noise's",

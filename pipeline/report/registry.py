@@ -35,6 +35,7 @@ ITEM_MODULES: list[str] = [
     "pipeline.report.law419",
     "pipeline.report.symbolic",
     "pipeline.report.swing_up",
+    "pipeline.report.league",
     "pipeline.report.delay",
     "pipeline.report.identification",
 ]

@@ -1,0 +1,125 @@
+"""Report items: the controller league (pipeline/analysis/league.py, conf/league.yaml, docs/league.md) --
+the scorecard, its bar chart and what it says, each row computed once into the report's cache."""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import pandas as pd
+
+from pipeline.analysis.league import COLUMNS, rows, score_row
+from pipeline.report import registry as reg
+from pipeline.report.cache import Task, memo_ok
+from pipeline.setup.config import compose, to_plain
+
+LEAGUE = to_plain(compose(config_name="league"))["league"]
+ROWS = rows(LEAGUE)
+#: the settings every row is measured with (a memo's key holds them: a changed setting measures again)
+SETTINGS = {k: v for k, v in LEAGUE.items() if k not in ("rows", "chattering")}
+#: rough CPU s of a row, to start the long ones first: a controller with estimator states runs its
+#: batches on numpy (the compiled batch kernel holds one controller state)
+COST = {"LQR + Kalman": 15.0}
+
+
+def _payload(label: str) -> dict:
+    return {"row": label, "overrides": ROWS[label], "settings": SETTINGS}
+
+
+def _score(ctx, label: str) -> dict:
+    return ctx.memo("league", _payload(label), lambda: score_row(ROWS[label], LEAGUE))
+
+
+def league_task(cache_dir: str, label: str) -> str:
+    """A prefetch task: one row measured in a worker of the report's first phase."""
+    from pipeline.report.report import Context
+
+    s = _score(Context(SimpleNamespace(cache_dir=cache_dir)), label)
+    return f"league {label}: ROA {100 * s['roa_fraction']:.1f} %"
+
+
+def _prefetch(ctx) -> list[Task]:
+    return [Task(f"league {r}", COST.get(r, 4.0), league_task, (r,)) for r in ROWS
+            if not memo_ok(ctx.runner.cache_dir, "league", _payload(r))]
+
+
+def _card(ctx) -> pd.DataFrame:
+    return pd.DataFrame([{"row": r, **_score(ctx, r)} for r in ROWS])
+
+
+def _table(ctx) -> pd.DataFrame:
+    card = _card(ctx)
+    out = pd.DataFrame({"controller": card["row"]})
+    out["ROA, cart settled (%)"] = 100 * card["roa_fraction"]
+    out["largest |θ0| (deg)"] = card["roa_largest_deg"]
+    for f in LEAGUE["monte_carlo"]["fractions"]:
+        k = f"mc_{int(round(100 * f))}"
+        out[f"MC ±{100 * f:g} % success (%) [95 % CI]"] = [
+            f"{100 * v:.0f} [{100 * lo:.0f}, {100 * hi:.0f}]" for v, lo, hi in zip(card[k], card[f"{k}_lo"], card[f"{k}_hi"])]
+    for col in ("rms_F", "peak_F", "settling_x", "rms_theta_deg", "rms_x_err"):
+        out[COLUMNS[col]] = card[col].astype(float)
+    return out
+
+
+def _best(card: pd.DataFrame, col: str, largest: bool) -> tuple[str, float]:
+    v = card[col].astype(float)
+    i = v.idxmax() if largest else v.idxmin()
+    return str(card.loc[i, "row"]), float(v[i])
+
+
+def _findings(ctx) -> pd.DataFrame:
+    """What the scorecard says, each sentence computed from it."""
+    card = _card(ctx)
+    ok = card[card["roa_fraction"] > 0.05]   # a row whose cart never settles wins no effort or noise column
+    roa, roa_v = _best(card, "roa_fraction", True)
+    quiet, quiet_v = _best(ok, "rms_theta_deg", False)
+    cheap, cheap_v = _best(ok, "peak_F", False)
+    settled = ok[ok["settling_x"].notna()]
+    fast = _best(settled, "settling_x", False) if len(settled) else None
+    worst30 = float(ok["mc_30"].min())
+    lines = [
+        ("largest region of attraction", f"{roa}: {100 * roa_v:.1f} % of the grid recovered with the cart settled"),
+        ("lowest peak force on Fig. 9", f"{cheap}: {cheap_v:.3g} N"),
+        ("quietest pendulum under the thesis's noise", f"{quiet}: RMS θ {quiet_v:.3g} deg"),
+        ("fastest cart on Fig. 9", "none settles within the horizon" if fast is None
+         else f"{fast[0]}: {fast[1]:.3g} s; rows with no number do not settle within the horizon"),
+        ("parameter error ±30 %", f"lowest success of the rows that settle the cart: {100 * worst30:.0f} % "
+         f"({', '.join(ok.loc[ok['mc_30'] == worst30, 'row'])})"),
+        ("not measured here", "the ROA with the force bounded, the peak Va and minimum supply with the motor, the "
+         "delay margin by simulation, swing-up + catch and MPC (docs/league.md says why)"),
+    ]
+    if len(settled):
+        pick = settled.loc[settled["roa_fraction"].idxmax()]
+        lines.append(("for the rig, on these columns", (
+            f"{pick['row']}: of the rows that bring the cart to the 0.5 m reference within the horizon, the largest "
+            f"region ({100 * pick['roa_fraction']:.1f} %), at a peak force of {pick['peak_F']:.3g} N. It is handed the "
+            f"true velocities, which the rig does not measure; of the rows here only LQR + Kalman does without them")))
+    never = card.loc[card["roa_fraction"] <= 0.05, "row"].tolist()
+    if never:
+        lines.append(("rows whose cart never settles", ", ".join(never) + " (the law leaves the cart free)"))
+    return pd.DataFrame(lines, columns=["question", "answer"])
+
+
+def _bars_data(ctx) -> dict:
+    return {"card": _card(ctx).where(lambda d: d.notna(), None).to_dict(orient="list")}
+
+
+def _plot(trajectories, item, extra):
+    from pipeline.plots.league import bars
+
+    return bars(pd.DataFrame(extra["card"]).astype({c: float for c in COLUMNS}))
+
+
+_NOTE = ("Each row is a controller config (conf/league.yaml: league.rows) measured the same way: the region of "
+         "attraction by conf/roa.yaml's rule on the grid of league.roa; Monte Carlo success by "
+         "conf/robustness.yaml's rule on Fig. 9 with every plant parameter perturbed by up to the stated fraction "
+         f"(n = {LEAGUE['monte_carlo']['n']} per fraction; percentile bootstrap interval); force and cart settling on "
+         "Fig. 9; RMS θ and x under Fig. 13's noise (power 1e-6 on the measured x and θ) held at the origin. The "
+         "full-state rows are handed the true velocities (noise only on x and θ); LQR + Kalman estimates them "
+         "from x and θ alone. `pendulum-repro league` computes the same table, a row of your own added with --row "
+         "(docs/league.md).")
+
+reg.table(reg.TableItem("league_scorecard", "beyond", "The controller league: one scorecard", _table,
+                        note=_NOTE, prefetch=_prefetch, digits=3))
+reg.table(reg.TableItem("league_findings", "beyond", "The controller league: what the scorecard says", _findings,
+                        note="Each answer is computed from the scorecard above when the report is built."))
+reg.figure(reg.FigureItem("league_scorecard_bars", "beyond", "The controller league, column by column", {}, _plot,
+                          data=_bars_data, caption=_NOTE))
