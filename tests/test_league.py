@@ -193,3 +193,43 @@ def test_the_bootstrap_interval_covers_the_rate_and_shrinks_with_n():
     lo2, hi2 = bootstrap_interval(big, 2000, 0.95, 0)
     assert hi2 - lo2 < 0.05 and lo2 < 0.7 < hi2
     assert bootstrap_interval([True] * 10, 100, 0.95, 0) == (1.0, 1.0)
+
+
+# --- MPC ------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def mpc():
+    return _setup("scenario=fig11_release_10deg", "controller=mpc").controller
+
+
+def test_mpc_with_no_constraint_active_is_the_dlqr(mpc):
+    """Small states: no bound reached over the horizon, and the QP's first input is -K_dlqr e (the
+    terminal cost is the DARE's P) to 1e-8 (measured 5e-11 at OSQP's eps 1e-10). K_dlqr of Q[0] x 1.02
+    differs from it by more than 1e-4 on the same states."""
+    rng = np.random.default_rng(0)
+    bumped = _setup("scenario=fig11_release_10deg", "controller=mpc", "controller.Q=[1.02,1,1,1]").controller
+    worst = moved = 0.0
+    for _ in range(30):
+        e = 0.01 * rng.standard_normal(4)
+        u = mpc.first_input(e, 0.0)
+        assert abs(u) < mpc.u_max
+        worst = max(worst, abs(u - float(-(mpc.K @ e)[0])))
+        moved = max(moved, abs(u - float(-(bumped.K @ e)[0])))
+    assert worst < 1e-8 and moved > 1e-4
+    assert mpc.relaxed == mpc.failed == 0
+
+
+def test_mpc_bounds_the_force_where_the_dlqr_would_not(mpc):
+    e = np.array([0.0, 0.0, 0.5, 0.0])                 # 29 deg: -K_dlqr e is far past u_max
+    assert abs(float((mpc.K @ e)[0])) > 2 * mpc.u_max
+    assert abs(mpc.first_input(e, 0.0)) == pytest.approx(mpc.u_max, abs=1e-9)
+
+
+def test_mpc_keeps_force_and_track_on_fig_9():
+    """Fig. 9's 0.5 m reference lies past the 0.4 m track: the cart stops short of the track's end and
+    the force never exceeds u_max (runs on scipy, sampled every 20 ms; a note says why)."""
+    r = pipeline.run("fig09_step_reference", "controller=mpc")
+    tr, c = r.trajectory, r.metrics["controller"]
+    assert r.metrics["outcome"] == "ok" and r.metrics["engine"] == "scipy"
+    assert tr["F"].abs().max() <= c["u_max"] + 1e-12
+    assert 0.39 < tr["x"].abs().max() <= c["x_max"]

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.core.validation import ConfigError, checked, choice, number, setting, weight_matrix
+from pipeline.core.validation import ConfigError, checked, choice, integer, number, setting, weight_matrix
 from pipeline.model.controllers import lqg, sliding_mode
 from pipeline.model.controllers.base import Controller, OpenLoop
 from pipeline.model.controllers.feedback_linearization import IOLinearization, IOLyapunov
@@ -194,3 +194,25 @@ def _lqg(cfg, plant_cfg, model):
     linear = {"design_model": d["linear_model"], "K": d["K"], "L": L, "poles_controller": d["poles"],
               "poles_estimator": est_poles, "poles_closed_design": lqg.separation_poles(A, B, C, d["K"], L)}
     return lqg.LQG(A, B, C, d["K"], L, ref, measured, design, linear)
+
+
+@register("mpc", keys=("linear_model", "Q", "R", "sample_time", "horizon", "u_max", "x_max", "tol"))
+def _mpc(cfg, plant_cfg, model):
+    """Linear MPC with force and track limits, OSQP (:mod:`.mpc`)."""
+    from pipeline.model.controllers import mpc  # osqp: imported by a run that uses it only
+
+    _cart_only(model, "mpc")
+    which = setting(cfg, "linear_model", "controller")
+    A, B = linear_matrices(plant_cfg, model, which, "controller.linear_model")
+    Q = weight_matrix("controller.Q", cfg.get("Q"), A.shape[0])
+    R = weight_matrix("controller.R", cfg.get("R"), B.shape[1], positive_definite=True)
+    ts = checked("controller.sample_time", setting(cfg, "sample_time", "controller"), "positive")
+    N = integer("controller.horizon", setting(cfg, "horizon", "controller"), 1)
+    if N > 1000:
+        raise ConfigError(f"controller.horizon must be <= 1000 samples (a dense QP of N^2 entries), got {N}")
+    u_max, x_max, tol = (checked(f"controller.{k}", setting(cfg, k, "controller"), "positive")
+                         for k in ("u_max", "x_max", "tol"))
+    design = {"linear_model": which, "Q": Q.diagonal().tolist(), "R": R.tolist(), "sample_time": ts,
+              "horizon": N, "u_max": u_max, "x_max": x_max, "tol": tol}
+    return mpc.build(A, B, Q, R, ts, N, u_max, x_max, model.index(model.reference_state), tol, design,
+                     hint=input_hint(model))
