@@ -75,40 +75,60 @@ def _rms(v) -> float:
     return float(np.sqrt(np.mean(v ** 2)))
 
 
-def score_row(overrides: list[str], league: Mapping, search: list[str] = ()) -> dict:
-    """The scorecard's measurements of one row (module docstring); ``search``: the overrides that put a
-    user's config folder on Hydra's search path."""
-    from pipeline.analysis.roa import region_of_attraction
-    from pipeline.analysis.robustness import study
+def parts(league: Mapping) -> list[str]:
+    """The measurements of a row, each computed alone (the report runs them in parallel): ``roa``, one
+    ``mc_<percent>`` per Monte Carlo fraction, ``runs`` (the effort and noise runs)."""
+    return ["roa", *(f"mc_{int(round(100 * f))}" for f in league["monte_carlo"]["fractions"]), "runs"]
+
+
+def score_part(part: str, overrides: list[str], league: Mapping, search: Sequence[str] = ()) -> dict:
+    """One measurement of :func:`parts` for the row of ``overrides``; ``search``: the overrides that
+    put a user's config folder on Hydra's search path."""
     from pipeline.setup.config import compose
-    from pipeline.setup.scenario import run
 
     extra = [*overrides, *search]
-    out: dict = {}
     t0 = time.process_time()
-    _, _, roa = region_of_attraction(compose([*extra, *league["roa"]], config_name="roa"))
-    out["roa_fraction"], out["roa_largest_deg"] = roa["fraction_recovered"], roa["largest_recoverable_abs_angle_deg"]
-    out["roa_engine"] = roa["engine"]
-    mc, boot = league["monte_carlo"], league["monte_carlo"]["bootstrap"]
-    for f in mc["fractions"]:
+    out: dict = {}
+    if part == "roa":
+        from pipeline.analysis.roa import region_of_attraction
+
+        _, _, roa = region_of_attraction(compose([*extra, *league["roa"]], config_name="roa"))
+        out.update(roa_fraction=roa["fraction_recovered"], roa_largest_deg=roa["largest_recoverable_abs_angle_deg"],
+                   roa_engine=roa["engine"])
+    elif part.startswith("mc_"):
+        from pipeline.analysis.robustness import study
+
+        mc, boot = league["monte_carlo"], league["monte_carlo"]["bootstrap"]
+        f = next(f for f in mc["fractions"] if f"mc_{int(round(100 * f))}" == part)
         table, _ = study(compose([*extra, *mc["overrides"], f"robustness.n={mc['n']}", f"robustness.fraction={f}"],
                                  config_name="robustness"))
-        key = f"mc_{int(round(100 * f))}"
-        out[key] = float(table["success"].mean())
-        out[f"{key}_lo"], out[f"{key}_hi"] = bootstrap_interval(table["success"], boot["resamples"],
-                                                                boot["confidence"], boot["seed"])
-    result, metrics, _ = run(compose([f"scenario={league['effort_scenario']}", *extra]))
-    tr = result.trajectory
-    force = tr["F"]
-    out["rms_F"], out["peak_F"] = _rms(force), float(np.max(np.abs(force)))
-    out["settling_x"] = math.nan if metrics.get("settling_time_x") is None else float(metrics["settling_time_x"])
-    out["effort_outcome"] = metrics["outcome"]
-    result, metrics, _ = run(compose([f"scenario={league['noise_scenario']}", *league["noise_overrides"], *extra]))
-    tr = result.trajectory
-    out["rms_theta_deg"] = math.degrees(_rms(tr["theta"]))
-    out["rms_x_err"] = _rms(tr["x"] - tr["x_ref"])
-    out["noise_outcome"] = metrics["outcome"]
-    out["cpu_s"] = time.process_time() - t0
+        out[part] = float(table["success"].mean())
+        out[f"{part}_lo"], out[f"{part}_hi"] = bootstrap_interval(table["success"], boot["resamples"],
+                                                                  boot["confidence"], boot["seed"])
+    elif part == "runs":
+        from pipeline.setup.scenario import run
+
+        result, metrics, _ = run(compose([f"scenario={league['effort_scenario']}", *extra]))
+        force = result.trajectory["F"]
+        out["rms_F"], out["peak_F"] = _rms(force), float(np.max(np.abs(force)))
+        out["settling_x"] = math.nan if metrics.get("settling_time_x") is None else float(metrics["settling_time_x"])
+        out["effort_outcome"] = metrics["outcome"]
+        result, metrics, _ = run(compose([f"scenario={league['noise_scenario']}", *league["noise_overrides"], *extra]))
+        tr = result.trajectory
+        out["rms_theta_deg"] = math.degrees(_rms(tr["theta"]))
+        out["rms_x_err"] = _rms(tr["x"] - tr["x_ref"])
+        out["noise_outcome"] = metrics["outcome"]
+    else:
+        raise ValueError(f"no league measurement {part!r}")
+    out[f"cpu_s_{part}"] = time.process_time() - t0
+    return out
+
+
+def score_row(overrides: list[str], league: Mapping, search: Sequence[str] = ()) -> dict:
+    """Every measurement of one row (module docstring)."""
+    out: dict = {}
+    for part in parts(league):
+        out.update(score_part(part, overrides, league, search))
     return out
 
 

@@ -6,7 +6,7 @@ from types import SimpleNamespace
 
 import pandas as pd
 
-from pipeline.analysis.league import COLUMNS, rows, score_row
+from pipeline.analysis.league import COLUMNS, parts, rows, score_part
 from pipeline.report import registry as reg
 from pipeline.report.cache import Task, memo_ok
 from pipeline.setup.config import compose, to_plain
@@ -15,30 +15,35 @@ LEAGUE = to_plain(compose(config_name="league"))["league"]
 ROWS = rows(LEAGUE)
 #: the settings every row is measured with (a memo's key holds them: a changed setting measures again)
 SETTINGS = {k: v for k, v in LEAGUE.items() if k not in ("rows", "chattering")}
-#: rough CPU s of a row, to start the long ones first: a controller with estimator states runs its
-#: batches on numpy (the compiled batch kernel holds one controller state)
-COST = {"LQR + Kalman": 15.0}
+PARTS = parts(LEAGUE)
+#: rough CPU s of a row's measurement, to start the long ones first: a controller with estimator states
+#: runs its batches on numpy (the compiled batch kernel holds one controller state)
+COST = {"LQR + Kalman": 4.0}
 
 
-def _payload(label: str) -> dict:
-    return {"row": label, "overrides": ROWS[label], "settings": SETTINGS}
+def _payload(label: str, part: str) -> dict:
+    return {"row": label, "overrides": ROWS[label], "part": part, "settings": SETTINGS}
 
 
 def _score(ctx, label: str) -> dict:
-    return ctx.memo("league", _payload(label), lambda: score_row(ROWS[label], LEAGUE))
+    out: dict = {}
+    for part in PARTS:
+        out.update(ctx.memo("league", _payload(label, part), lambda part=part: score_part(part, ROWS[label], LEAGUE)))
+    return out
 
 
-def league_task(cache_dir: str, label: str) -> str:
-    """A prefetch task: one row measured in a worker of the report's first phase."""
+def league_task(cache_dir: str, label: str, part: str) -> str:
+    """A prefetch task: one measurement of one row in a worker of the report's first phase."""
     from pipeline.report.report import Context
 
-    s = _score(Context(SimpleNamespace(cache_dir=cache_dir)), label)
-    return f"league {label}: ROA {100 * s['roa_fraction']:.1f} %"
+    ctx = Context(SimpleNamespace(cache_dir=cache_dir))
+    ctx.memo("league", _payload(label, part), lambda: score_part(part, ROWS[label], LEAGUE))
+    return f"league {label} {part}"
 
 
 def _prefetch(ctx) -> list[Task]:
-    return [Task(f"league {r}", COST.get(r, 4.0), league_task, (r,)) for r in ROWS
-            if not memo_ok(ctx.runner.cache_dir, "league", _payload(r))]
+    return [Task(f"league {r} {p}", COST.get(r, 1.0), league_task, (r, p)) for r in ROWS for p in PARTS
+            if not memo_ok(ctx.runner.cache_dir, "league", _payload(r, p))]
 
 
 def _card(ctx) -> pd.DataFrame:

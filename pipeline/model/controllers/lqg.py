@@ -24,30 +24,26 @@ P_K, P_A, P_B, P_L, P_MEAS = 1, 5, 21, 25, 33
 
 
 def lqg_output(y, xc, r, p):
-    """``u = -K (x_hat - r e_ref)``: the command from the estimate ``xc`` alone."""
-    ref = int(p[0])
-    u = 0.0
+    """``u = -K (x_hat - r e_ref) = -K x_hat + K_ref r``: the command from the estimate ``xc`` alone."""
+    u = p[P_K + int(p[0])] * r
     for j in range(4):
-        u -= p[P_K + j] * (xc[j] - (r if j == ref else 0.0))
+        u -= p[P_K + j] * xc[j]
     return u, 0.0
 
 
 def estimator_update(y, xc, r, p):
-    """``x_hat' = A x_hat + B u + L (C y - C x_hat)``, ``C y = (y[i0], y[i1])`` the measured output."""
+    """``x_hat' = A x_hat + B u + L (C y - C x_hat)``, ``C y = (y[i0], y[i1])`` the measured output.
+    ``A x_hat`` as one matrix product: ``xc`` is the 4 states (numba) or 4 rows of a batch (numpy)."""
+    q = np.asarray(p)
+    ax = q[P_A:P_A + 16].reshape((4, 4)) @ xc
     u = lqg_output(y, xc, r, p)[0]
-    i0, i1 = int(p[P_MEAS]), int(p[P_MEAS + 1])
+    i0, i1 = int(q[P_MEAS]), int(q[P_MEAS + 1])
     e0 = y[i0] - xc[i0]
     e1 = y[i1] - xc[i1]
-    return (_rate(0, xc, u, e0, e1, p), _rate(1, xc, u, e0, e1, p), _rate(2, xc, u, e0, e1, p),
-            _rate(3, xc, u, e0, e1, p))
-
-
-def _rate(i, xc, u, e0, e1, p):
-    """Row ``i`` of :func:`estimator_update`: ``(A x_hat)_i + B_i u + L_i0 e0 + L_i1 e1``."""
-    acc = p[P_B + i] * u + p[P_L + 2 * i] * e0 + p[P_L + 2 * i + 1] * e1
-    for j in range(4):
-        acc += p[P_A + 4 * i + j] * xc[j]
-    return acc
+    return (ax[0] + q[P_B] * u + q[P_L] * e0 + q[P_L + 1] * e1,
+            ax[1] + q[P_B + 1] * u + q[P_L + 2] * e0 + q[P_L + 3] * e1,
+            ax[2] + q[P_B + 2] * u + q[P_L + 4] * e0 + q[P_L + 5] * e1,
+            ax[3] + q[P_B + 3] * u + q[P_L + 6] * e0 + q[P_L + 7] * e1)
 
 
 def design_estimator(A, B, C, process_noise: float, measurement_noise) -> tuple[np.ndarray, np.ndarray]:
