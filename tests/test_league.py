@@ -233,3 +233,57 @@ def test_mpc_keeps_force_and_track_on_fig_9():
     assert r.metrics["outcome"] == "ok" and r.metrics["engine"] == "scipy"
     assert tr["F"].abs().max() <= c["u_max"] + 1e-12
     assert 0.39 < tr["x"].abs().max() <= c["x_max"]
+
+
+# --- swing-up and catch ---------------------------------------------------------------------
+
+#: from hanging at rest (Fig. 5's open-loop scenario with the controller and the start replaced)
+SWING = ("controller=swing_up_catch", f"plant.initial_state.theta={np.pi!r}", "sim.t_end=20")
+
+
+def _swings(tr, until):
+    """1 + the reversals of theta_dot before ``until``."""
+    s = np.sign(tr.loc[tr["t"] < until, "theta_dot"].to_numpy())
+    s = s[s != 0]
+    return 1 + int(np.sum(s[1:] != s[:-1]))
+
+
+def test_the_cart_is_swung_up_caught_and_held_within_the_track_and_the_force_bound():
+    """Hanging at rest -> upright and held: caught once (the mode never drops back), the cart within
+    +-0.4 m and |F| <= force_max throughout, upright and the cart home at the end. Measured: caught at
+    3.1 s after 5 swings, |x| <= 0.339 m."""
+    r = pipeline.run("fig05_release_5deg", *SWING)
+    tr, c = r.trajectory, r.metrics["controller"]
+    assert r.metrics["engine"] == "compiled"
+    caught = tr["mode"].to_numpy() > 0.5
+    first = int(np.argmax(caught))
+    assert caught.any() and caught[first:].all()
+    t_catch = float(tr["t"].iloc[first])
+    assert 1.0 < t_catch < 10.0 and 3 <= _swings(tr, t_catch) <= 8
+    assert tr["x"].abs().max() <= 0.4 and tr["F"].abs().max() <= c["force_max"] + 1e-12
+    end = tr.iloc[-1]
+    assert abs(np.degrees(np.arctan2(np.sin(end["theta"]), np.cos(end["theta"])))) < 0.5
+    assert abs(end["theta_dot"]) < 0.01 and abs(end["x"]) < 0.05
+
+
+def test_the_catch_box_lies_inside_the_catching_lqr_s_region_of_attraction():
+    """The project's ROA map (pipeline.analysis.roa, its rule) of the catching LQR (Q = I4, R = 1 on the
+    recomputed Jacobian: controller=lqr_recomputed) recovers every start of a 5 x 5 grid over the box."""
+    from pipeline.analysis.roa import region_of_attraction
+
+    c = _setup("scenario=fig05_release_5deg", *SWING).controller.settings
+    a, w = c["catch_angle"], c["catch_rate"]
+    lqr = _setup("scenario=fig11_release_10deg", "controller=lqr_recomputed").controller
+    assert np.allclose(lqr.K.ravel(), _setup("scenario=fig05_release_5deg", *SWING).controller.K, rtol=1e-12)
+    grid, _, summary = region_of_attraction(composed([
+        "controller=lqr_recomputed", f"roa.grid.theta.min={-a!r}", f"roa.grid.theta.max={a!r}", "roa.grid.theta.n=5",
+        f"roa.grid.theta_dot.min={-w!r}", f"roa.grid.theta_dot.max={w!r}", "roa.grid.theta_dot.n=5",
+        "roa.line.step=0.1", "roa.line.max=0.2", "roa.progress=false"], config_name="roa"))
+    assert len(grid) == 25 and grid["recovered"].all()
+
+
+def test_with_the_appendix_a_motor_at_12_v_the_swing_up_does_not_reach_the_upright():
+    """A finding: through the motor and its LQR (Appendix C) at the assumed 12 V, no catch in 20 s."""
+    r = pipeline.run("fig05_release_5deg", *SWING, "actuator=dc_motor_lqr", "actuator.v_max=12.0")
+    assert not (r.trajectory["mode"] > 0.5).any()
+    assert r.trajectory["Va"].abs().max() <= 12.0 + 1e-9

@@ -26,3 +26,11 @@ animations:
     t_end: 20.0
     frames: 101
     fps: 10
+  animation_swing_up_catch:  # the league's swing-up from hanging at rest and catch (docs/league.md), real time
+    figure: 5
+    overrides: [controller=swing_up_catch, "plant.initial_state.theta=3.141592653589793", sim.t_end=8]
+    label: "Swing-up + catch"
+    t_start: 0.0
+    t_end: 8.0
+    frames: 81
+    fps: 10

@@ -89,7 +89,7 @@ def _findings(ctx) -> pd.DataFrame:
         ("parameter error ±30 %", f"lowest success of the rows that settle the cart: {100 * worst30:.0f} % "
          f"({', '.join(ok.loc[ok['mc_30'] == worst30, 'row'])})"),
         ("not measured here", "the ROA with the force bounded, the peak Va and minimum supply with the motor, the "
-         "delay margin by simulation, swing-up + catch; MPC runs on its own (not a batch): docs/league.md"),
+         "delay margin by simulation; swing-up + catch (animated) and MPC run on their own: docs/league.md"),
     ]
     if len(settled):
         pick = settled.loc[settled["roa_fraction"].idxmax()]

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from pipeline.core.validation import ConfigError, checked, choice, integer, number, setting, weight_matrix
-from pipeline.model.controllers import lqg, sliding_mode
+from pipeline.model.controllers import lqg, sliding_mode, swing_up_catch
 from pipeline.model.controllers.base import Controller, OpenLoop
 from pipeline.model.controllers.feedback_linearization import IOLinearization, IOLyapunov
 from pipeline.model.controllers.lqr import LQR, design_lqr
@@ -216,3 +216,19 @@ def _mpc(cfg, plant_cfg, model):
               "horizon": N, "u_max": u_max, "x_max": x_max, "tol": tol}
     return mpc.build(A, B, Q, R, ts, N, u_max, x_max, model.index(model.reference_state), tol, design,
                      hint=input_hint(model))
+
+
+SWING_KEYS = ("force_max", "n", "k", "k_x", "k_v", "catch_angle", "catch_rate", "release_angle", "release_rate",
+              "gamma")
+
+
+@register("swing_up_catch", keys=("Q", "R", *SWING_KEYS))
+def _swing_up_catch(cfg, plant_cfg, model):
+    """Energy swing-up through collocated PFL, caught by the LQR with hysteresis (:mod:`.swing_up_catch`)."""
+    _cart_only(model, "swing_up_catch")
+    d = lqr_design({**cfg, "linear_model": "recomputed"}, plant_cfg, model)
+    s = {k: checked(f"controller.{k}", setting(cfg, k, "controller"), "positive") for k in SWING_KEYS}
+    if not (s["catch_angle"] < s["release_angle"] and s["catch_rate"] < s["release_rate"]):
+        raise ConfigError("controller.catch_angle, controller.catch_rate must be below controller.release_angle, "
+                          "controller.release_rate (the hysteresis)")
+    return swing_up_catch.SwingUpCatch(model, d["K"], s)
