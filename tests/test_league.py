@@ -78,10 +78,17 @@ def test_chattering_falls_as_the_boundary_layer_widens_and_comes_from_the_noise(
     ("controller.boundary_layer=0", "controller.boundary_layer"),
     ("controller.eta=-1", "controller.eta"),
     ("controller.b_guard=1.5", "controller.b_guard"),
+    ("controller=swing_up_catch controller.catch_angle=1.0", "controller.catch_angle"),
+    ("controller=swing_up_catch controller.force_max=0", "controller.force_max"),
+    ("controller=mpc controller.horizon=0", "controller.horizon"),
+    ("controller=mpc controller.u_max=-1", "controller.u_max"),
+    ("controller=lqg controller.measurement_noise=[1e-6]", "controller.measurement_noise"),
 ])
-def test_bad_sliding_mode_settings_name_their_key(override, key):
+def test_bad_league_controller_settings_name_their_key(override, key):
+    first, *rest = override.split()
+    ctrl = [first, *rest] if first.startswith("controller=") else ["controller=sliding_mode", first]
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
-        _setup("scenario=fig11_release_10deg", "controller=sliding_mode", override)
+        _setup("scenario=fig11_release_10deg", *ctrl)
 
 
 def test_total_variation_rate_of_a_known_signal():

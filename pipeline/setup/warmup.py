@@ -13,10 +13,11 @@ from pipeline.setup.scenario import build_setup, run
 from pipeline.sim.batch import Runs, simulate_batch
 
 #: a scenario (and overrides) per built-in law: (4.19), open loop, LQR, servo LQR, (4.7), the league's sliding
-#: mode and LQG (MPC has no compiled form)
+#: mode, LQG and swing-up + catch (MPC has no compiled form)
 SINGLE_LAWS = (("fig09_step_reference",), ("fig04_impulse",), ("fig06_lqr_linear_theta5",), ("tw_balance_tilt5",),
                ("fig11_release_10deg", "controller=io_linearization"),
-               ("fig11_release_10deg", "controller=sliding_mode"), ("fig11_release_10deg", "controller=lqg"))
+               ("fig11_release_10deg", "controller=sliding_mode"), ("fig11_release_10deg", "controller=lqg"),
+               ("fig05_release_5deg", "controller=swing_up_catch"))
 #: the cart kernel's laws (the report's regions and Monte Carlo: (4.19), LQR, (4.7), the league's sliding mode;
 #: open loop). LQG's four states do not fit the kernel: its batches run on numpy
 CART_LAWS = (("fig05_release_5deg",), ("fig11_release_10deg",), ("fig11_release_10deg", "controller=lqr"),
