@@ -17,6 +17,7 @@ from pipeline.model.plants.two_wheel import pwm_voltage
 from pipeline.plots.two_wheel import tw_layout
 from pipeline.report import motor  # noqa: F401  (its sections come before this part's)
 from pipeline.report.cache import Run, scenario_run
+from pipeline.report.numbers import format_number as fmt
 from pipeline.report.registry import FigureItem, Section, TableItem, figure, section, table
 from pipeline.setup.scenario import build_setup
 from pipeline.sim.metrics import partings
@@ -25,6 +26,8 @@ PARAM_SETS = {"document (Jw = 0)": "plant=two_wheel", "NXTway-GS (Jw = m R²/2)"
 NXT = ("plant=two_wheel_nxtway",)
 STATES = ("theta", "psi", "theta_dot", "psi_dot")
 K_STATES = ("theta", "psi", "theta_dot", "psi_dot", "int_theta_err")
+#: how a table names each state: the document's symbols, not the code's names
+SYMBOL = {"theta": "θ", "psi": "ψ", "theta_dot": "θ̇", "psi_dot": "ψ̇", "int_theta_err": "∫(θ − θ_ref) dt"}
 
 #: The precalculated balance gain nxtOSEK ships for NXTway-GS (Y. Yamamoto's servo LQR), row
 #: [k_f (4), k_i] for one wheel over [theta, psi, theta_dot, psi_dot, int(theta - theta_ref)], as
@@ -111,7 +114,8 @@ def matrices_table(ctx) -> pd.DataFrame:
     for name, plant in PARAM_SETS.items():
         A, B = _model(ctx, plant).jacobian()
         for i, s in enumerate(STATES):
-            rows.append({"parameter set": name, "row": f"d{s}/dt", **{f"A: {c}": A[i, j] for j, c in enumerate(STATES)},
+            rows.append({"parameter set": name, "row": f"d{SYMBOL[s]}/dt",
+                         **{f"A: {SYMBOL[c]}": A[i, j] for j, c in enumerate(STATES)},
                          "B: v_l": B[i, 0], "B: v_r": B[i, 1]})
     return pd.DataFrame(rows)
 
@@ -127,7 +131,8 @@ def c_table(ctx) -> pd.DataFrame:
     for name, plant in PARAM_SETS.items():
         model = _model(ctx, plant)
         for i, y in enumerate(model.output_names):
-            rows.append({"parameter set": name, "output": y, **{c: model.C[i, j] for j, c in enumerate(STATES)}})
+            rows.append({"parameter set": name, "output": SYMBOL[y],
+                         **{SYMBOL[c]: model.C[i, j] for j, c in enumerate(STATES)}})
     return pd.DataFrame(rows)
 
 
@@ -158,7 +163,7 @@ def gains_table(ctx) -> pd.DataFrame:
         assert tuple(lin["K_states"]) == K_STATES
         poles = lin.get("poles_closed_discrete_s", lin["poles_closed_design"])
         for i, u in enumerate(("v_l", "v_r")):
-            rows.append({"design": name, "input": u, **{f"K: {s}": K[i, j] for j, s in enumerate(K_STATES)},
+            rows.append({"design": name, "input": u, **{f"K: {SYMBOL[s]}": K[i, j] for j, s in enumerate(K_STATES)},
                          "closed-loop poles [1/s]": _poles(poles) if i == 0 else ""})
     return pd.DataFrame(rows)
 
@@ -181,7 +186,7 @@ def nxtway_table(ctx) -> pd.DataFrame:
         for j, s in enumerate(K_STATES):
             ours, lit = float(K[0, j]), NXTWAY_PUBLISHED_K[j]
             pub, n = float(lit), significant_digits(lit)
-            rows.append({"design": name, "state": s, "published (nxtOSEK)": lit, "ours (LQR)": ours,
+            rows.append({"design": name, "state": SYMBOL[s], "published (nxtOSEK)": lit, "ours (LQR)": ours,
                          "ours / published": ours / pub,
                          "equal at the published digits": _sig(ours, n) == _sig(pub, n),
                          "published, NXT standard tire": NXTWAY_PUBLISHED_K_STD_TIRE[j]})
@@ -231,15 +236,15 @@ table(TableItem("tw_results", "two_wheel", "What each two-wheel scenario measure
 def differences_table(ctx) -> pd.DataFrame:
     a, b = ctx.result(OPEN), ctx.result(OPEN_LIN)
     rows = [{"comparison": "open loop: linear (33) vs nonlinear", "quantity": "falls (|ψ| = 90°) at [s]",
-             "value": f"{a.metrics['t_event']:.4f} (nonlinear), {b.metrics['t_event']:.4f} (linear)"}]
+             "value": f"{fmt(a.metrics['t_event'])} (nonlinear), {fmt(b.metrics['t_event'])} (linear)"}]
     rows += [{"comparison": "open loop: linear (33) vs nonlinear", "quantity": f"first parts, {w} [s]",
-              "value": "never before the fall" if t is None else f"{t:.3f}"}
+              "value": "never before the fall" if t is None else fmt(t)}
              for w, t in partings(a.trajectory, b.trajectory, PARTING)]
     z0, z1 = ctx.result(TILT).trajectory, ctx.result(TILT_ZOH).trajectory
     rows += [{"comparison": "ψ0 = 5°: ZOH 4 ms vs continuous", "quantity": "max |Δψ| [deg]",
-              "value": f"{np.degrees(np.max(np.abs(z0['psi'].to_numpy() - z1['psi'].to_numpy()))):.4f}"},
+              "value": fmt(np.degrees(np.max(np.abs(z0['psi'].to_numpy() - z1['psi'].to_numpy()))))},
              {"comparison": "ψ0 = 5°: ZOH 4 ms vs continuous", "quantity": "max |Δθ| [rad]",
-              "value": f"{np.max(np.abs(z0['theta'].to_numpy() - z1['theta'].to_numpy())):.5f}"}]
+              "value": fmt(np.max(np.abs(z0['theta'].to_numpy() - z1['theta'].to_numpy())))}]
     return pd.DataFrame(rows)
 
 
