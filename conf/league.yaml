@@ -9,8 +9,11 @@ league:
     (4.19): [controller=io_lyapunov]
     sliding mode: [controller=sliding_mode]
   # region of attraction (conf/roa.yaml's rule: upright and the cart settled at t_end), on a coarser
-  # grid than `pendulum-repro roa`'s 101 x 101, and its line search at 1 deg
-  roa: ["roa.grid.theta.n=21", "roa.grid.theta_dot.n=21", "roa.line.step=${deg:1}", "roa.progress=false"]
+  # grid than `pendulum-repro roa`'s 101 x 101, and its line search at 2 deg
+  roa: ["roa.grid.theta.n=15", "roa.grid.theta_dot.n=15", "roa.line.step=${deg:2}", "roa.progress=false"]
+  # the same region with the force clipped at this many N (actuator.force_limit); null: no such column.
+  # The report sets it to Appendix A's motor's stall force at the assumed supply (report.beyond.FORCE_BOUND_N)
+  force_limit: null
   # Monte Carlo success (conf/robustness.yaml's rule and scenario, Fig. 9) at each parameter error
   monte_carlo:
     fractions: [0.1, 0.2, 0.3]

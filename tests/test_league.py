@@ -154,7 +154,7 @@ def test_lqg_runs_compiled_as_scipy_does_on_figs_12_and_13(scenario):
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "custom_controller"
 #: a small league: what is asserted holds at any size
 SMALL = ('league.roa=["roa.grid.theta.n=5","roa.grid.theta_dot.n=5","roa.line.step=0.5","roa.progress=false"]',
-         "league.monte_carlo.n=8", "league.monte_carlo.fractions=[0.2]")
+         "league.monte_carlo.n=8", "league.monte_carlo.fractions=[0.2]", "league.force_limit=6.0")
 
 
 def test_a_user_controller_is_a_row_of_the_league_cli(tmp_path, monkeypatch):
@@ -169,7 +169,7 @@ def test_a_user_controller_is_a_row_of_the_league_cli(tmp_path, monkeypatch):
     card = pd.read_csv(out / "scorecard.csv")
     assert card["row"].tolist() == ["(4.19)", "poles"]
     assert {"scorecard.json", "scorecard.png", "scorecard.svg"} <= {p.name for p in out.iterdir()}
-    for col in ("roa_fraction", "mc_20", "mc_20_lo", "mc_20_hi", "rms_F", "peak_F", "rms_theta_deg", "rms_x_err"):
+    for col in ("roa_fraction", "roa_bounded_fraction", "mc_20", "mc_20_lo", "mc_20_hi", "rms_F", "peak_F", "rms_theta_deg", "rms_x_err"):
         assert card[col].notna().all(), col
     assert ((card["mc_20_lo"] <= card["mc_20"]) & (card["mc_20"] <= card["mc_20_hi"])).all()
     mine = card.set_index("row").loc["poles"]

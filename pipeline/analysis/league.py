@@ -6,6 +6,7 @@ is a row like any other). Per row:
 - ``roa_fraction``, ``roa_largest_deg``: the region of attraction of :mod:`pipeline.analysis.roa` on
   the grid ``league.roa`` sets (the fraction of starts recovered with the cart settled; the largest
   recoverable angle of its line search);
+- ``roa_bounded_fraction``: the same with the force clipped at ``league.force_limit`` (``actuator.force_limit``);
 - ``mc_<f>``, ``mc_<f>_lo``, ``mc_<f>_hi``: Monte Carlo success (:mod:`pipeline.analysis.robustness`,
   its rule and scenario) with every parameter perturbed by up to ``f``, and a bootstrap interval
   (:func:`bootstrap_interval`);
@@ -25,12 +26,13 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from pipeline.core.validation import ConfigError
+from pipeline.core.validation import ConfigError, checked
 
 #: the scorecard's columns in order, with what each is (docs/league.md)
 COLUMNS = {
     "roa_fraction": "ROA: fraction of the grid recovered, cart settled",
     "roa_largest_deg": "ROA: largest recoverable |theta0| (deg)",
+    "roa_bounded_fraction": "ROA, force clipped at league.force_limit: fraction recovered, cart settled",
     "rms_F": "Fig. 9: RMS force (N)", "peak_F": "Fig. 9: peak |F| (N)",
     "settling_x": "Fig. 9: cart settling time (s)",
     "rms_theta_deg": "Fig. 13 noise: RMS theta (deg)", "rms_x_err": "Fig. 13 noise: RMS x - x_ref (m)",
@@ -78,7 +80,8 @@ def _rms(v) -> float:
 def parts(league: Mapping) -> list[str]:
     """The measurements of a row, each computed alone (the report runs them in parallel): ``roa``, one
     ``mc_<percent>`` per Monte Carlo fraction, ``runs`` (the effort and noise runs)."""
-    return ["roa", *(f"mc_{int(round(100 * f))}" for f in league["monte_carlo"]["fractions"]), "runs"]
+    bounded = ["roa_bounded"] if league.get("force_limit") is not None else []
+    return ["roa", *bounded, *(f"mc_{int(round(100 * f))}" for f in league["monte_carlo"]["fractions"]), "runs"]
 
 
 def score_part(part: str, overrides: list[str], league: Mapping, search: Sequence[str] = ()) -> dict:
@@ -95,6 +98,13 @@ def score_part(part: str, overrides: list[str], league: Mapping, search: Sequenc
         _, _, roa = region_of_attraction(compose([*extra, *league["roa"]], config_name="roa"))
         out.update(roa_fraction=roa["fraction_recovered"], roa_largest_deg=roa["largest_recoverable_abs_angle_deg"],
                    roa_engine=roa["engine"])
+    elif part == "roa_bounded":
+        from pipeline.analysis.roa import region_of_attraction
+
+        limit = checked("league.force_limit", league["force_limit"], "positive")
+        _, _, roa = region_of_attraction(compose([*extra, *league["roa"], f"actuator.force_limit={limit!r}"],
+                                                 config_name="roa"))
+        out.update(roa_bounded_fraction=roa["fraction_recovered"], force_limit=limit)
     elif part.startswith("mc_"):
         from pipeline.analysis.robustness import study
 

@@ -6,13 +6,14 @@ import pandas as pd
 
 #: the panels: column, axis label, the column's interval (lo, hi) or None
 PANELS = (("roa_fraction", "ROA: recovered, cart settled (%)", None),
+          ("roa_bounded_fraction", "ROA, force bounded (%)", None),
           ("mc_10", "Monte Carlo ±10 %: success (%)", ("mc_10_lo", "mc_10_hi")),
           ("mc_20", "Monte Carlo ±20 %: success (%)", ("mc_20_lo", "mc_20_hi")),
           ("mc_30", "Monte Carlo ±30 %: success (%)", ("mc_30_lo", "mc_30_hi")),
           ("rms_F", "Fig. 9: RMS force (N)", None), ("peak_F", "Fig. 9: peak |F| (N)", None),
           ("settling_x", "Fig. 9: cart settling (s)", None),
           ("rms_theta_deg", "noise: RMS θ (deg)", None), ("rms_x_err", "noise: RMS x (m)", None))
-PERCENT = ("roa_fraction", "mc_10", "mc_20", "mc_30")
+PERCENT = ("roa_fraction", "roa_bounded_fraction", "mc_10", "mc_20", "mc_30")
 
 
 def bars(table: pd.DataFrame):

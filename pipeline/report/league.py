@@ -8,10 +8,13 @@ import pandas as pd
 
 from pipeline.analysis.league import COLUMNS, parts, rows, score_part
 from pipeline.report import registry as reg
+from pipeline.report.beyond import FORCE_BOUND_N
 from pipeline.report.cache import Task, memo_ok
 from pipeline.setup.config import compose, to_plain
 
-LEAGUE = to_plain(compose(config_name="league"))["league"]
+#: the league's settings, the bounded region's force the motor's stall force at the assumed supply (as the
+#: report's bounded region of attraction, report.beyond)
+LEAGUE = {**to_plain(compose(config_name="league"))["league"], "force_limit": FORCE_BOUND_N}
 ROWS = rows(LEAGUE)
 #: the settings every row is measured with (a memo's key holds them: a changed setting measures again)
 SETTINGS = {k: v for k, v in LEAGUE.items() if k not in ("rows", "chattering")}
@@ -54,6 +57,7 @@ def _table(ctx) -> pd.DataFrame:
     card = _card(ctx)
     out = pd.DataFrame({"controller": card["row"]})
     out["ROA, cart settled (%)"] = 100 * card["roa_fraction"]
+    out[f"ROA, |F| ≤ {FORCE_BOUND_N:.3g} N (%)"] = 100 * card["roa_bounded_fraction"]
     out["largest |θ0| (deg)"] = card["roa_largest_deg"]
     for f in LEAGUE["monte_carlo"]["fractions"]:
         k = f"mc_{int(round(100 * f))}"
@@ -88,7 +92,7 @@ def _findings(ctx) -> pd.DataFrame:
          else f"{fast[0]}: {fast[1]:.3g} s; rows with no number do not settle within the horizon"),
         ("parameter error ±30 %", f"lowest success of the rows that settle the cart: {100 * worst30:.0f} % "
          f"({', '.join(ok.loc[ok['mc_30'] == worst30, 'row'])})"),
-        ("not measured here", "the ROA with the force bounded, the peak Va and minimum supply with the motor, the "
+        ("not measured here", "the peak Va and minimum supply with the motor, the "
          "delay margin by simulation; swing-up + catch (animated) and MPC run on their own: docs/league.md"),
     ]
     if len(settled):
@@ -114,7 +118,8 @@ def _plot(trajectories, item, extra):
 
 
 _NOTE = ("Each row is a controller config (conf/league.yaml: league.rows) measured the same way: the region of "
-         "attraction by conf/roa.yaml's rule on the grid of league.roa; Monte Carlo success by "
+         "attraction by conf/roa.yaml's rule on the grid of league.roa, also with the force clipped at the motor's "
+         f"stall force at the assumed supply ({FORCE_BOUND_N:.3g} N); Monte Carlo success by "
          "conf/robustness.yaml's rule on Fig. 9 with every plant parameter perturbed by up to the stated fraction "
          f"(n = {LEAGUE['monte_carlo']['n']} per fraction; percentile bootstrap interval); force and cart settling on "
          "Fig. 9; RMS θ and x under Fig. 13's noise (power 1e-6 on the measured x and θ) held at the origin. The "
