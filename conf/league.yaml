@@ -21,6 +21,9 @@ league:
     overrides: ["robustness.progress=false"]
     bootstrap: {resamples: 2000, confidence: 0.95, seed: 0}
   effort_scenario: fig09_step_reference       # RMS and peak force, the cart's settling time (Fig. 9)
+  # Fig. 9 again through the DC motor and its LQR (Appendix C): the peak |Va| with the supply unlimited,
+  # and the outcome at the assumed supply (conf/report/supply.yaml: assumed_supply_v; the thesis states none)
+  motor_overrides: [actuator=dc_motor_lqr]
   # RMS theta and x under the thesis's noise: Fig. 13's noise on the measured x and theta, held at the
   # origin (no square wave, no initial angle), so that the numbers are the noise's alone
   noise_scenario: fig13_noise_x_theta_square

@@ -169,7 +169,8 @@ def test_a_user_controller_is_a_row_of_the_league_cli(tmp_path, monkeypatch):
     card = pd.read_csv(out / "scorecard.csv")
     assert card["row"].tolist() == ["(4.19)", "poles"]
     assert {"scorecard.json", "scorecard.png", "scorecard.svg"} <= {p.name for p in out.iterdir()}
-    for col in ("roa_fraction", "roa_bounded_fraction", "mc_20", "mc_20_lo", "mc_20_hi", "rms_F", "peak_F", "rms_theta_deg", "rms_x_err"):
+    for col in ("roa_fraction", "roa_bounded_fraction", "peak_Va", "motor_outcome", "mc_20", "mc_20_lo", "mc_20_hi",
+                "rms_F", "peak_F", "rms_theta_deg", "rms_x_err"):
         assert card[col].notna().all(), col
     assert ((card["mc_20_lo"] <= card["mc_20"]) & (card["mc_20"] <= card["mc_20_hi"])).all()
     mine = card.set_index("row").loc["poles"]

@@ -12,6 +12,8 @@ is a row like any other). Per row:
   (:func:`bootstrap_interval`);
 - ``rms_F``, ``peak_F``, ``settling_x``: on ``league.effort_scenario`` (Fig. 9), ``settling_x`` NaN
   when the cart has not settled within the horizon;
+- ``peak_Va``, ``motor_outcome``: Fig. 9 through the DC motor (``league.motor_overrides``), the peak
+  armature voltage with the supply unlimited and the outcome at the assumed supply;
 - ``rms_theta_deg``, ``rms_x_err``: on ``league.noise_scenario`` (Fig. 13's noise, held at the origin:
   ``league.noise_overrides``);
 
@@ -35,6 +37,7 @@ COLUMNS = {
     "roa_bounded_fraction": "ROA, force clipped at league.force_limit: fraction recovered, cart settled",
     "rms_F": "Fig. 9: RMS force (N)", "peak_F": "Fig. 9: peak |F| (N)",
     "settling_x": "Fig. 9: cart settling time (s)",
+    "peak_Va": "Fig. 9 via the motor: peak |Va|, supply unlimited (V)",
     "rms_theta_deg": "Fig. 13 noise: RMS theta (deg)", "rms_x_err": "Fig. 13 noise: RMS x - x_ref (m)",
 }
 
@@ -81,7 +84,8 @@ def parts(league: Mapping) -> list[str]:
     """The measurements of a row, each computed alone (the report runs them in parallel): ``roa``, one
     ``mc_<percent>`` per Monte Carlo fraction, ``runs`` (the effort and noise runs)."""
     bounded = ["roa_bounded"] if league.get("force_limit") is not None else []
-    return ["roa", *bounded, *(f"mc_{int(round(100 * f))}" for f in league["monte_carlo"]["fractions"]), "runs"]
+    return ["roa", *bounded, *(f"mc_{int(round(100 * f))}" for f in league["monte_carlo"]["fractions"]), "runs",
+            "motor"]
 
 
 def score_part(part: str, overrides: list[str], league: Mapping, search: Sequence[str] = ()) -> dict:
@@ -128,6 +132,15 @@ def score_part(part: str, overrides: list[str], league: Mapping, search: Sequenc
         out["rms_theta_deg"] = math.degrees(_rms(tr["theta"]))
         out["rms_x_err"] = _rms(tr["x"] - tr["x_ref"])
         out["noise_outcome"] = metrics["outcome"]
+    elif part == "motor":
+        from pipeline.setup.config import report_settings
+        from pipeline.setup.scenario import run
+
+        supply = float(report_settings("supply")["assumed_supply_v"])
+        base = [f"scenario={league['effort_scenario']}", *league["motor_overrides"], *extra]
+        _, free, _ = run(compose(base))
+        _, held, _ = run(compose([*base, f"actuator.v_max={supply!r}"]))
+        out.update(peak_Va=free.get("peak_abs_Va"), motor_outcome=held["outcome"], supply_v=supply)
     else:
         raise ValueError(f"no league measurement {part!r}")
     out[f"cpu_s_{part}"] = time.process_time() - t0

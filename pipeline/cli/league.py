@@ -89,8 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:
         print(f"error: --out: {write_failure(a.out, exc)}", file=sys.stderr)
         return 2
-    shown = ["row", "roa_fraction", "roa_bounded_fraction", "mc_10", "mc_20", "mc_30", "rms_F", "peak_F", "settling_x", "rms_theta_deg",
-             "rms_x_err"]
+    shown = ["row", "roa_fraction", "roa_bounded_fraction", "mc_10", "mc_20", "mc_30", "rms_F", "peak_F", "settling_x",
+             "peak_Va", "motor_outcome", "rms_theta_deg", "rms_x_err"]
     print(card[[c for c in shown if c in card]].to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     print(f"-> {a.out / 'scorecard.csv'}")
     return 0

@@ -11,7 +11,7 @@ PANELS = (("roa_fraction", "ROA: recovered, cart settled (%)", None),
           ("mc_20", "Monte Carlo ±20 %: success (%)", ("mc_20_lo", "mc_20_hi")),
           ("mc_30", "Monte Carlo ±30 %: success (%)", ("mc_30_lo", "mc_30_hi")),
           ("rms_F", "Fig. 9: RMS force (N)", None), ("peak_F", "Fig. 9: peak |F| (N)", None),
-          ("settling_x", "Fig. 9: cart settling (s)", None),
+          ("settling_x", "Fig. 9: cart settling (s)", None), ("peak_Va", "Fig. 9, motor: peak |Va| (V)", None),
           ("rms_theta_deg", "noise: RMS θ (deg)", None), ("rms_x_err", "noise: RMS x (m)", None))
 PERCENT = ("roa_fraction", "roa_bounded_fraction", "mc_10", "mc_20", "mc_30")
 

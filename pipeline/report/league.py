@@ -63,8 +63,9 @@ def _table(ctx) -> pd.DataFrame:
         k = f"mc_{int(round(100 * f))}"
         out[f"MC ±{100 * f:g} % success (%) [95 % CI]"] = [
             f"{100 * v:.0f} [{100 * lo:.0f}, {100 * hi:.0f}]" for v, lo, hi in zip(card[k], card[f"{k}_lo"], card[f"{k}_hi"])]
-    for col in ("rms_F", "peak_F", "settling_x", "rms_theta_deg", "rms_x_err"):
+    for col in ("rms_F", "peak_F", "settling_x", "peak_Va", "rms_theta_deg", "rms_x_err"):
         out[COLUMNS[col]] = card[col].astype(float)
+    out[f"Fig. 9 via the motor at {card['supply_v'].iloc[0]:g} V (assumed)"] = card["motor_outcome"]
     return out
 
 
@@ -92,9 +93,13 @@ def _findings(ctx) -> pd.DataFrame:
          else f"{fast[0]}: {fast[1]:.3g} s; rows with no number do not settle within the horizon"),
         ("parameter error ±30 %", f"lowest success of the rows that settle the cart: {100 * worst30:.0f} % "
          f"({', '.join(ok.loc[ok['mc_30'] == worst30, 'row'])})"),
-        ("not measured here", "the peak Va and minimum supply with the motor, the "
+        ("not measured here", "the minimum supply with the motor, the "
          "delay margin by simulation; swing-up + catch (animated) and MPC run on their own: docs/league.md"),
     ]
+    holds = ok.loc[ok["motor_outcome"] == "ok", "row"].tolist()
+    lines.append((f"Fig. 9 through the motor at the assumed {card['supply_v'].iloc[0]:g} V",
+                  (", ".join(holds) if holds else "none of the rows that settle the cart") + " holds; "
+                  + ", ".join(f"{r} ends {o}" for r, o in zip(ok["row"], ok["motor_outcome"]) if o != "ok")))
     if len(settled):
         pick = settled.loc[settled["roa_fraction"].idxmax()]
         lines.append(("for the rig, on these columns", (
