@@ -17,9 +17,10 @@ from pipeline.analysis.effort import stall_current
 from pipeline.core.validation import params_from_config
 from pipeline.model.plants.dc_motor import DCMotorParams
 from pipeline.report import registry as reg
-from pipeline.report.cache import Task, memo_ok
 from pipeline.report.motor import SUPPLY_V
 from pipeline.setup.config import conf_settings
+from pipeline.store.memo import memo_ok
+from pipeline.store.runs import Task
 
 #: report-time resolution (make roa: 101 x 101 starts, 20 s, 0.1 deg line). The horizon is make roa's
 #: 20 s: 'recovered' requires the cart to settle, and the LQR's slowest pole (-0.18 1/s) leaves the cart
@@ -67,18 +68,18 @@ ROBUST_OVERRIDES = ("scenario=fig09_step_reference", "robustness.n=30", "robustn
 ROBUST_LOOPS = {c: (f"controller={c}", *ROBUST_OVERRIDES) for c in ROA_CONTROLLERS}
 
 
-def _roa_compute(label: str, cfg: dict) -> dict:
+def _roa_compute(label: str, cfg: dict, perturb=None) -> dict:
     from pipeline.analysis.roa import region_of_attraction
 
-    grid, _, summary = region_of_attraction(cfg, label=label)
+    grid, _, summary = region_of_attraction(cfg, label=label, perturb=perturb)
     cols = [c for c in grid.columns if c.endswith("0")] + ["outcome", "recovered", "pendulum_up"]
     return {"summary": summary, "grid": grid[cols].to_dict(orient="list")}
 
 
-def _robustness_compute(label: str, cfg: dict) -> dict:
+def _robustness_compute(label: str, cfg: dict, perturb=None) -> dict:
     from pipeline.analysis.robustness import study
 
-    table, summary = study(cfg, label=label)
+    table, summary = study(cfg, label=label, perturb=perturb)
     keep = [c for c in ("success", "pendulum_up", "outcome", "peak_abs_angle_deg", "settling_time_angle", "settling_time_x")
             if c in table]
     return {"summary": summary, "table": table[keep].to_dict(orient="list")}
@@ -94,9 +95,11 @@ def _payload(kind: str, label: str) -> dict:
 
 def _analysis(ctx, kind: str, label: str) -> dict:
     """One loop's analysis through the context's memo, on the config the context composes (the
-    report's: cached on disk; the regression's golden.FigureContext: in the process, perturbed)."""
+    report's: cached on disk; the regression's golden.FigureContext: in the process, perturbed, its
+    ``perturb`` handed to the analysis)."""
     compute, loops = ANALYSES[kind]
-    return ctx.memo(kind, _payload(kind, label), lambda: compute(label, ctx.analysis_config(kind, loops[label])))
+    return ctx.memo(kind, _payload(kind, label),
+                    lambda: compute(label, ctx.analysis_config(kind, loops[label]), ctx.perturb))
 
 
 def analysis_task(cache_dir: str, kind: str, *labels: str) -> str:

@@ -11,10 +11,10 @@ import pandas as pd
 from pipeline.analysis import io_lyapunov as io
 from pipeline.analysis.poles import closed_poles
 from pipeline.plots.linear import lyapunov_plot
-from pipeline.report.cache import Run
 from pipeline.report.claims import R
 from pipeline.report.motor import law_419
 from pipeline.report.registry import FigureItem, Section, TableItem, figure, section, table
+from pipeline.store.runs import Run
 
 GAIN_COLUMNS = ("on e1 = x − x_ref [N/m]", "on ẋ [N s/m]", "on θ [N/rad]", "on θ̇ [N s/rad]")
 
@@ -50,12 +50,6 @@ def lyapunov_data(ctx) -> dict:
         rise = io.lyapunov_rise(df["t"], v)
         curves[f"Fig. {n}"] = {"t": df["t"].tolist(), "V": np.asarray(v).tolist(), **rise}
     return {"curves": curves}
-
-
-def lyapunov_words(ctx) -> str:
-    c = lyapunov_data(ctx)["curves"]
-    return "; ".join(f"{k}: V rises by {v['rise']:.3g} from t = {v['t0']:.2f} s to {v['t1']:.2f} s and increases "
-                     f"during {100 * v['share_rising']:.0f} % of the run" for k, v in c.items())
 
 
 section(Section(
