@@ -9,8 +9,9 @@ import pandas as pd
 from pipeline.analysis.league import COLUMNS, parts, rows, score_part
 from pipeline.report import registry as reg
 from pipeline.report.beyond import FORCE_BOUND_N
-from pipeline.report.cache import Task, memo_ok
 from pipeline.setup.config import compose, to_plain
+from pipeline.store.memo import memo_ok
+from pipeline.store.runs import Task
 
 #: the league's settings, the bounded region's force the motor's stall force at the assumed supply (as the
 #: report's bounded region of attraction, report.beyond)
