@@ -7,7 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.core.validation import ConfigError, checked, choice, number, setting, weight_matrix
+from pipeline.core.validation import ConfigError, checked, choice, integer, number, setting, weight_matrix
+from pipeline.model.controllers import lqg, sliding_mode, swing_up_catch
 from pipeline.model.controllers.base import Controller, OpenLoop
 from pipeline.model.controllers.feedback_linearization import IOLinearization, IOLyapunov
 from pipeline.model.controllers.lqr import LQR, design_lqr
@@ -154,3 +155,80 @@ def _io_lyapunov(cfg, plant_cfg, model):
     gains.update({k: checked(f"controller.{k}", cfg.get(k), "positive") for k in ("c1", "c2", "c3")})
     variant = choice("controller.variant", str(setting(cfg, "variant", "controller")), IOLyapunov.VARIANTS)
     return IOLyapunov(model, variant=variant, cos_guard=_cos_guard(cfg), **gains)
+
+
+@register("sliding_mode", keys=("sliding_poles", "eta", "boundary_layer", "b_guard"))
+def _sliding_mode(cfg, plant_cfg, model):
+    """Sliding mode on an Ackermann-Utkin surface (:mod:`~pipeline.model.controllers.sliding_mode`)."""
+    _cart_only(model, "sliding_mode")
+    raw = setting(cfg, "sliding_poles", "controller")
+    if isinstance(raw, (str, bytes)) or not hasattr(raw, "__len__"):
+        raise ConfigError(f"controller.sliding_poles must be a list of numbers, got {raw!r}")
+    poles = [number(f"controller.sliding_poles[{i}]", v) for i, v in enumerate(raw)]
+    guard = checked("controller.b_guard", setting(cfg, "b_guard", "controller"), "positive")
+    if guard >= 1:
+        raise ConfigError(f"controller.b_guard must be < 1, got {guard:g}")
+    return sliding_mode.build(cfg, model, poles,
+                              checked("controller.eta", setting(cfg, "eta", "controller"), "positive"),
+                              checked("controller.boundary_layer", setting(cfg, "boundary_layer", "controller"),
+                                      "positive"), guard)
+
+
+@register("lqg", keys=("linear_model", "Q", "R", "process_noise", "measurement_noise"))
+def _lqg(cfg, plant_cfg, model):
+    """The LQR of ``lqr_design`` on a Kalman-Bucy estimate from ``y = [x, theta]`` (:mod:`.lqg`)."""
+    _cart_only(model, "lqg")
+    d = lqr_design(cfg, plant_cfg, model)
+    A, B, C = d["A"], d["B"], model.C
+    qn = checked("controller.process_noise", setting(cfg, "process_noise", "controller"), "positive")
+    raw = setting(cfg, "measurement_noise", "controller")
+    if isinstance(raw, (str, bytes)) or not hasattr(raw, "__len__") or len(raw) != C.shape[0]:
+        raise ConfigError(f"controller.measurement_noise: {C.shape[0]} intensities (one per measured output "
+                          f"{', '.join(model.output_names)}), got {raw!r}")
+    rn = [checked(f"controller.measurement_noise[{i}]", v, "positive") for i, v in enumerate(raw)]
+    L, est_poles = lqg.design_estimator(A, B, C, qn, rn)
+    measured = tuple(model.index(n) for n in model.output_names)
+    ref = model.index(model.reference_state)
+    design = {"linear_model": d["linear_model"], "Q": d["Q"].diagonal().tolist(), "R": d["R"].tolist(),
+              "process_noise": qn, "measurement_noise": rn}
+    linear = {"design_model": d["linear_model"], "K": d["K"], "L": L, "poles_controller": d["poles"],
+              "poles_estimator": est_poles, "poles_closed_design": lqg.separation_poles(A, B, C, d["K"], L)}
+    return lqg.LQG(A, B, C, d["K"], L, ref, measured, design, linear)
+
+
+@register("mpc", keys=("linear_model", "Q", "R", "sample_time", "horizon", "u_max", "x_max", "tol"))
+def _mpc(cfg, plant_cfg, model):
+    """Linear MPC with force and track limits, OSQP (:mod:`.mpc`)."""
+    from pipeline.model.controllers import mpc  # osqp: imported by a run that uses it only
+
+    _cart_only(model, "mpc")
+    which = setting(cfg, "linear_model", "controller")
+    A, B = linear_matrices(plant_cfg, model, which, "controller.linear_model")
+    Q = weight_matrix("controller.Q", cfg.get("Q"), A.shape[0])
+    R = weight_matrix("controller.R", cfg.get("R"), B.shape[1], positive_definite=True)
+    ts = checked("controller.sample_time", setting(cfg, "sample_time", "controller"), "positive")
+    N = integer("controller.horizon", setting(cfg, "horizon", "controller"), 1)
+    if N > 1000:
+        raise ConfigError(f"controller.horizon must be <= 1000 samples (a dense QP of N^2 entries), got {N}")
+    u_max, x_max, tol = (checked(f"controller.{k}", setting(cfg, k, "controller"), "positive")
+                         for k in ("u_max", "x_max", "tol"))
+    design = {"linear_model": which, "Q": Q.diagonal().tolist(), "R": R.tolist(), "sample_time": ts,
+              "horizon": N, "u_max": u_max, "x_max": x_max, "tol": tol}
+    return mpc.build(A, B, Q, R, ts, N, u_max, x_max, model.index(model.reference_state), tol, design,
+                     hint=input_hint(model))
+
+
+SWING_KEYS = ("force_max", "n", "k", "k_x", "k_v", "catch_angle", "catch_rate", "release_angle", "release_rate",
+              "gamma")
+
+
+@register("swing_up_catch", keys=("Q", "R", *SWING_KEYS))
+def _swing_up_catch(cfg, plant_cfg, model):
+    """Energy swing-up through collocated PFL, caught by the LQR with hysteresis (:mod:`.swing_up_catch`)."""
+    _cart_only(model, "swing_up_catch")
+    d = lqr_design({**cfg, "linear_model": "recomputed"}, plant_cfg, model)
+    s = {k: checked(f"controller.{k}", setting(cfg, k, "controller"), "positive") for k in SWING_KEYS}
+    if not (s["catch_angle"] < s["release_angle"] and s["catch_rate"] < s["release_rate"]):
+        raise ConfigError("controller.catch_angle, controller.catch_rate must be below controller.release_angle, "
+                          "controller.release_rate (the hysteresis)")
+    return swing_up_catch.SwingUpCatch(model, d["K"], s)
