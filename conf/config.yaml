@@ -5,6 +5,7 @@ defaults:
   - plant: cart_pendulum
   - actuator: ideal
   - track: none                          # end stops of the cart's track (conf/track, docs/hardware.md)
+  - sensors: none                        # encoders: the measurement quantized (conf/sensors, docs/hardware.md)
   - controller: none
   - sim: default
   - _self_

@@ -19,6 +19,7 @@ from pipeline.core.validation import ConfigError, checked, choice, flag, mapping
 from pipeline.model.actuators import build_actuator
 from pipeline.model.controllers import build_controller
 from pipeline.model.plants import build_model, build_sim_plant
+from pipeline.model.sensors import resolutions
 from pipeline.model.signals import Signal, ceil_count, noise_from_config, signal_from_config
 from pipeline.model.track import half_length
 from pipeline.setup import config as _config  # noqa: F401  (registers the ${deg:} resolver)
@@ -250,6 +251,7 @@ def build_setup(cfg) -> Built:
         plant=plant, controller=controller, actuator=actuator,
         x0=initial_state(plant_cfg, plant.state_names), t_end=t_end,
         reference=signals["reference"], input=signals["input"], noise=noise,
+        resolution=resolutions(c.get("sensors"), plant),
         dt_out=dt_out,
         method=integration_method(method, actuator), method_explicit=method != "auto",
         rtol=rtol,

@@ -36,7 +36,7 @@ import numpy as np
 
 from pipeline.core.code_cache import default_base, safe_cache_dir
 from pipeline.core.patching import replaced
-from pipeline.sim.loop import BLOWUP, OUTCOMES, ClosedLoop, SimResult, frame, narrow_pulses
+from pipeline.sim.loop import BLOWUP, OUTCOMES, ClosedLoop, SimResult, frame, narrow_pulses, quantize
 
 _SIM = Path(__file__).resolve().parent
 #: every file whose code ends up in the engines' machine code under numba's own names: the kernel
@@ -46,6 +46,7 @@ _SIM = Path(__file__).resolve().parent
 #: (:func:`pipeline.sim.kernels.tree_key`).
 SOURCES = tuple(sorted({_SIM / "compiled.py", _SIM / "compiled_batch.py", _SIM / "batch_reference.py",
                         _SIM / "kernels.py", _SIM.parent / "model" / "plants" / "cart_pendulum.py",
+                        _SIM.parent / "model" / "sensors.py",
                         _SIM.parent / "model" / "controllers" / "feedback_linearization.py"}))
 
 
@@ -135,17 +136,19 @@ def parts(s) -> tuple:
 
 
 def pack(s, found=None) -> tuple:
-    """``(ints, pp, ap, cpar, track)`` of a :class:`~pipeline.sim.loop.Setup`: the layout ``I_*``, the
-    plant's and the actuator's parameter tuples, the law's parameters (``found``: its :func:`parts`),
-    the end stops' half-length (inf: none)."""
+    """``(ints, pp, ap, cpar, track, resolution)`` of a :class:`~pipeline.sim.loop.Setup`: the layout
+    ``I_*``, the plant's and the actuator's parameter tuples, the law's parameters (``found``: its
+    :func:`parts`), the end stops' half-length (inf: none), the encoders' step per plant state (0: exact)."""
     law, fp, fa = parts(s) if found is None else found
     plant, c = s.plant, s.controller
     angle = plant.index(plant.angle_state) if plant.angle_state else -1
     cart = plant.index(plant.cart_state) if math.isfinite(s.track) else -1
     ints = np.array([int(law.margin is not None), plant.n_states, fa.n_states, c.n_states, plant.n_inputs, angle,
                      len(s.actuator.output_names), cart], dtype=np.int64)
+    res = np.zeros(plant.n_states)
+    res[:len(s.resolution)] = s.resolution
     return (ints, fp.params or (0.0,), fa.params or (0.0,), np.array(law.params or (0.0,), dtype=float),
-            float(s.track))
+            float(s.track), res)
 
 
 def law_of(c):
@@ -182,6 +185,18 @@ LAW = MARGIN = UPDATE = DERIV = APPLY = None
 VECTOR = False
 
 
+_quantize = _jit(quantize)
+
+
+@_jit
+def _measure(z, off, res, n_p, y):
+    """The measured plant state into ``y``: ``z + off`` quantized where ``res`` has a step
+    (pipeline.sim.loop.ClosedLoop.measure)."""
+    for i in range(n_p):
+        v = z[i] + off[i]
+        y[i] = v if res[i] == 0.0 else _quantize(v, res[i])
+
+
 @_jit
 def _no_margin(y, p):
     return 1.0
@@ -212,8 +227,7 @@ def _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra):
     """Closed-loop derivative into ``dz``; also the measured state, command, applied input, outputs."""
     ints, pp, ap = M[0], M[1], M[2]
     n_p, na, nc, m = ints[I_NP], ints[I_NA], ints[I_NC], ints[I_M]
-    for i in range(n_p):
-        y[i] = z[i] + off[i]
+    _measure(z, off, M[5], n_p, y)
     xc = _xc(z, n_p + na, nc)
     if held:
         for i in range(m):
@@ -258,8 +272,7 @@ def _margins(z, off, M, fall_angle, y):
     big = 0.0
     for v in z:
         big = max(big, abs(v))
-    for i in range(n_p):
-        y[i] = z[i] + off[i]
+    _measure(z, off, M[5], n_p, y)
     stop = 1.0 if ints[I_CART] < 0 else M[4] - abs(z[ints[I_CART]])  # pipeline.model.track.track_margin
     return fall, BLOWUP - big, MARGIN(y, M[3]) if ints[I_SING] else 1.0, stop
 
@@ -384,8 +397,7 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
         held = False
         if not _beyond_guard(z):
             if sampled:
-                for i in range(n_p):
-                    y[i] = z[i] + off[i]
+                _measure(z, off, M[5], n_p, y)
                 _command(y, _xc(z, n_p + ints[I_NA], ints[I_NC]), r, M, m, u_held)
                 held = True
         if _beyond_guard(z):

@@ -317,6 +317,8 @@ def batch_supports(setup, runs) -> str | None:
     why = cm.supports(setup)
     if why:
         return why
+    if setup.resolution:
+        return "encoders (sensors.resolution) quantize the measurement, which the batch kernel does not"
     ints = cm.pack(setup)[0]
     if ints[cm.I_NP] != 4 or ints[cm.I_NA] + ints[cm.I_NC] > NZ - 4 or ints[cm.I_NC] > 1:
         return "a closed loop larger than the batch kernel's state (4 plant states, 3 more)"
@@ -353,7 +355,7 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
         sample_every = int(round(q))
     found = cm.parts(setup)
     law, plant, actuator = found
-    ints, pp, ap, _, _ = cm.pack(setup, found)
+    ints, pp, ap = cm.pack(setup, found)[:3]
     kd = pack_kinds(setup, ints)
     if runs.params is not None:
         pp_runs = np.array([runs.make_plant(p).compiled_plant().params for p in runs.params], dtype=float)

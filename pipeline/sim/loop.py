@@ -14,6 +14,7 @@ import numpy as np
 from pipeline.model.actuators import Actuator
 from pipeline.model.controllers.base import Controller
 from pipeline.model.plants.base import Plant
+from pipeline.model.sensors import quantize
 from pipeline.model.signals import BandLimitedWhiteNoise, Signal
 from pipeline.sim.trajectory import Trajectory
 
@@ -40,6 +41,9 @@ class Setup:
     input: Signal = field(default_factory=Signal)
     #: state name -> noise added to that state's measurement
     noise: dict[str, BandLimitedWhiteNoise] = field(default_factory=dict)
+    #: encoders (``sensors.resolution``): the quantization step of each plant state's measurement
+    #: (0.0: exact); ``()``: none quantized (pipeline.model.sensors)
+    resolution: tuple[float, ...] = ()
     dt_out: float = 0.01
     method: str = "RK45"
     #: ``sim.method`` named a method (not ``auto``): the compiled engine then runs only RK45's pair
@@ -86,6 +90,7 @@ class ClosedLoop:
         self.np_, self.na = s.plant.n_states, s.actuator.n_states
         self.nc = s.controller.n_states
         self.noise_idx = [(s.plant.index(k), n) for k, n in s.noise.items()]
+        self.quant_idx = [(i, d) for i, d in enumerate(s.resolution) if d > 0]
 
     def split(self, z):
         return z[:self.np_], z[self.np_:self.np_ + self.na], z[self.np_ + self.na:]
@@ -102,15 +107,20 @@ class ClosedLoop:
                 offset[i] = v
         return offset, s.reference(t), s.input(t)
 
-    @staticmethod
-    def measure(xp, piece) -> np.ndarray:
-        """What the controller sees: the true plant state plus the piece's noise."""
+    def measure(self, xp, piece) -> np.ndarray:
+        """What the controller sees: the true plant state plus the piece's noise, quantized by the
+        encoders (``y = q(x + noise)``, :func:`pipeline.model.sensors.quantize`)."""
         offset = piece[0]
-        if offset is None:
-            return xp
-        if offset.ndim < np.ndim(xp):  # one realization shared by a batch of runs
-            offset = offset[:, None]
-        return xp + offset
+        y = xp
+        if offset is not None:
+            if offset.ndim < np.ndim(xp):  # one realization shared by a batch of runs
+                offset = offset[:, None]
+            y = xp + offset
+        if self.quant_idx:
+            y = np.array(y, dtype=float)  # a copy: the state itself stays exact
+            for i, delta in self.quant_idx:
+                y[i] = quantize(y[i], delta)
+        return y
 
     def measured(self, t: float, xp) -> np.ndarray:
         return self.measure(np.asarray(xp, dtype=float), self.piece(t))
@@ -127,7 +137,8 @@ class ClosedLoop:
             xp, xa, xc = self.split(z)
             return xp, xa, xc, self.measure(xp, piece)
         xp, xa, xc = self.split(z.tolist())
-        return xp, xa, xc, xp if piece[0] is None else self.measure(z[:self.np_], piece).tolist()
+        exact = piece[0] is None and not self.quant_idx
+        return xp, xa, xc, xp if exact else self.measure(z[:self.np_], piece).tolist()
 
     def signals(self, t: float, z, u_held=None, piece=None):
         """Everything at time ``t``: measured state, reference, commanded and applied input."""
