@@ -1,0 +1,23 @@
+"""The limit cycle an encoder's quantization causes (issue 26, check (c)): its amplitude and period.
+
+From a run's samples after the transient (``t >= t_from``): the peak-to-peak swing of the cart
+``x`` and the angle ``theta``, and the period as the mean spacing of the upward crossings of
+``x`` through its mean over that window (linearly interpolated between samples).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def limit_cycle(t, x, theta, t_from: float) -> dict:
+    """``{'x_pp', 'theta_pp', 'period', 'n_periods'}`` of the samples with ``t >= t_from``;
+    ``period`` NaN with fewer than two upward crossings."""
+    t, x, theta = (np.asarray(v, dtype=float) for v in (t, x, theta))
+    keep = t >= t_from
+    t, x, theta = t[keep], x[keep], theta[keep]
+    v = x - x.mean()
+    up = np.flatnonzero((v[:-1] < 0) & (v[1:] >= 0))
+    cross = t[up] - v[up] * (t[up + 1] - t[up]) / (v[up + 1] - v[up])
+    period = float(np.mean(np.diff(cross))) if cross.size >= 2 else float("nan")
+    return {"x_pp": float(np.ptp(x)), "theta_pp": float(np.ptp(theta)), "period": period,
+            "n_periods": int(max(cross.size - 1, 0))}
