@@ -37,6 +37,7 @@ ITEM_MODULES: list[str] = [
     "pipeline.report.swing_up",
     "pipeline.report.league",
     "pipeline.report.delay",
+    "pipeline.report.quantization",
     "pipeline.report.identification",
 ]
 
