@@ -191,6 +191,18 @@ def test_bad_league_input_is_one_line_and_writes_nothing(tmp_path, args, words):
     assert not out.exists()
 
 
+
+def test_an_earlier_scorecard_is_not_overwritten(tmp_path):
+    """A second league into the same --out is refused in one line before anything runs; the first
+    scorecard is left as it was."""
+    out = tmp_path / "league"
+    out.mkdir()
+    earlier = out / "scorecard.csv"
+    earlier.write_text("row\nmine\n")
+    one_line(in_process("pipeline.cli.league", "--rows", "(4.19)", "--out", str(out), *SMALL), "--out", "exists")
+    assert earlier.read_text() == "row\nmine\n"
+    assert [p.name for p in out.iterdir()] == ["scorecard.csv"]
+
 def test_the_bootstrap_interval_covers_the_rate_and_shrinks_with_n():
     from pipeline.analysis.league import bootstrap_interval
 

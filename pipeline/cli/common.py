@@ -140,6 +140,16 @@ def failure_line(exc: BaseException) -> str:
     return internal_line(exc)
 
 
+
+def refused(exc: Exception) -> int:
+    """A command's one line for ``exc``, raised before it wrote anything, and exit status 2: a
+    :class:`ConfigError` is bad input, anything else a bug said as one; the exception a signal
+    turned into goes on to the command's own handler (:func:`pipeline.core.interrupt.command`)."""
+    if not isinstance(exc, ConfigError) and interrupt.SIGNALLED:
+        raise exc
+    print(f"error: {failure_line(exc)}", file=sys.stderr)
+    return 2
+
 # -- which directories this process created ----------------------------------------------
 
 _CREATED: dict[Path, Path | None] = {}  # run dir -> topmost directory this process created for it

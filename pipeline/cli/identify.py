@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from pipeline.analysis.identification import identify, load_measurement
-from pipeline.cli.common import failure_line
+from pipeline.cli.common import refused
 from pipeline.core import interrupt
 from pipeline.core.arguments import ArgumentParser
 from pipeline.core.io import writable_dir, write_json
@@ -44,14 +44,8 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--out: {target} exists; move it away or give another --out (nothing is overwritten)")
         data = load_measurement(a.trajectory)
         result = identify(data, settings, a.overrides)
-    except ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: BLE001 - a bug, said as one: bad input is a ConfigError above
-        if interrupt.SIGNALLED:
-            raise
-        print(f"error: {failure_line(exc)}", file=sys.stderr)
-        return 2
+    except Exception as exc:  # noqa: BLE001 - bad input (a ConfigError) or a bug, each said in one line
+        return refused(exc)
     target.parent.mkdir(parents=True, exist_ok=True)
     write_json(target, {**result, "trajectory": str(a.trajectory)})
     for k, v in result["params"].items():

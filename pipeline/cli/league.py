@@ -10,13 +10,15 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from pipeline.cli.common import failure_line
+from pipeline.cli.common import refused
 from pipeline.core import interrupt
 from pipeline.core.arguments import ArgumentParser, path_arg
 from pipeline.core.io import writable_dir, write_atomic, write_failure, write_json
 from pipeline.core.validation import ConfigError
 
 OUT = Path("outputs/analysis/league")
+#: the files a scorecard writes into --out
+SUFFIXES = (".csv", ".json", ".png", ".svg")
 
 
 def _user_rows(specs: list[str]) -> dict[str, list[str]]:
@@ -69,15 +71,13 @@ def main(argv: list[str] | None = None) -> int:
         only = (rows or list(league_rows(league))) + list(mine)
         league = {**league, "rows": {k: [*v, *runs] for k, v in table.items()}}
         writable_dir(a.out, "--out")
+        earlier = [a.out / f"scorecard{ext}" for ext in SUFFIXES if (a.out / f"scorecard{ext}").exists()]
+        if earlier:
+            raise ConfigError(f"--out: {earlier[0]} exists; move it away or give another --out (nothing is "
+                              f"overwritten)")
         card = scorecard(league, search, only)
-    except ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: BLE001 - a bug, said as one: bad input is a ConfigError above
-        if interrupt.SIGNALLED:
-            raise
-        print(f"error: {failure_line(exc)}", file=sys.stderr)
-        return 2
+    except Exception as exc:  # noqa: BLE001 - bad input (a ConfigError) or a bug, each said in one line
+        return refused(exc)
     try:
         from pipeline.plots.league import bars
         from pipeline.plots.roa import save_figure
