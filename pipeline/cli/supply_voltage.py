@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from pipeline.analysis.supply_voltage import DEFAULTS, min_supply_voltage_table
-from pipeline.cli.common import failure_line
+from pipeline.cli.common import refused
 from pipeline.core import interrupt
 from pipeline.core.arguments import ArgumentParser, capped_jobs, path_arg
 from pipeline.core.io import writable_dir, write_atomic, write_failure, write_json
@@ -65,14 +65,8 @@ def main(argv: list[str] | None = None) -> int:
         writable_dir(a.out, "--out")
         _check_names(a.scenarios, a.actuators)
         table = min_supply_voltage_table(a.scenarios, a.actuators, a.overrides, a.tol, a.jobs, a.lower)
-    except ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # noqa: BLE001 - a bug, said as one: bad input is a ConfigError above
-        if interrupt.SIGNALLED:  # Ctrl-C, turned into another exception on its way
-            raise
-        print(f"error: {failure_line(exc)}", file=sys.stderr)
-        return 2
+    except Exception as exc:  # noqa: BLE001 - bad input (a ConfigError) or a bug, each said in one line
+        return refused(exc)
     try:
         write_atomic(a.out / "min_supply_voltage.csv", table.to_csv(index=False, float_format="%.6g"))
         write_json(a.out / "min_supply_voltage.json", {
