@@ -197,16 +197,6 @@ def _measure(z, off, res, n_p, y):
         y[i] = v if res[i] == 0.0 else _quantize(v, res[i])
 
 
-@_jit
-def _no_margin(y, p):
-    return 1.0
-
-
-@_jit
-def _no_update(y, xc, r, p):
-    return 0.0
-
-
 def _xc(z, at, nc):
     """The controller's state as its law reads it: the ``nc`` states from ``z[at]`` (a view) for a
     vector law, else the one float (0.0 without a state)."""
@@ -624,9 +614,9 @@ def kernels_for(law, plant, actuator) -> tuple:
 
 @functools.cache
 def _kernels(fns, key, vector):
-    output, margin, update, deriv, apply = (None if f is None else kernels.jit_tree(f, key, False) for f in fns)
-    made = kernels.specialise(_TEMPLATES, {"LAW": output, "MARGIN": margin or _no_margin,
-                                           "UPDATE": update or _no_update, "DERIV": deriv, "APPLY": apply,
+    output, margin, update, deriv, apply = (kernels.jit_tree(f, key, False) for f in kernels.with_defaults(fns))
+    made = kernels.specialise(_TEMPLATES, {"LAW": output, "MARGIN": margin,
+                                           "UPDATE": update, "DERIV": deriv, "APPLY": apply,
                                            "VECTOR": vector}, key + ("_vector" if vector else ""))
     return made["_integrate"], made["_row_signals"]
 

@@ -286,24 +286,14 @@ def kernels_for(law, plant, actuator, kd: tuple, shared: bool = False):
 
 @functools.cache
 def _kernels(fns, key, kd, n_params, model_at):
-    output, margin, update, deriv, apply = (None if f is None else kernels.jit_tree(f, key, True) for f in fns)
-    constants = {"LAW": output, "MARGIN": margin or _no_margin, "UPDATE": update or _no_update, "DERIV": deriv,
+    output, margin, update, deriv, apply = (kernels.jit_tree(f, key, True) for f in kernels.with_defaults(fns))
+    constants = {"LAW": output, "MARGIN": margin, "UPDATE": update, "DERIV": deriv,
                  "APPLY": apply, "KD": kd, "P0": (0.0,) * n_params}
     tag = f"{key}_{''.join(str(k + 1) for k in kd)}_{n_params}"  # the sizes, one digit each (-1: none, as 0)
     if model_at is not None:
         constants.update(SHARED=True, MODEL_AT=model_at, MODEL_LEN=n_params)
         tag += f"_shared{model_at}"
     return kernels.specialise({**_TEMPLATES, "_batch": (_batch, _PARALLEL)}, constants, tag)["_batch"]
-
-
-@_inline
-def _no_margin(y, p):
-    return 1.0
-
-
-@_inline
-def _no_update(y, xc, r, p):
-    return 0.0
 
 
 def pack_kinds(setup, ints=None) -> tuple:

@@ -83,3 +83,19 @@ def specialise(templates: dict[str, tuple], constants: dict, key: str) -> dict:
         g = dict(fn.__globals__, **made, **(own[0] if own else {}))
         made[name] = numba.njit(cache=True, error_model="numpy", **opts)(_copy(fn, f"{name}__{key}", g))
     return made
+
+
+def no_margin(y, p):
+    """The singularity margin of a law that has none (:attr:`CompiledLaw.margin` None): never crossed."""
+    return 1.0
+
+
+def no_update(y, xc, r, p):
+    """The state derivative of a law without internal state (:attr:`CompiledLaw.update` None)."""
+    return 0.0
+
+
+def with_defaults(fns: tuple) -> tuple:
+    """``(output, margin, update, *rest)`` with :func:`no_margin` and :func:`no_update` where the law has none."""
+    output, margin, update, *rest = fns
+    return (output, margin or no_margin, update or no_update, *rest)
