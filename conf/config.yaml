@@ -6,6 +6,7 @@ defaults:
   - actuator: ideal
   - track: none                          # end stops of the cart's track (conf/track, docs/hardware.md)
   - sensors: none                        # encoders: the measurement quantized (conf/sensors, docs/hardware.md)
+  - delay: none                          # the controller's output applied late (conf/delay, docs/hardware.md)
   - controller: none
   - sim: default
   - _self_

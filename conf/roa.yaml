@@ -19,7 +19,7 @@ roa:
   cart_settle_rate: 0.1             # |x_dot(t_end)| <= this (m/s)
   engine: auto                      # auto (batch if the loop broadcasts, else single) | batch | single (one at a
                                     # time, sim.engine: compiled by default) | scipy (one at a time, the scipy reference)
-  dt: 0.005                         # batch RK4 step, s (null: the largest <= 5 ms that fits the signals)
+  dt: ${sim.batch_dt_max}           # batch RK4 step, s (null: the largest <= sim.batch_dt_max that fits the signals)
   n_jobs: 2                         # threads/processes for the batch, processes for one-at-a-time runs
   # one grid over N jobs: -m roa.shards=N 'roa.shard=range(N)' (each job a contiguous slice of
   # the grid and line starts, in <case>/shard-<k>-of-<N>/); the multirun summary merges them

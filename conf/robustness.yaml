@@ -21,7 +21,7 @@ robustness:
   cart_settle_m: 0.1      # ... and |x(t_end) - x_ref(t_end)| <= this (m; null: pendulum only;
                           # plants without a cart skip it) ...
   cart_settle_rate: 0.1   # ... and |x_dot(t_end)| <= this (m/s)
-  dt: 0.005           # batch RK4 step, s (null: the largest <= 5 ms that fits the signals)
+  dt: ${sim.batch_dt_max} # batch RK4 step, s (null: the largest <= sim.batch_dt_max that fits the signals)
   n_jobs: 1           # 200 runs are one chunk; the multirun runs controllers in parallel
   # one study over N jobs: -m robustness.shards=N 'robustness.shard=range(N)' (each job a
   # contiguous slice of the n runs, seeds as unsharded, in <case>/shard-<k>-of-<N>/); the

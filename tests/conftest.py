@@ -1,6 +1,5 @@
 """Shared fixtures: composed configs and cached scenario runs (each scenario simulates once),
-a command run in this process (:func:`in_process`), every ``conf/`` file read once per process
-(:func:`_conf_files_read_once`), and the compiled engine's machine code built once for all
+a command run in this process (:func:`in_process`), and the compiled engine's machine code built once for all
 pytest-xdist workers (:func:`_compiled_engine_built_once`). docs/testing.md."""
 from __future__ import annotations
 
@@ -19,7 +18,7 @@ import pytest
 
 from pipeline.core.patching import replaced
 from pipeline.model.plants import build_model
-from pipeline.setup.config import _memoized, compose
+from pipeline.setup.config import compose
 from pipeline.setup.scenario import run
 
 # A shell's background job (`make test &`, nohup) starts with SIGINT ignored, and every process it
@@ -30,6 +29,12 @@ if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
 
 
 @functools.cache
+def terminal_sigint():
+    """A child's ``preexec_fn``: SIGINT as a terminal's foreground job has it, whatever this test process
+    inherited (a shell's background job ignores it, and a child inherits the ignoring)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def run_scenario(name: str, *overrides: str):
     """``(result, metrics, built)`` for ``scenario=<name> <overrides>``, memoised per session."""
     return run(compose([f"scenario={name}", *overrides]))
@@ -87,44 +92,46 @@ def in_process(module: str, *args: str) -> subprocess.CompletedProcess:
     return subprocess.CompletedProcess([sys.executable, "-m", module, *args], code, out.getvalue(), err.getvalue())
 
 
-#: the open suite-wide memo of Hydra's config reads (:func:`_conf_files_read_once`); None: lifted
-_CONF_MEMO: dict = {"stack": None}
+def _memoized(load):
+    """Hydra's ``ConfigRepository.load_config`` ``load`` as one that reads each (search path, config)
+    once and hands out deep copies -- what Hydra's own per-composition ``CachingConfigRepository``
+    does, kept across the session's compositions."""
+    import copy
 
+    memo: dict = {}
 
-def _open_conf_memo() -> None:
-    if _CONF_MEMO["stack"] is None:
-        stack = contextlib.ExitStack()
-        stack.enter_context(replaced("hydra._internal.config_repository", "ConfigRepository", "load_config",
-                                     _memoized))
-        _CONF_MEMO["stack"] = stack
+    def load_config(self, config_path):
+        # the sources are part of the key: a search path that differs reads its own files
+        key = (tuple((type(s).__name__, s.provider, s.path) for s in self.get_sources()), config_path)
+        if key not in memo:
+            memo[key] = load(self, config_path)
+        return copy.deepcopy(memo[key])  # Hydra mutates what it loads (schema merge, defaults list)
 
-
-def _close_conf_memo() -> None:
-    stack, _CONF_MEMO["stack"] = _CONF_MEMO["stack"], None
-    if stack is not None:
-        stack.close()
+    return load_config
 
 
 @pytest.fixture(scope="session", autouse=True)
 def _conf_files_read_once():
     """For the whole session, every Hydra composition in this process -- ``compose()``'s and those of the
-    commands' Hydra apps run :func:`in_process` -- reads each config file once: the memo of
-    ``pipeline.setup.config.composition_session`` (``_memoized``: Hydra's own loads, handed out as deep
-    copies, keyed on the search path), about a third of a composition's CPU. Only the memo: the session's
-    one Hydra initialisation saves nothing more and would make a Hydra app in the process refuse to start
-    (``GlobalHydra is already initialized``). ``conf/`` does not change while the suite runs; a test that
-    must see Hydra read the files itself takes :func:`conf_files_read_by_hydra`."""
-    _open_conf_memo()
-    yield
-    _close_conf_memo()
+    commands' Hydra apps run :func:`in_process` -- reads each config file once (:func:`_memoized`): test
+    tooling only, the package replaces nothing of Hydra (docs/architecture.md, "Library internals").
+    Measured (docs/performance.md): tests/test_overrides.py takes 65 CPU s with it, 166 without.
+    ``conf/`` does not change while the suite runs; where Hydra's internal has moved (another
+    hydra-core), the suite composes as Hydra does."""
+    with replaced("hydra._internal.config_repository", "ConfigRepository", "load_config", _memoized):
+        yield
 
 
-@pytest.fixture
-def conf_files_read_by_hydra():
-    """The suite's memo of config reads lifted for one test (:func:`_conf_files_read_once`)."""
-    _close_conf_memo()
+@pytest.fixture(scope="session", autouse=True)
+def _compositions_kept_on_disk():
+    """The suite's test processes share their run-config compositions on disk, in the default run
+    cache (``outputs/cache/compose``, an absolute path: a test may change directory), as a report over
+    it would; a process that sets no run store keeps them in memory only (pipeline/store/compose.py)."""
+    from pipeline.store.compose import use_cache_dir
+    from pipeline.store.paths import CACHE_DIR
+
+    use_cache_dir(CACHE_DIR.resolve())
     yield
-    _open_conf_memo()
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -135,8 +142,8 @@ def _compiled_engine_built_once():
     (``warmup.built_once``: one file lock per build, a worker takes the first build no other holds).
     Without it, on a fresh clone every worker (and every CLI subprocess started meanwhile) compiles
     the same code at once, since numba's disk cache only helps a process that starts after the files
-    were written; and a build left to its first test compiles inside that test. One process:
-    nothing to share, so the first run compiles as usual."""
+    were written; and a build left to its first test compiles inside that test. A build that succeeded
+    for this cache is skipped. One process: nothing to share, so the first run compiles as usual."""
     if not os.environ.get("PYTEST_XDIST_WORKER"):
         yield
         return

@@ -26,6 +26,16 @@ def test_lqr_gain_solves_the_riccati_equation(appendix_a, which):
     assert np.all(np.linalg.eigvals(P) > 0) and poles.real.max() < 0
 
 
+def test_a_design_asked_again_is_the_first_one_and_a_changed_weight_is_a_new_one():
+    # design_lqr keeps this process's designs by their exact problem: a copy each time, never a stale one
+    first = design_lqr(PRINTED_A, PRINTED_B, np.eye(4), 1.0)
+    first[0][0, 0] = 99.0  # a caller changing what it got does not change the next answer
+    again = design_lqr(PRINTED_A, PRINTED_B, np.eye(4), 1.0)
+    assert again[0][0, 0] == pytest.approx(-1.0, abs=1e-9)  # Q = I, R = 1: exactly -1 (below)
+    changed = design_lqr(PRINTED_A, PRINTED_B, np.diag([1.02, 1.0, 1.0, 1.0]), 1.0)  # 2 % on q11
+    assert changed[0][0, 0] == pytest.approx(-np.sqrt(1.02), abs=1e-9)  # the position gain is -sqrt(q11 / r)
+
+
 def test_lqr_config_uses_printed_or_recomputed_model(appendix_a):
     cfg = compose(["controller=lqr"])
     printed = lqr_design(cfg["controller"], cfg["plant"], appendix_a)

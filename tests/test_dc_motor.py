@@ -233,3 +233,18 @@ def test_the_motor_lag_leaves_a_lightly_damped_pair():
     built = build_setup(compose(["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"]))
     slowest = max(p["re"] for p in built.setup.actuator.linearization()["poles_motor_loop"])
     assert -2.5 < slowest < -1.5
+
+
+@pytest.mark.parametrize("scenario, overrides", [("fig11_release_10deg", ()),
+                                                 ("fig13_noise_x_theta_square", ("actuator.reflect_inertia=true",))])
+def test_a_supply_runs_config_is_the_one_the_override_composes(scenario, overrides):
+    # the table composes a row once and sets actuator.v_max on a copy (supply_voltage._run)
+    import copy
+
+    from pipeline.analysis import supply_voltage as sv
+    from pipeline.setup.config import to_plain
+    from pipeline.setup.scenario import composed
+
+    cfg = copy.deepcopy(sv._base(scenario, "dc_motor_lqr", overrides))
+    cfg.actuator.v_max = 13.25
+    assert to_plain(cfg) == to_plain(composed(sv.overrides_for(scenario, "dc_motor_lqr", overrides, 13.25)))

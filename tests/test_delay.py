@@ -62,3 +62,21 @@ def test_the_scheme_converges_to_the_method_of_steps(simulated):
     # the critical delay does not move with the step: the same bisection at twice the steps
     assert abs(D.critical_delay(PRINTED_A, PRINTED_B, K, dict(SET, steps_per_delay=2 * SET["steps_per_delay"]))
                - simulated) <= SET["tol"]
+
+
+def test_the_engine_finds_the_same_critical_delay(simulated):
+    """Check (a) of issue 26 in the project's engine: the printed (4.1) loop run with delay.seconds, the
+    output held on delay.hold, bisected on the same rule. Within 5 % of PM / omega_c; and the hold's
+    average lag of half a hold accounts for the difference to the exact-delay simulation above, to the two
+    bisections' resolution (measured: 2.2e-5 s at a 1 ms hold, 1.2e-5 s at 0.5 ms)."""
+    from pipeline.setup.config import compose
+    from pipeline.setup.scenario import build_setup
+
+    built = build_setup(compose([f"scenario={SET['engine_scenario']}"]))
+    hold = float(built.cfg["delay"]["hold"])
+    out = D.engine_critical_delay(built.setup, SET, hold)
+    m = D.delay_margin(PRINTED_A, PRINTED_B, K)
+    assert out["engine"] == "compiled"
+    assert abs(out["tau"] - m["tau"]) / m["tau"] <= SET["max_relative_difference"]
+    assert abs(out["tau"] + hold / 2 - simulated) <= 2 * SET["tol"]
+    assert out["tau"] < simulated - hold / 4  # the lag is there: the engine's number is lower

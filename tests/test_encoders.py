@@ -148,11 +148,13 @@ def test_without_encoders_there_is_no_cycle():
     assert lc["theta_pp"] < 1e-3 * EP and lc["x_pp"] < 1e-3 * 2.9368e-3
 
 
-def test_the_batches_quantize_in_numpy():
-    """The compiled batch kernel does not quantize: such a batch runs on the numpy batch (with the
-    engines' one-line note), whose ClosedLoop quantizes as the single run does. Its fixed-step RK4
-    (dt 5 ms or 2.5 ms) ends within 9e-5 m and 2e-5 rad of the adaptive single runs at 3 s; the
-    quantization itself moves the end by 2e-3 m and 5e-4 rad."""
+def test_both_batch_engines_quantize_as_the_single_run_does():
+    """The compiled batch kernel and the numpy batch quantize the measurement with the same
+    ``quantize``, the same RK4 on the same 5 ms grid: the same outcomes, final states to rounding
+    (measured: 3e-13 of each column's scale; the starts moved by 1e-12 of theta move the numpy batch's
+    ends 5e-9, so the bound 1e-10 tells rounding from any change of the loop). Both end within 9e-5 m
+    and 2e-5 rad of the adaptive single runs at 3 s; the quantization itself moves the end by 2e-3 m
+    and 5e-4 rad."""
     from dataclasses import replace
 
     from pipeline.sim.batch import Runs, simulate_batch
@@ -160,9 +162,14 @@ def test_the_batches_quantize_in_numpy():
     x0 = np.zeros((3, 4))
     x0[:, 2] = [0.02, -0.05, 0.1]
     s = _setup("controller=lqr", "sensors=ip02", "sim.t_end=3")
-    q = simulate_batch(s, Runs(x0), 0.005, engine="compiled")
-    assert q.engine == "numpy" and list(q.outcome) == ["ok"] * 3
+    c = simulate_batch(s, Runs(x0), 0.005, engine="compiled")
+    q = simulate_batch(s, Runs(x0), 0.005, engine="numpy")
+    assert c.engine == "compiled" and q.engine == "numpy"
+    assert list(c.outcome) == list(q.outcome) == ["ok"] * 3
+    scale = np.abs(q.z_final).max(axis=0) + 1e-300
+    assert np.all(np.abs(c.z_final - q.z_final) <= 1e-10 * scale)
     single = np.array([simulate(replace(s, x0=x)).trajectory.iloc[-1][["x", "theta"]].to_numpy(float)
                        for x in x0])
-    assert np.all(np.abs(q.z_final[:, 0] - single[:, 0]) < 2e-4)
-    assert np.all(np.abs(q.z_final[:, 2] - single[:, 1]) < 5e-5)
+    for r in (c, q):
+        assert np.all(np.abs(r.z_final[:, 0] - single[:, 0]) < 2e-4)
+        assert np.all(np.abs(r.z_final[:, 2] - single[:, 1]) < 5e-5)

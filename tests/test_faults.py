@@ -403,6 +403,10 @@ def _group(pgid: int) -> list[tuple[int, bytes]]:
     return out
 
 
+def _leaf_dirs(root: Path) -> list[Path]:
+    return [d for d in root.rglob("*") if d.is_dir() and not any(c.is_dir() for c in d.iterdir())]
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 @pytest.mark.parametrize("sig", ["SIGKILL", "SIGTERM"])
 def test_killing_a_joblib_multirun_ends_its_workers(tmp_path, sig):
@@ -423,7 +427,13 @@ def test_killing_a_joblib_multirun_ends_its_workers(tmp_path, sig):
             time.sleep(0.2)
         else:
             pytest.fail(f"no loky workers: {group}")
-        time.sleep(2.0)  # the workers at their jobs
+        # until Hydra has made two jobs' directories (sweep/parameters/<scenario>/<plant>/<actuator>/<controller>,
+        # the leaves of the sweep's tree): their workers are at their jobs
+        while len(_leaf_dirs(sweep)) < 2 and time.monotonic() - t0 < 240:
+            assert proc.poll() is None, "the sweep ended before two of its jobs had started"
+            time.sleep(0.2)
+        time.sleep(1.0)
+        assert proc.poll() is None, "the sweep ended before it was killed: nothing of its workers was tested"
         os.kill(proc.pid, getattr(signal, sig))
         proc.wait(timeout=30)
         t1 = time.monotonic()

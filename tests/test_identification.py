@@ -81,3 +81,19 @@ def test_only_plant_overrides_are_taken(tmp_path, measured):
     measured.head(50).to_csv(csv, index=False)
     r = in_process("pipeline.cli.identify", str(csv), "--out", str(tmp_path / "out"), "sim.t_end=3")
     assert r.returncode == 2 and "plant overrides only" in r.stderr
+
+
+def test_the_coulomb_friction_switched_on_is_fitted_too():
+    """Coulomb friction on the cart switched on by the overrides (its level the fit's start, 0.3 N) is
+    fitted with Beq and Bp: a 3 s release simulated with Beq = 4.0, Bp = 0.004 and 0.2 N, the check's
+    noise, gives 3.9988 +- 0.0014, 0.0039999 +- 7e-7 and 0.19988 +- 0.00023 N (measured), each truth
+    inside +-3 standard errors; a friction the overrides leave off is not fitted."""
+    truth = {**CHECK["truth"], "coulomb.cart": 0.2}
+    data = I.simulated_experiment(SET, truth, CHECK["noise"], CHECK["seed"])
+    out = I.identify(data[data["t"] <= 3.0].reset_index(drop=True), SET, ["plant.coulomb.cart=0.3"])
+    assert out["identifiable"] and set(out["params"]) == {"Beq", "Bp", "coulomb.cart"}
+    for k, v in truth.items():
+        lo, hi = out["params"][k]["within_3_se"]
+        assert lo <= v <= hi and abs(out["params"][k]["value"] - v) / v <= 0.01, k
+    with pytest.raises(I.ConfigError, match=r"^identify\.params: coulomb\.pivot is fitted only where"):
+        I.identify(data, dict(SET, params=["Beq", "coulomb.pivot"]))

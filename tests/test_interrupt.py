@@ -21,6 +21,7 @@ import pytest
 from pipeline.setup.config import compose
 from pipeline.setup.scenario import build_setup
 from pipeline.sim.simulate import simulate
+from tests.conftest import terminal_sigint
 
 
 class Stop(BaseException):
@@ -147,6 +148,59 @@ def test_one_line_turns_an_interrupt_into_exit_130_and_lets_other_errors_pass(ca
         with interrupt.one_line("x"):
             raise ValueError("bad")
     assert signal.getsignal(signal.SIGINT) is before
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as info:  # turned into an error on its way, caught and recorded: still ends
+        with interrupt.one_line("x"):
+            try:
+                interrupt.raise_interrupted(signal.SIGINT, None)
+            except KeyboardInterrupt:
+                pass
+    assert info.value.code == 130 and capsys.readouterr().err == "error: interrupted; x\n"
+
+
+def _task_swallowing_an_interrupt(cache_dir) -> str:
+    """A task in which Ctrl-C landed inside a package that made it an ordinary error, recorded."""
+    from pipeline.core import interrupt
+
+    try:
+        interrupt.raise_interrupted(signal.SIGINT, None)
+    except KeyboardInterrupt:
+        return "FAILED: interrupted inside a library"
+    return "done"
+
+
+def test_the_runner_stops_at_an_interrupt_a_job_recorded_as_its_failure(tmp_path):
+    # a worker ended by Ctrl-C (or an interrupt turned into a job's error) must not let the report go on
+    # and finish with failures and exit 1 (seen once in CI, SIGINT during the report's first seconds)
+    from pipeline.core import interrupt
+    from pipeline.store.pool import Runner
+    from pipeline.store.runs import Task
+
+    interrupt.SIGNALLED.clear()
+    with Runner(tmp_path, n_jobs=1, progress=None) as runner:
+        with pytest.raises(interrupt.Interrupted):
+            runner.run_all([], [Task("swallows", 1.0, _task_swallowing_an_interrupt)])
+    interrupt.SIGNALLED.clear()
+
+
+IGNORING_WORKER = """
+import os, signal
+from pipeline.store import pool
+before = signal.getsignal(signal.SIGINT)
+pool._worker_init(os.getppid(), False)
+print(before is signal.SIG_IGN, signal.getsignal(signal.SIGINT) is signal.SIG_IGN)
+"""
+
+
+def test_a_pool_worker_ignores_sigint_where_the_report_does():
+    # seen in CI: the report started with SIGINT ignored, its workers died of the group's SIGINT, and
+    # the report went on to finish with their jobs failed (exit 1); now all of it ignores the signal
+    root = Path(__file__).resolve().parent.parent
+    for preexec, expected in ((lambda: signal.signal(signal.SIGINT, signal.SIG_IGN), "True True"),
+                              (terminal_sigint, "False False")):
+        done = subprocess.run([sys.executable, "-c", IGNORING_WORKER], cwd=root, capture_output=True, text=True,
+                              preexec_fn=preexec, timeout=120)
+        assert done.returncode == 0 and done.stdout.strip() == expected, done.stderr
 
 
 def test_ctrl_c_on_the_report_is_one_line_and_exit_130(tmp_path):
@@ -154,7 +208,7 @@ def test_ctrl_c_on_the_report_is_one_line_and_exit_130(tmp_path):
     root = Path(__file__).resolve().parent.parent
     proc = subprocess.Popen([sys.executable, "-m", "pipeline.report", "--out", str(tmp_path / "out"), "--cache",
                              str(tmp_path / "cache")], cwd=root, text=True, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, start_new_session=True)
+                            stderr=subprocess.PIPE, start_new_session=True, preexec_fn=terminal_sigint)
     try:
         deadline = time.monotonic() + 120
         while not (tmp_path / "cache").exists() and proc.poll() is None and time.monotonic() < deadline:
@@ -178,7 +232,8 @@ def test_ctrl_c_on_a_multirun_keeps_the_finished_jobs_and_nothing_else(tmp_path,
     root = Path(__file__).resolve().parent.parent
     proc = subprocess.Popen([sys.executable, "-m", "pipeline.run", mode, "scenario=fig12_noise_x_square",
                              f"sim.t_end={t_ends}", "sim.engine=scipy", f"hydra.sweep.dir={sweep}"], cwd=root,
-                            text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+                            text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                            preexec_fn=terminal_sigint)
     try:
         target = sweep / "0" / "run.json" if finished else sweep
         deadline = time.monotonic() + 120

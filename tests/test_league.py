@@ -82,6 +82,8 @@ def test_chattering_falls_as_the_boundary_layer_widens_and_comes_from_the_noise(
     ("controller=swing_up_catch controller.force_max=0", "controller.force_max"),
     ("controller=mpc controller.horizon=0", "controller.horizon"),
     ("controller=mpc controller.u_max=-1", "controller.u_max"),
+    ("controller=mpc controller.va_max=12", "controller.va_max"),         # an ideal actuator: no motor
+    ("controller=mpc actuator=dc_motor_lqr controller.va_max=-1", "controller.va_max"),
     ("controller=lqg controller.measurement_noise=[1e-6]", "controller.measurement_noise"),
 ])
 def test_bad_league_controller_settings_name_their_key(override, key):
@@ -149,6 +151,39 @@ def test_lqg_runs_compiled_as_scipy_does_on_figs_12_and_13(scenario):
     assert {"x_hat", "theta_dot_hat"} <= set(c.trajectory.columns)
 
 
+@pytest.mark.parametrize("case", ["params", "noise"])
+def test_lqg_batches_run_compiled_as_the_numpy_batch_does(case):
+    """The compiled batch kernel holds the four estimator states (CompiledLaw.vector): the Monte Carlo's
+    per-run plant parameters (Fig. 9, ±30 %) and per-run noise (Fig. 13) give the numpy batch's outcomes
+    (a fall among them, its event refined), final states, event times and records within
+    test_compiled's batch rule (1e-9; measured: identical, the same operations in the same order).
+    A 2 % change of the process noise moves the states by 1.5e-4."""
+    from pipeline.model.plants import perturbation, perturbed_params
+    from pipeline.sim.batch import Runs, simulate_batch
+
+    def batch(*extra, engine="compiled"):
+        if case == "noise":
+            s = _setup("scenario=fig13_noise_x_theta_square", "controller=lqg", "sim.t_end=4", *extra)
+            runs = Runs(np.tile(s.x0, (3, 1)), noise_seeds={"x": [23341, 5, 6], "theta": [23342, 7, 8]})
+            return simulate_batch(s, runs, 0.005, record=True, engine=engine)
+        built = build_setup(composed(["scenario=fig09_step_reference", "controller=lqg", "sim.t_end=5", *extra]))
+        pert = perturbation({"name": "cart_pendulum", "perturbation": {"fraction": 0.3, "seed": 0}})
+        params = [perturbed_params(built.model.params, pert[0], seed, pert[2]) for seed in range(4)]
+        x0 = np.tile(built.setup.x0, (4, 1))
+        x0[3, 2] = np.radians(80.0)  # a start the estimate (from 0) cannot catch: the fall event, refined
+        runs = Runs(x0, params=params, make_plant=type(built.model))
+        return simulate_batch(built.setup, runs, 0.005, record=True, engine=engine)
+
+    c, q = batch(), batch(engine="numpy")
+    assert (c.engine, q.engine) == ("compiled", "numpy") and c.z_final.shape[1] == 8
+    assert list(c.outcome) == list(q.outcome) == ["ok"] * 3 + ([] if case == "noise" else ["fallen"])
+    assert np.allclose(c.z_final, q.z_final, rtol=1e-9, atol=1e-9)
+    assert np.allclose(c.t_event, q.t_event, rtol=1e-9, atol=1e-12, equal_nan=True)
+    assert np.allclose(c.rec, q.rec, rtol=1e-9, atol=1e-9, equal_nan=True)
+    moved = batch("controller.process_noise=0.0102")
+    assert not np.allclose(moved.z_final, c.z_final, rtol=1e-9, atol=1e-9)
+
+
 # --- the scorecard --------------------------------------------------------------------------
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "custom_controller"
@@ -170,7 +205,7 @@ def test_a_user_controller_is_a_row_of_the_league_cli(tmp_path, monkeypatch):
     assert card["row"].tolist() == ["(4.19)", "poles"]
     assert {"scorecard.json", "scorecard.png", "scorecard.svg"} <= {p.name for p in out.iterdir()}
     for col in ("roa_fraction", "roa_bounded_fraction", "peak_Va", "motor_outcome", "mc_20", "mc_20_lo", "mc_20_hi",
-                "rms_F", "peak_F", "rms_theta_deg", "rms_x_err"):
+                "rms_F", "peak_F", "rms_theta_deg", "rms_x_err", "delay_margin"):
         assert card[col].notna().all(), col
     assert ((card["mc_20_lo"] <= card["mc_20"]) & (card["mc_20"] <= card["mc_20_hi"])).all()
     mine = card.set_index("row").loc["poles"]
@@ -184,12 +219,78 @@ def test_a_user_controller_is_a_row_of_the_league_cli(tmp_path, monkeypatch):
     (("--row", "(4.19)=controller=lqr"), ("--row", "already")),
     (("--rows", "nosuchrow"), ("nosuchrow", "league.rows")),
     (("league.rows.bad=3",), ("league.rows.bad",)),
+    (("--rows", "MPC", "league.not_applicable.MPC.bogus=why"), ("league.not_applicable.MPC", "bogus")),
+    (("--rows", "MPC", "league.supply.tol=0"), ("league.supply.tol",)),
 ])
 def test_bad_league_input_is_one_line_and_writes_nothing(tmp_path, args, words):
     out = tmp_path / "league"
     one_line(in_process("pipeline.cli.league", "--out", str(out), *args), *words)
     assert not out.exists()
 
+
+
+def test_the_supply_column_is_a_bracket_of_runs_that_hold_and_fall():
+    """The least supply with the motor on Fig. 9 (the LQR's row): a run at v_min holds, one at v_fail
+    falls, v_fail < v_min <= the unlimited run's peak |Va|, and they lie within league.supply.tol."""
+    from pipeline.analysis.league import score_part
+
+    out = score_part("supply", ["controller=lqr"], LEAGUE)
+    lo, hi = out["v_fail_supply"], out["v_min_supply"]
+    assert 0 < lo < hi <= out["peak_Va"] + 1e-12 and hi - lo <= LEAGUE.supply.tol
+    base = [LEAGUE.effort_scenario, "controller=lqr", *LEAGUE.motor_overrides]
+    assert pipeline.run(*base, f"actuator.v_max={hi!r}").metrics["outcome"] == "ok"
+    assert pipeline.run(*base, f"actuator.v_max={lo!r}").metrics["outcome"] != "ok"
+    assert out["motor_outcome"] == "ok" and out["supply_v"] > hi   # the thesis LQR holds at the assumed 12 V
+
+
+def test_a_row_s_columns_that_do_not_apply_are_empty_and_say_why():
+    """MPC and swing-up + catch are rows: the parts of league.not_applicable are not measured (their
+    columns empty, the reason in not_applicable), the others are; the swing-up also on its own task from
+    hanging (caught at 3.1 s, as test_the_cart_is_swung_up_caught_... measures on the same run)."""
+    from pipeline.analysis.league import parts, scorecard
+
+    assert parts(LEAGUE, "MPC") == ["runs"]
+    assert parts(LEAGUE, "swing-up + catch") == ["runs", "supply", "delay", "hanging"]
+    league = compose(list(SMALL), config_name="league").league
+    card = scorecard(league, only=["swing-up + catch"]).iloc[0]
+    assert "roa_fraction" not in card and "mc_20" not in card
+    assert "fall angle" in card["not_applicable"] and "mc:" in card["not_applicable"]
+    assert card["hanging_caught_s"] == pytest.approx(3.1, abs=0.05) and card["hanging_upright_at_end"]
+    assert card["hanging_peak_x"] <= 0.4 and card["hanging_peak_F"] <= 6.0 + 1e-12
+    assert card["effort_outcome"] == "ok" and card["v_min_supply"] > 0
+
+
+def test_a_multirun_sweep_is_one_row_per_job_and_collects_again(tmp_path):
+    """``-m controller=lqr,io_lyapunov``: Hydra's sweep, one row per job labelled by its swept value, each
+    job's row in jobs/<n>/row.json; the scorecard is theirs, and --collect rebuilds the same CSV from the
+    job files alone. A job's number is a plain run's (Fig. 9's peak force)."""
+    out = tmp_path / "sweep"
+    proc = in_process("pipeline.cli.league", "-m", "--out", str(out), "controller=lqr,io_lyapunov", *SMALL)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    card = pd.read_csv(out / "scorecard.csv")
+    assert card["row"].tolist() == ["controller=lqr", "controller=io_lyapunov"]
+    assert sorted(p.parent.name for p in (out / "jobs").glob("*/row.json")) == ["0", "1"]
+    peak = pipeline.run(LEAGUE.effort_scenario, "controller=io_lyapunov").metrics["peak_abs_F"]
+    assert card.loc[1, "peak_F"] == pytest.approx(peak, rel=1e-5)
+    first = (out / "scorecard.csv").read_bytes()
+    one_line(in_process("pipeline.cli.league", "--collect", str(out)), "--out", "exists")   # nothing overwritten
+    for f in out.glob("scorecard.*"):
+        f.unlink()
+    assert in_process("pipeline.cli.league", "--collect", str(out)).returncode == 0
+    assert (out / "scorecard.csv").read_bytes() == first
+
+
+@pytest.mark.parametrize("args, words", [
+    (("-m", "controller=lqr"), ("-m", "no sweep")),
+    (("-m", "--rows", "MPC", "--", "controller=lqr,lqg"), ("-m", "--rows")),
+    (("-m", "controller=lqr,,=lqg"), ("-m",)),
+    (("--collect", "."), ("--collect", "no job rows")),
+])
+def test_bad_multirun_input_is_one_line_and_writes_nothing(tmp_path, args, words):
+    out = tmp_path / "sweep"
+    args = tuple(str(tmp_path) if a == "." else a for a in args)
+    one_line(in_process("pipeline.cli.league", "--out", str(out), *args), *words)
+    assert not out.exists()
 
 
 def test_an_earlier_scorecard_is_not_overwritten(tmp_path):
@@ -243,6 +344,45 @@ def test_mpc_bounds_the_force_where_the_dlqr_would_not(mpc):
     e = np.array([0.0, 0.0, 0.5, 0.0])                 # 29 deg: -K_dlqr e is far past u_max
     assert abs(float((mpc.K @ e)[0])) > 2 * mpc.u_max
     assert abs(mpc.first_input(e, 0.0)) == pytest.approx(mpc.u_max, abs=1e-9)
+
+
+def test_the_armature_voltage_rows_are_the_motor_s_steady_state():
+    """Va = a F + b x_dot ((3.31) at constant current, through the drive) against dc_motor.steady_state, the
+    closed form of (3.36) at rest under a voltage and a load torque: the same Va to 1e-12 relative
+    (measured 1.8e-16 at most); Ra 2 % off moves it by 3.6e-3 relative or more."""
+    from pipeline.model.controllers.mpc import armature_voltage
+    from pipeline.model.plants.dc_motor import steady_state
+
+    s = _setup("scenario=fig11_release_10deg", "controller=mpc", "actuator=dc_motor_lqr", "actuator.v_max=12.0")
+    p = s.actuator.motor.params
+    n = p.drive_ratio
+    a, b = armature_voltage(p.Ra, p.Kt, p.Kg, n)
+    a2, b2 = armature_voltage(1.02 * p.Ra, p.Kt, p.Kg, n)
+    for va, load in ((12.0, 0.0), (12.0, 2e-3), (-5.0, -1e-3)):
+        omega, ia = steady_state(p, va, load)
+        force, speed = n * p.Kt * ia, omega / n
+        assert abs(a * force + b * speed - va) < 1e-12 * abs(va)
+        if load:
+            assert abs(a2 * force + b2 * speed - va) > 1e-3 * abs(va)
+    assert s.controller.voltage[3] == 12.0   # the supply of the motor it drives (actuator.v_max)
+
+
+def test_mpc_bounds_the_armature_voltage_the_force_asks_for():
+    """With the supply at 3 V the first input keeps |a u0 + b x_dot0| <= 3 V (OSQP's eps 1e-10: measured
+    1.04e-10 V over; bar 1e-6 V) where the force bound alone would ask for more (a moving cart: the back-EMF),
+    and the bound binds: the input lies on it."""
+    c = _setup("scenario=fig11_release_10deg", "controller=mpc", "actuator=dc_motor_lqr", "actuator.v_max=3.0").controller
+    free = _setup("scenario=fig11_release_10deg", "controller=mpc", "actuator=dc_motor_lqr").controller
+    assert free.voltage is None
+    a, b, iv, va = c.voltage
+    bound = 0
+    for e in (np.array([0.0, 0.3, 0.2, 0.0]), np.array([0.0, -0.2, -0.1, 0.5]), np.array([0.1, 0.0, 0.05, 0.0])):
+        u, u_free = c.first_input(e, 0.0), free.first_input(e, 0.0)
+        assert abs(a * u + b * e[iv]) <= va + 1e-6
+        if abs(a * u_free + b * e[iv]) > va + 1e-3:
+            bound += 1
+            assert abs(a * u + b * e[iv]) == pytest.approx(va, abs=1e-6)
+    assert bound >= 2 and c.failed == 0
 
 
 def test_mpc_keeps_force_and_track_on_fig_9():

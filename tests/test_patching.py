@@ -48,12 +48,9 @@ def test_a_missing_internal_runs_the_block_with_nothing_replaced(library, where)
 #: changes one fails here: read the new source, check the replacement still does what it says, and
 #: record the new digest (or replace the internal with a public way and drop its line).
 INTERNALS = {
-    ("hydra._internal.hydra", "Hydra.get_mode"): "43522c0954f208c7",
-    ("hydra._internal.hydra", "Hydra.compose_config"): "e21337d49fb95309",
-    ("hydra._internal.config_loader_impl", "ConfigLoaderImpl.load_sweep_config"): "f0f08ddc55823f72",
-    ("hydra._internal.config_repository", "ConfigRepository.load_config"): "f89f498120b5f750",
     ("hydra._internal.utils", "get_args_parser"): "04b75c232e40bb4e",  # called, not replaced
-    ("hydra_plugins.hydra_joblib_launcher._core", "launch"): "43f0e15cc79fcba3",  # the caller of its Parallel
+    # replaced by the test suite only (tests/conftest.py: _conf_files_read_once), not by the package
+    ("hydra._internal.config_repository", "ConfigRepository.load_config"): "f89f498120b5f750",
     ("numba.np.linalg", "ensure_blas"): "ec3c83c81a9d3c53",
     ("numba.core.caching", "Cache.load_overload"): "ac6e3d6ab0ac1e8e",
     ("numba.core.caching", "IndexDataCacheFile._load_index"): "27048a88ba1d8308",
@@ -62,7 +59,7 @@ INTERNALS = {
 
 def _source_digest(module: str, name: str) -> str:
     """The digest of ``name``'s definition as the library's file holds it (read from the file, so a
-    replacement in force in this process, e.g. the suite's config-read memo, does not count)."""
+    replacement in force in this process does not count)."""
     import ast
     import hashlib
     import importlib.util
@@ -94,5 +91,10 @@ def test_the_internals_listed_are_the_ones_replaced():
             # the owner a class of the module, or a submodule (numba.np's linalg: its function ensure_blas)
             found.add((module, f"{owner}.{name}") if owner[0].isupper() else (f"{module}.{owner}", name))
     assert found <= set(INTERNALS), sorted(found - set(INTERNALS))
+    # Hydra, its launchers and argparse only through their public ways (docs/architecture.md)
+    assert found and not [m for m, _ in found if m.split(".")[0] in ("hydra", "hydra_plugins", "argparse")], found
+    assert not [p for p in pkg.rglob("*.py") if "ArgumentParser.error =" in p.read_text()]
+    imported = {m for p in pkg.rglob("*.py") for m in re.findall(r"from (hydra\w*\._internal[\w.]*) import", p.read_text())}
+    assert imported <= {m for m, _ in INTERNALS}, imported  # an internal called is listed (and pinned) too
     doc = (pkg.parent / "docs" / "architecture.md").read_text()
     assert all(name.split(".")[-1] in doc for _, name in INTERNALS), "docs/architecture.md lists every internal"

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import os
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ from pipeline.model.plants.cart_pendulum import PRINTED_A, PRINTED_B, CartPendul
 from pipeline.report import registry as reg
 from pipeline.report import report as rp
 from pipeline.report.tables import implied_parameters
-from pipeline.setup.config import compose, to_plain
+from pipeline.setup.config import compose, searchpath_override, to_plain
 from pipeline.store.compose import compose_run
 from pipeline.store.pool import Runner
 from pipeline.store.runs import Run, scenario_run
@@ -21,14 +22,38 @@ from pipeline.store.runs import Run, scenario_run
 SHORT = ("sim.t_end=1",)
 
 
-@pytest.mark.parametrize("overrides", [
-    ["scenario=fig09_step_reference", "controller.c1=85"],
-    ["scenario=fig06_lqr_linear_theta5", "signals.input.kind=step", "signals.input.amplitude=1"],
-    ["scenario=fig11_release_10deg", "plant=cart_pendulum_table1", "plant.initial_state.theta=${deg:1}"],
-    ["controller=lqr", "controller.Q=[10,1,10,1]"],
+def test_compose_run_without_a_run_store_writes_nothing(monkeypatch, tmp_path):
+    # pendulum-repro identify and league compose through it and keep no run store
+    from pipeline.store import compose as memo
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setitem(memo._COMPOSE, "dir", None)
+    monkeypatch.setattr(memo._PLAIN, "table", None)
+    memo._group_config.cache_clear()
+    memo.resolved_config(["scenario=fig04_impulse", "sim.t_end=1"], config_name="roa")
+    memo.flush_configs()
+    memo._group_config.cache_clear()
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("config_name, overrides", [
+    ("config", ["scenario=fig09_step_reference", "controller.c1=85"]),
+    ("config", ["scenario=fig06_lqr_linear_theta5", "signals.input.kind=step", "signals.input.amplitude=1"]),
+    ("config", ["scenario=fig11_release_10deg", "plant=cart_pendulum_table1", "plant.initial_state.theta=${deg:1}"]),
+    ("config", ["controller=lqr", "controller.Q=[10,1,10,1]"]),
+    ("config", ["scenario=fig05_release_5deg", "+sensors.resolution.x=1e-4", "~sensors.velocity_filter"]),
+    ("roa", ["plant=two_wheel", "actuator=pwm_driver", "controller=servo_lqr", "roa/grid=two_wheel_psi",
+             "roa.dt=0.002", "roa.line.step=${deg:0.5}", "+roa.note=x", "~roa.verify"]),
+    ("roa", ["scenario=fig11_release_10deg", "controller=sliding_mode", "actuator.force_limit=20.0"]),
+    ("robustness", ["scenario=fig09_step_reference", "robustness.n=30", "robustness.fraction=0.1",
+                    "+sensors.resolution.theta=0.0015", "~robustness.progress"]),
+    # a user's config folder on the search path: Hydra composes it all (examples/custom_controller)
+    ("config", [searchpath_override(Path(__file__).parents[1] / "examples" / "custom_controller" / "conf"),
+                "controller=pole_placement", "plant.params.m=0.2"]),
 ])
-def test_compose_run_equals_hydra_compose(overrides):
-    assert to_plain(compose_run(overrides)) == to_plain(compose(overrides))
+def test_compose_run_equals_hydra_compose(config_name, overrides):
+    assert (to_plain(compose_run(overrides, config_name=config_name))
+            == to_plain(compose(overrides, config_name=config_name)))
 
 
 #: one composition per plant, actuator and config name the report composes
@@ -49,36 +74,17 @@ def _error(overrides):
     return type(info.value), str(info.value)
 
 
-def test_a_composition_session_composes_what_hydra_composes(conf_files_read_by_hydra):
-    from hydra._internal.config_repository import ConfigRepository
-
+def test_a_composition_session_composes_what_hydra_composes():
+    # one Hydra initialisation for the block (the report's), the same compositions and errors as without
     from pipeline.setup.config import composition_session
 
-    hydra_load = ConfigRepository.load_config
     alone = _composed(SESSION_CASES)
     bad = ["scenario=no_such_scenario"]
     error = _error(bad)
     with composition_session():
-        assert ConfigRepository.load_config is not hydra_load  # the files are read once
-        first, again = _composed(SESSION_CASES), _composed(SESSION_CASES[::-1])[::-1]  # the second from memory
+        first, again = _composed(SESSION_CASES), _composed(SESSION_CASES[::-1])[::-1]
         assert _error(bad) == error
     assert first == again == alone
-    assert ConfigRepository.load_config is hydra_load
-
-
-def test_a_composition_session_without_hydras_internal_composes_as_hydra_does(monkeypatch, conf_files_read_by_hydra):
-    import sys
-
-    from hydra._internal.config_repository import ConfigRepository
-
-    from pipeline.setup.config import composition_session
-
-    alone = _composed(SESSION_CASES[:2])
-    hydra_load = ConfigRepository.load_config
-    monkeypatch.setitem(sys.modules, "hydra._internal.config_repository", None)  # as if Hydra moved it
-    with composition_session():
-        assert ConfigRepository.load_config is hydra_load
-        assert _composed(SESSION_CASES[:2]) == alone
 
 
 @pytest.mark.parametrize("overrides", [["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"],
@@ -94,12 +100,14 @@ def test_yaml_of_is_omegaconfs_yaml(overrides):
 
 @pytest.mark.parametrize("bad", [["scenario=fig09_step_reference", "controller.nokey=1"],
                                  ["scenario=fig06_lqr_linear_theta5", "+signals.input.amplitude=1"],
-                                 ["scenario=no_such_scenario"]])
-def test_compose_run_rejects_what_hydra_rejects(bad):
+                                 ["scenario=no_such_scenario"], ["~sensors.no_such_key"],
+                                 ["~sensors.velocity=False"]])
+@pytest.mark.parametrize("config_name", ["config", "roa"])
+def test_compose_run_rejects_what_hydra_rejects(bad, config_name):
     with pytest.raises(Exception) as ours:
-        compose_run(bad)
+        compose_run(bad, config_name=config_name)
     with pytest.raises(Exception) as hydras:
-        compose(bad)
+        compose(bad, config_name=config_name)
     assert type(ours.value) is type(hydras.value)
 
 
@@ -124,6 +132,32 @@ def test_a_worker_builds_the_compiled_engine_whose_lock_is_free(monkeypatch, tmp
     assert done == ["batch", "single"]
     pool._compiled_once(("single", "batch"))  # once per worker
     assert done == ["batch", "single"]
+
+
+def test_a_warm_up_that_succeeded_for_the_cache_directory_is_not_run_again(tmp_path):
+    import shutil
+
+    from pipeline.setup.warmup import built_once
+
+    done = []
+
+    def fails():
+        done.append("fails")
+        raise RuntimeError("no kernel")
+
+    warmups = {"single": lambda: done.append("single"), "batch": lambda: done.append("batch"), "fails": fails}
+    cache = tmp_path / "numba"
+    built_once(["single", "batch"], "t-", warmups, cache)
+    assert sorted(done) == ["batch", "single"]
+    built_once(["single", "batch"], "u-", warmups, cache)  # another process's, later: nothing to build
+    assert sorted(done) == ["batch", "single"]
+    for _ in range(2):  # a failed warm-up leaves no marker: tried again
+        with pytest.raises(RuntimeError, match="no kernel"):
+            built_once(["fails"], "t-", warmups, cache)
+    assert done.count("fails") == 2
+    shutil.rmtree(cache)  # the cache deleted: built again
+    built_once(["single"], "t-", warmups, cache)
+    assert done.count("single") == 2
 
 
 def test_a_worker_loads_the_batch_kernel_only_for_a_task(monkeypatch, tmp_path):

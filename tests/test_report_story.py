@@ -169,3 +169,13 @@ def test_the_regions_sentence_reads_the_bounded_rows(tmp_path):
     sentence = next(s for s in said if s.startswith("Bounded as a real cart is"))
     assert "±72°" in sentence and "±20°" in sentence and "±4°" in sentence
     assert "|F| ≤ 6.04 N" in sentence and "assumed 12 V" in sentence
+
+
+def test_rows_of_one_verdict_rule_share_one_footnote_and_name_their_own_claims(tmp_path):
+    from pipeline.report import headline
+
+    res = headline.Results([{"id": "C1", "verdict": "reproduced"}, {"id": "C2", "verdict": "partly"},
+                            {"id": "C3", "verdict": "reproduced"}], {}, tmp_path)
+    a = headline.verdict(res, {"rule": "claims", "claims": ["C1", "C2"]})
+    b = headline.verdict(res, {"rule": "claims", "claims": ["C3"]})
+    assert a == ("partly", headline.RULES["claims"], "C1, C2") and b == ("reproduced", headline.RULES["claims"], "C3")

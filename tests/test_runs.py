@@ -18,7 +18,7 @@ import pytest
 from pipeline.analysis.sweep import collect
 from pipeline.cli.common import MARKER, STAGING, run_stamp
 from pipeline.core.io import write_atomic
-from tests.conftest import in_process, one_line
+from tests.conftest import in_process, one_line, terminal_sigint
 
 ROOT = Path(__file__).resolve().parent.parent
 # (4.19), no LQR design: a run process that does not import python-control (CONCURRENT of them below)
@@ -167,12 +167,6 @@ def _wait_for_staging(out: Path, proc, timeout=200.0):
     raise AssertionError("the run never started")
 
 
-def _default_sigint():
-    """The run gets Ctrl-C as a terminal delivers it, even when pytest itself was started with
-    SIGINT ignored (a background job of a shell), which the child would otherwise inherit."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT], ids=lambda s: s.name)
 def test_a_killed_run_leaves_no_partial_file_set(tmp_path, sig):
     out = tmp_path / "killed"
@@ -180,7 +174,7 @@ def test_a_killed_run_leaves_no_partial_file_set(tmp_path, sig):
                              # scipy: the interpreter runs between pieces, so the signal lands mid-run; the compiled
                              # engine finishes a 600 s run in seconds and handles a signal only when it returns
                              "sim.t_end=600", "sim.engine=scipy", f"hydra.run.dir={out}"], cwd=ROOT, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=_default_sigint)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=terminal_sigint)
     try:
         _wait_for_staging(out, proc)
         time.sleep(0.5)

@@ -1,4 +1,4 @@
-"""A run imports what it needs when it needs it, and Hydra composes its config once."""
+"""A run imports what it needs when it needs it, and Hydra composes its config its own way."""
 from __future__ import annotations
 
 import json
@@ -7,10 +7,6 @@ import sys
 from pathlib import Path
 
 import pytest
-import yaml
-
-from pipeline.cli.common import composes_once
-from pipeline.setup.config import CONF_DIR
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -75,33 +71,16 @@ def test_a_run_without_lqr_design_does_not_import_control_or_matplotlib(counted_
     assert "design True True" in lines  # a design imports it on use, and works
 
 
-@pytest.mark.parametrize("extra, n", [([], 1), (["hydra.mode=MULTIRUN"], 2)])
-def test_a_plain_cli_run_composes_its_config_once(extra, n, counted_runs):
+@pytest.mark.parametrize("extra", [[], ["hydra.mode=MULTIRUN"]])
+def test_a_cli_run_composes_its_config_as_hydra_does(extra, counted_runs):
+    # Hydra's own two compositions (its mode probe, then the run or the multirun's root), nothing of it
+    # replaced (docs/architecture.md, "Library internals"); the multirun's job is composed by Hydra's
+    # sweep loader, not counted here
     label = next(k for k, v in RUNS.items() if v == extra)
     outs, done = counted_runs
     out = outs[label]
     assert done.returncode == 0, done.stderr[-2000:]
     lines = done.stdout.strip().splitlines()
-    assert f"{label} compositions {n} 0" in lines  # Hydra's own path when the mode is set on the command line
+    assert f"{label} compositions 2 0" in lines
     assert f"{label} loaded none" in lines  # the whole process, Hydra included
     assert (out / "run.json" if not extra else out / "0" / "run.json").is_file()
-
-
-def test_composes_once_only_for_plain_overrides():
-    assert composes_once([]) and composes_once(["scenario=fig09_step_reference", "+signals.noise.x={power:1}"])
-    for argv in (["-m", "controller.c1=1,2"], ["--cfg", "job"], ["--config-dir", "x"], ["hydra.mode=MULTIRUN"],
-                 ["++hydra.mode=RUN"], ["--help"]):
-        assert not composes_once(argv), argv
-
-
-def _sets_hydra_mode(node) -> bool:
-    return isinstance(node, dict) and isinstance(node.get("hydra"), dict) and "mode" in node["hydra"]
-
-
-def test_no_config_sets_hydra_mode():
-    # what lets a plain run skip Hydra's mode probe (pipeline.cli.common.composes_once)
-    files = sorted(CONF_DIR.rglob("*.yaml"))
-    assert len(files) > 30
-    for path in files:
-        data = yaml.safe_load(path.read_text()) or {}
-        assert not _sets_hydra_mode(data), path

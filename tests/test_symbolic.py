@@ -93,8 +93,10 @@ def test_the_derived_mass_matrix_is_the_documents():
 
 
 def test_the_report_table():
+    from types import SimpleNamespace
+
     from pipeline.report.symbolic import _table
 
-    t = _table(None)
+    t = _table(SimpleNamespace(memo=lambda kind, payload, compute: compute()))  # a context that computes in place
     assert list(t["states"]) == [SET["states"]] * 3
     assert t["within bound"].all()

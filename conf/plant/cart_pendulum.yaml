@@ -15,6 +15,9 @@ params:
   Beq: 5.4                  # cart viscous damping, N s/m
   Bp: 0.0024                # pivot viscous damping, N m s/rad
   g: 9.81                   # m/s^2
+# Coulomb friction with stick-slip (docs/hardware.md), next to Beq and Bp: off. Each element: null (off), a
+# level (kinetic = static), or {kinetic, static} (static >= kinetic): the cart's in N, the pivot's in N m.
+coulomb: {cart: null, pivot: null}
 # Robustness studies: the *simulated* plant's params scaled by factors uniform in
 # [1 - fraction, 1 + fraction] (numpy seed `seed`); the controller keeps the nominal model.
 perturbation: {fraction: 0.0, seed: 0, params: [M, m, l, J, Beq, Bp]}

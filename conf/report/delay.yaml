@@ -7,3 +7,6 @@ steps_per_delay: 50    # RK4 steps per delay (about 2 ms at the margin; 100 and 
 bracket: [0.01, 0.5]   # s
 tol: 1.0e-4            # s
 max_relative_difference: 0.05   # the simulated critical delay within 5 % of PM / omega_c
+# the same loop simulated by the project's engine with delay.seconds (pipeline.analysis.delay.engine_critical_delay):
+# the printed (4.1) plant under the LQR designed on it, Fig. 6's start; its output held on delay.hold (conf/delay)
+engine_scenario: fig06_lqr_linear_theta5

@@ -6,6 +6,8 @@ batch_engine: compiled  # many runs at once (ROA, robustness, pipeline.sim.batch
                         # numba RK4, runs in parallel threads (pipeline/sim/compiled_batch.py); numpy: arrays
                         # over runs. A loop without a compiled batch form runs on numpy (docs/engines.md)
 t_end: 20.0          # s
+batch_dt_max: 0.005  # s: the batch engines' RK4 step (roa.dt, robustness.dt) and, where those are null,
+                     # the ceiling of the step fitted to the signals (pipeline.sim.batch.auto_dt)
 dt_out: 0.01         # trajectory sample period, s (<= t_end; the run's end is always a row)
 method: auto         # scipy engine: RK45; LSODA when the actuator is stiff (the DC motor); or any solve_ivp
                      # method (the compiled engine runs auto and RK45 as Dormand-Prince 5(4); a method
@@ -26,6 +28,8 @@ limits:
                      # a sampled controller's periods (each costs a solver start, ~0.1-1 ms)
   steps: 1.0e7       # solver steps at least: t_end / max_step (each ~20-100 us); a batch's fixed
                      # steps per run: t_end / roa.dt or robustness.dt
+  switches: 1.0e5    # Coulomb friction's stick-slip switches in one run (plant.coulomb): past it the run ends
+                     # 'solver_failed' (the friction chatters); also the size of the engines' switch log
   runs: 1.0e7        # runs of one batch: ROA grid starts (the whole grid, also when sharded: each
                      # job builds every start, then takes its slice) and line starts, Monte Carlo
                      # samples (each a row in memory and in roa.csv / runs.csv)

@@ -67,3 +67,61 @@ def critical_delay(A, B, K, s: Mapping) -> float:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if decays(A, B, K, mid, s) else (lo, mid)
     return 0.5 * (lo + hi)
+
+
+def grows(trajectory, states, window: float) -> bool:
+    """The rule of :func:`decays` on a run's trajectory: the largest |state| (over ``states``) of the
+    last ``window`` seconds is not below that of the window before."""
+    t = np.asarray(trajectory["t"], float)
+    size = np.max(np.abs(np.column_stack([np.asarray(trajectory[k], float) for k in states])), axis=1)
+    last, before = size[t > t[-1] - window], size[(t > t[-1] - 2 * window) & (t <= t[-1] - window)]
+    return not bool(last.max() < before.max())
+
+
+def largest_delay(setup, survives, bracket, tol: float, hold: float) -> dict:
+    """The largest ``delay.seconds`` in ``bracket`` with which the run of ``setup`` (its output held on
+    the grid ``hold``) ``survives(result)``, bisected to ``tol`` (assuming one threshold):
+    ``{'tau', 'runs', 'engine', 'bound'}``, ``bound`` ``'lower'`` when even ``bracket[1]`` is survived
+    (``tau`` is then that end), ``'none'`` when ``bracket[0]`` is not (``tau`` NaN), else ``''``."""
+    from dataclasses import replace
+
+    from pipeline.model.delay import from_config
+    from pipeline.sim.simulate import simulate
+
+    engines: set[str] = set()
+    count = [0]
+
+    def ok(tau: float) -> bool:
+        result = simulate(replace(setup, delay=from_config({"seconds": tau, "hold": hold}, setup.controller.sample_time)))
+        count[0] += 1
+        engines.add(result.engine)
+        return bool(survives(result))
+
+    lo, hi = (float(v) for v in bracket)
+    out = {"runs": 0, "engine": ""}
+    if not ok(lo):
+        out.update(tau=math.nan, bound="none")
+    elif ok(hi):
+        out.update(tau=hi, bound="lower")
+    else:
+        while hi - lo > tol:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+        out.update(tau=0.5 * (lo + hi), bound="")
+    out.update(runs=count[0], engine="+".join(sorted(engines)))
+    return out
+
+
+def engine_critical_delay(setup, s: Mapping, hold: float) -> dict:
+    """The critical delay of the closed loop ``setup`` (a :class:`~pipeline.sim.loop.Setup`, its
+    controller continuous) simulated by the project's engine with ``delay.seconds`` (the output held
+    on the grid ``hold``), over ``s['t_end']``: :func:`largest_delay` in ``s['bracket']`` to ``s['tol']`` on
+    the rule of :func:`decays`, a run that falls or fails counting as not decaying.
+    ``{'tau', 'runs', 'engine'}``."""
+    from dataclasses import replace
+
+    out = largest_delay(replace(setup, t_end=float(s["t_end"])), lambda r: r.outcome == "ok" and not grows(
+        r.columns, setup.plant.state_names, s["window"]), s["bracket"], s["tol"], hold)
+    if out["bound"]:
+        raise ValueError(f"the engine's critical delay is not inside the bracket {list(s['bracket'])} s")
+    return out

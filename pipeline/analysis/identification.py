@@ -24,8 +24,8 @@ import pandas as pd
 from scipy.optimize import least_squares
 
 from pipeline.core.validation import ConfigError
-from pipeline.setup.config import compose
 from pipeline.setup.scenario import run
+from pipeline.store.compose import compose_run
 
 COLUMNS = ("t", "x", "theta")
 
@@ -72,18 +72,48 @@ def _solver(settings: Mapping, overrides: Sequence[str]) -> list[str]:
             f"sim.rtol={float(settings['rtol'])!r}", f"sim.atol={float(settings['atol'])!r}"]
 
 
-def _start_state(logp_and_x0, names) -> list[str]:
+#: a fitted name ``coulomb.<element>``: that element's Coulomb friction (its kinetic level, the static one
+#: kept in the same ratio to it), pipeline.model.friction; any other name is a ``plant.params`` key
+COULOMB = "coulomb."
+
+
+def _overrides(values: Mapping[str, float], ratios: Mapping[str, float]) -> list[str]:
+    """``plant.params.<k>=<v>``, or for ``coulomb.<element>`` its levels ``{kinetic: v, static: v * ratio}``."""
+    out = []
+    for k, v in values.items():
+        if k.startswith(COULOMB):
+            out.append(f"plant.{k}={{kinetic: {float(v)!r}, static: {float(v) * ratios.get(k, 1.0)!r}}}")
+        else:
+            out.append(f"plant.params.{k}={float(v)!r}")
+    return out
+
+
+def _start_state(logp_and_x0, names, ratios) -> list[str]:
     """The overrides of one evaluation: the parameters (log) and the fitted start ``x0, theta0``."""
     p, (x0, th0) = logp_and_x0[:len(names)], logp_and_x0[len(names):]
-    return ([f"plant.params.{k}={float(math.exp(v))!r}" for k, v in zip(names, p)]
+    return (_overrides({k: math.exp(v) for k, v in zip(names, p)}, ratios)
             + [f"plant.initial_state.x={float(x0)!r}", f"plant.initial_state.theta={float(th0)!r}"])
+
+
+def _coulomb_terms(cfg) -> dict[str, tuple[float, float]]:
+    """The Coulomb friction switched on in ``cfg`` (``plant.coulomb``): ``coulomb.<element>`` -> its
+    ``(kinetic, static / kinetic)``."""
+    from pipeline.model.friction import ELEMENTS, _element
+
+    spec = (cfg["plant"].get("coulomb") or {})
+    out = {}
+    for e in ELEMENTS:
+        kinetic, static = _element(f"plant.coulomb.{e}", spec.get(e))
+        if kinetic > 0:
+            out[f"{COULOMB}{e}"] = (kinetic, static / kinetic)
+    return out
 
 
 def simulated_experiment(settings: Mapping, truth: Mapping[str, float], noise: Mapping[str, float],
                          seed: int, overrides: Sequence[str] = ()) -> pd.DataFrame:
     """``t, x, theta`` of the configured experiment run with the parameters ``truth``, Gaussian noise of
     standard deviation ``noise[channel]`` added (numpy seed ``seed``): a measurement to identify from."""
-    cfg = compose(_solver(settings, overrides) + [f"plant.params.{k}={float(v)!r}" for k, v in truth.items()])
+    cfg = compose_run(_solver(settings, overrides) + _overrides(truth, {}))
     data = run(cfg)[0].trajectory[list(COLUMNS)].copy()
     rng = np.random.default_rng(seed)
     for c in ("x", "theta"):
@@ -92,11 +122,19 @@ def simulated_experiment(settings: Mapping, truth: Mapping[str, float], noise: M
 
 
 def identify(data: pd.DataFrame, settings: Mapping, overrides: Sequence[str] = ()) -> dict:
-    """Fit ``settings['params']`` to ``data``; the result that ``identified.json`` holds."""
+    """Fit ``settings['params']`` to ``data``, and the Coulomb friction where the overrides switch it on
+    (``coulomb.cart``, ``coulomb.pivot``: the level the overrides give is the fit's start); the result
+    that ``identified.json`` holds."""
     names = list(settings["params"])
     base = _experiment(settings, data, overrides)
-    start_cfg = compose(base)
-    start = np.array([float(start_cfg["plant"]["params"][k]) for k in names])
+    start_cfg = compose_run(base)
+    coulomb = _coulomb_terms(start_cfg)
+    names += [k for k in coulomb if k not in names]
+    ratios = {k: r for k, (_, r) in coulomb.items()}
+    for k in names:
+        if k.startswith(COULOMB) and k not in coulomb:
+            raise ConfigError(f"identify.params: {k} is fitted only where it is switched on (plant.{k}=<a start>)")
+    start = np.array([coulomb[k][0] if k in coulomb else float(start_cfg["plant"]["params"][k]) for k in names])
     for k, v in zip(names, start):
         if not v > 0:
             raise ConfigError(f"plant.params.{k}={v:g}: the fit starts from it in log space and needs it > 0")
@@ -105,7 +143,7 @@ def identify(data: pd.DataFrame, settings: Mapping, overrides: Sequence[str] = (
     n = len(data)
 
     def simulate(z):
-        cfg = compose(base + _start_state(z, names))
+        cfg = compose_run(base + _start_state(z, names, ratios))
         res = run(cfg)[0]
         cols = res.trajectory
         if len(cols) != n:
@@ -142,7 +180,8 @@ def identify(data: pd.DataFrame, settings: Mapping, overrides: Sequence[str] = (
            "residual_rms": {"x": float(np.sqrt(np.mean((cols["x"] - data["x"]) ** 2))),
                             "theta": float(np.sqrt(np.mean((cols["theta"] - data["theta"]) ** 2)))},
            "correlation": {a: {b: float(corr[i, j]) for j, b in enumerate(names)} for i, a in enumerate(names)},
-           "overrides": list(overrides), "settings": dict(settings)}
+           "overrides": list(overrides), "settings": dict(settings),
+           "coulomb_static_to_kinetic": ratios}
     for i, k in enumerate(names):
         se = float(best[i] * sd_log[i])
         out["params"][k] = ({"value": float(best[i]), "standard_error": se,

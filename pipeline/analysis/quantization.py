@@ -26,20 +26,20 @@ def limit_cycle(t, x, theta, t_from: float) -> dict:
 def cycles(settings: dict) -> list[dict]:
     """The limit cycle of each controller and encoder scale of ``settings`` (conf/report/quantization.yaml):
     one row per case, the steps those of ``sensors=ip02`` times the scale."""
-    from pipeline.setup.config import compose
     from pipeline.setup.scenario import build_setup
     from pipeline.sim.simulate import simulate
+    from pipeline.store.compose import compose_run
 
     base = [f"scenario={settings['scenario']}", f"plant.initial_state.theta={settings['theta0']!r}",
             f"sim.t_end={settings['t_end']!r}"]
     rows = []
     for controller in settings["controllers"]:
-        ip02 = build_setup(compose([*base, f"controller={controller}", "sensors=ip02"])).setup
+        ip02 = build_setup(compose_run([*base, f"controller={controller}", "sensors=ip02"])).setup
         names = ip02.plant.state_names
         for k in settings["scales"]:
             steps = {names[i]: d * k for i, d in enumerate(ip02.resolution) if d > 0}
-            setup = build_setup(compose([*base, f"controller={controller}",
-                                         *(f"+sensors.resolution.{n}={d!r}" for n, d in steps.items())])).setup
+            setup = build_setup(compose_run([*base, f"controller={controller}",
+                                             *(f"+sensors.resolution.{n}={d!r}" for n, d in steps.items())])).setup
             res = simulate(setup)
             tr = res.trajectory
             lc = limit_cycle(tr["t"], tr["x"], tr["theta"], settings["t_from"])

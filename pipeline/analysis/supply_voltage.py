@@ -28,6 +28,8 @@ writes ``outputs/supply_voltage/min_supply_voltage.csv`` and ``.json``; extra
 """
 from __future__ import annotations
 
+import copy
+import functools
 from concurrent.futures import ProcessPoolExecutor
 
 import pandas as pd
@@ -50,10 +52,22 @@ def overrides_for(scenario: str, actuator: str, overrides=(), v_max: float | Non
     return ov
 
 
-def _run(scenario: str, actuator: str, overrides: tuple[str, ...], v_max: float | None) -> dict:
+@functools.lru_cache(maxsize=16)
+def _base(scenario: str, actuator: str, overrides: tuple[str, ...]):
+    """The row's config without a supply, composed once per process: a row's runs differ only in
+    ``actuator.v_max``, which :func:`_run` sets on a copy, as the override would."""
     # sim=5 is one ConfigError naming it, +t_end=5 is refused, as by pipeline.run (it was ignored)
-    cfg = composed(overrides_for(scenario, actuator, overrides, v_max))
+    cfg = composed(overrides_for(scenario, actuator, overrides))
     check_overrides_read(cfg, overrides)  # an override the runs would not read is refused, as by pipeline.run
+    return cfg
+
+
+def _run(scenario: str, actuator: str, overrides: tuple[str, ...], v_max: float | None) -> dict:
+    cfg = copy.deepcopy(_base(scenario, actuator, tuple(overrides)))
+    if v_max is not None and "v_max" in cfg.actuator:
+        cfg.actuator.v_max = v_max
+    elif v_max is not None:  # an actuator without a supply: the override's own one-line refusal
+        cfg = composed(overrides_for(scenario, actuator, overrides, v_max))
     _, metrics, built = run(cfg)
     return {**metrics, "figure": built.cfg["scenario"].get("figure"),
             "actuator_info": built.setup.actuator.describe()}

@@ -48,7 +48,7 @@ from pipeline.core.io import writable_dir, write_atomic, write_json
 from pipeline.core.validation import ConfigError, integer, n_jobs
 from pipeline.setup.config import CHECKOUT, compose
 from pipeline.setup.scenario import build_setup
-from pipeline.sim.batch import DT, Runs, simulate_batch, simulate_each
+from pipeline.sim.batch import Runs, auto_dt, simulate_batch, simulate_each
 from pipeline.sim.simulate import ClosedLoop, simulate
 
 #: where the timed commands run: the checkout, or (an installed wheel) the current folder
@@ -148,7 +148,7 @@ def single_run(scenario: str = "fig09_step_reference", repeat: int = 5) -> dict:
     }
 
 
-def batch_grid(controller: str = "io_lyapunov", n_jobs: int = 2, dt: float = DT, verify: str = "0",
+def batch_grid(controller: str = "io_lyapunov", n_jobs: int = 2, dt: float | None = None, verify: str = "0",
                numpy_runs: int = 1000, repeat: int = 2) -> dict:
     """The ROA grid by the default batch engine, and by the compiled reference kernel
     (:mod:`pipeline.sim.batch_reference`) in the same process, alternately, best of ``repeat``:
@@ -162,6 +162,8 @@ def batch_grid(controller: str = "io_lyapunov", n_jobs: int = 2, dt: float = DT,
     s = build_setup(cfg).setup
     axes = grid_axes(cfg.roa.grid, s.plant)
     runs = Runs(grid_starts(axes, s.plant, s.x0))
+    dt = cfg.roa.dt if dt is None else dt  # conf/roa.yaml's step, as `pendulum-repro roa` takes it
+    dt = auto_dt(s) if dt is None else dt
     t0 = time.perf_counter()
     simulate_batch(s, runs.subset(np.arange(4)), dt, n_jobs=n_jobs)  # loads (or compiles) the kernel
     first_s = time.perf_counter() - t0
@@ -222,12 +224,12 @@ cfg = compose([f"controller={sys.argv[1]}"], config_name="roa")
 s = build_setup(cfg).setup
 runs = Runs(grid_starts(grid_axes(cfg.roa.grid, s.plant), s.plant, s.x0))
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-simulate_batch(s, runs, float(sys.argv[2]), n_jobs=1)
+simulate_batch(s, runs, None if sys.argv[2] == 'None' else float(sys.argv[2]), n_jobs=1)
 print(json.dumps([before, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, len(runs)]))
 """
 
 
-def grid_peak_memory(controller: str = "io_lyapunov", dt: float = DT) -> dict:
+def grid_peak_memory(controller: str = "io_lyapunov", dt: float | None = None) -> dict:
     """Peak resident memory (``ru_maxrss``) of a fresh process that simulates the whole ROA grid
     on one core (``n_jobs=1``, as a job of one shard would), and of the same process just before
     the grid (interpreter, imports, set-up), in MiB."""
@@ -402,7 +404,7 @@ REPORTED = (
     ("roa_grid_engine", "which batch engine that was", ""),
     ("roa_reference_seconds", "the same grid, the compiled fixed-step reference (hand-specialised RK4 kernel, "
      "same threads)", "s"),
-    ("roa_batch_over_reference", "batch engine wall / reference wall (target: <= 1.5)", "×"),
+    ("roa_batch_over_reference", "batch engine wall / reference wall (issue 24: <= 1.3)", "×"),
     ("roa_batch_over_reference_cpu", "the same ratio in CPU time", "×"),
     ("roa_grid_first_call_seconds", "first batch call in the process (kernel cache load)", "s"),
     ("roa_seconds_per_run_step_us", "batch engine, wall µs per run-step (whole grid)", "µs"),
@@ -532,6 +534,8 @@ def _finish(a, result: dict, t0: float) -> int:
     write_json(a.out, result)
     if CHECKOUT is None and not a.no_doc:  # an installed wheel: its docs/ is package data, never rewritten
         print("bench: not in the project's checkout, so docs/performance.md is left as it is", flush=True)
+        a.no_doc = True
+    if a.report_only:  # the dated block is make bench's whole table: a report-only run would replace it with its two rows
         a.no_doc = True
     if not a.no_doc:
         write_performance_doc(result)

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import contextlib
 import datetime
-import functools
 import json
 import os
 import re
@@ -44,7 +43,6 @@ from omegaconf import DictConfig, OmegaConf
 from pipeline.core import interrupt
 from pipeline.core.arguments import parse_as_ours
 from pipeline.core.io import write_atomic, write_failure, write_json
-from pipeline.core.patching import replaced
 from pipeline.core.validation import ConfigError
 
 MARKER = "run.json"                 # written last: the run's files are all there
@@ -456,9 +454,14 @@ def _die_with_the_sweep() -> None:
     go on running and writing jobs (:func:`pipeline.core.lifetime.die_with_parent`)."""
     from pipeline.core.lifetime import die_with_parent
 
-    main = _sweep_state().get("pid")
-    if isinstance(main, int) and main != os.getpid() and os.getppid() == main:
+    state = _sweep_state()
+    main = state.get("pid")
+    if not isinstance(main, int) or main == os.getpid():
+        return
+    if os.getppid() == main:
         die_with_parent(main)
+    elif state.get("local_workers"):  # a joblib worker is the main process's child: that one is gone
+        os._exit(1)
 
 
 def _release_job_dir(out: Path, multirun: bool) -> None:
@@ -537,20 +540,74 @@ def check_dir_settings(config: DictConfig, templates: tuple[str, ...] = ()) -> N
             raise ConfigError(f"hydra/job_logging: its handler {name!r} ({cls}) writes a log file into the run "
                               "directory; use the default (hydra/job_logging=stdout) or hydra/job_logging=disabled")
     for setting in templates:
-        text = OmegaConf.select(config, setting, default=None, throw_on_resolution_failure=False)
-        parent, _, leaf = setting.rpartition(".")
-        node = OmegaConf.select(config, parent, default=None)
-        raw = OmegaConf.to_container(node, resolve=False).get(leaf) if isinstance(node, DictConfig) else text
-        for key in sorted(set(_PLAIN_INTERPOLATION.findall(str(raw or "")))):
-            if key.startswith("hydra."):
-                continue
-            found = OmegaConf.select(config, key, default=_ABSENT, throw_on_resolution_failure=False)
-            if found is _ABSENT:  # a key that does not exist: the directory's own "does not resolve" line
-                continue
-            value = str(found)
-            if value in ("", ".", "..") or any(c in value for c in "/\\\0"):
-                raise ConfigError(f"{key} must be a plain name (not empty, no '/', not '..'): {key}={value!r} "
-                                  f"names a folder of {setting}")
+        _interpolated_names_checked(config, setting, _interpolated_keys(config, setting))
+
+
+def _interpolated_keys(config: DictConfig, setting: str) -> list[str]:
+    """The config keys (not ``hydra.*``) a directory setting interpolates plainly (``${roa.shard}``)."""
+    text = OmegaConf.select(config, setting, default=None, throw_on_resolution_failure=False)
+    parent, _, leaf = setting.rpartition(".")
+    node = OmegaConf.select(config, parent, default=None)
+    raw = OmegaConf.to_container(node, resolve=False).get(leaf) if isinstance(node, DictConfig) else text
+    return [k for k in sorted(set(_PLAIN_INTERPOLATION.findall(str(raw or "")))) if not k.startswith("hydra.")]
+
+
+def _interpolated_names_checked(config: DictConfig, setting: str, keys: list[str]) -> None:
+    for key in keys:
+        found = OmegaConf.select(config, key, default=_ABSENT, throw_on_resolution_failure=False)
+        if found is _ABSENT:  # a key that does not exist: the directory's own "does not resolve" line
+            continue
+        value = str(found)
+        if value in ("", ".", "..") or any(c in value for c in "/\\\0"):
+            raise ConfigError(f"{key} must be a plain name (not empty, no '/', not '..'): {key}={value!r} "
+                              f"names a folder of {setting}")
+
+
+def sweep_jobs(overrides: list[str]) -> list[list[str]]:
+    """The overrides of each job of a sweep over ``overrides``, as Hydra's basic sweeper splits them:
+    the cartesian product of every sweep override (``a=1,2``, ``range()``, ``choice()``, ``glob()``),
+    by Hydra's public override parser."""
+    import itertools
+
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    choices = []
+    for o in OverridesParser.create().parse_overrides(list(overrides)):
+        if o.is_sweep_override():
+            key = o.get_key_element()
+            choices.append([f"{key}={v}" for v in o.sweep_string_iterator()])
+        else:
+            choices.append([o.input_line])
+    return [list(job) for job in itertools.product(*choices)]
+
+
+def _sweep_jobs(config: DictConfig) -> list[list[str]]:
+    """The jobs of a multirun: :func:`sweep_jobs` of ``hydra.sweeper.params`` and the command line."""
+    params = OmegaConf.select(config, "hydra.sweeper.params", default=None) or {}
+    given = [f"{k}={v}" for k, v in params.items()]
+    return sweep_jobs(given + [str(o) for o in OmegaConf.to_container(config.hydra.overrides.task, resolve=False)])
+
+
+def _jobs_dirs_checked(config: DictConfig, config_name: str | None) -> None:
+    """Each job's directory (``hydra.sweep.dir``/``subdir``) checked by :func:`check_dir_settings`
+    before Hydra makes any: when those settings interpolate a config value (``${scenario.name}``), each
+    job is composed (Hydra's Compose API, in the app's own search path) and its value checked, so
+    that ``scenario.name=fine,../../escaped`` is refused before the first job runs. Without such an
+    interpolation the jobs' directories are Hydra's numbers and nothing is composed here."""
+    keys = {s: _interpolated_keys(config, s) for s in ("hydra.sweep.dir", "hydra.sweep.subdir")}
+    if not any(keys.values()):
+        return
+    from hydra import compose
+
+    for job in _sweep_jobs(config):
+        try:
+            composed = compose(config_name=config_name, overrides=job, return_hydra_config=True)
+        except Exception as exc:
+            if not _not_composed(exc):
+                raise
+            raise ConfigError(f"the job {' '.join(job)}: {hydra_error_line(exc, job)}") from None
+        for setting, names in keys.items():  # the settings are the multirun's, the values the job's
+            _interpolated_names_checked(composed, setting, names)
 
 
 class RunDirs(Callback):
@@ -581,7 +638,7 @@ class RunDirs(Callback):
         try:
             HydraConfig.instance().set_config(config)
             check_dir_settings(config, ("hydra.sweep.dir",))
-            _joblib_workers_die_with_this_process(config)
+            _jobs_dirs_checked(config, kwargs.get("config_name"))
             root = Path(os.path.abspath(str(_resolved_dir(config, "sweep"))))
             existing = []
             if root.is_dir():
@@ -589,7 +646,9 @@ class RunDirs(Callback):
                 shutil.rmtree(root / FAILURES, ignore_errors=True)  # an earlier multirun's records
             else:
                 claim(root)
+            local = "joblib" in str(OmegaConf.select(config, "hydra.launcher._target_", default=""))
             os.environ[_SWEEP_ENV] = json.dumps({"root": str(root), "existing": existing, "pid": os.getpid(),
+                                                 "local_workers": local,
                                                  "had_multirun_yaml": (root / "multirun.yaml").exists()})
         except ConfigError as exc:
             print(f"error: {str(exc).replace('hydra.run.dir', 'hydra.sweep.dir', 1)}", file=sys.stderr)
@@ -662,8 +721,7 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
                        for a in sys.argv[1:])
         with interrupt.one_line("the jobs that finished are kept, the one interrupted removed" if multirun
                                 else "nothing written"), \
-                _composed_once(sys.argv[1:]), _composition_errors_in_one_line(), \
-                _hydra_errors_raised(), _workers_die_with_this_process():
+                _hydra_errors_raised():
             _hydra_options_checked(sys.argv[1:])
             try:
                 app()
@@ -674,7 +732,9 @@ def hydra_command(config_name: str, task: Callable[[DictConfig, Path, list[str]]
             except Exception as exc:  # noqa: BLE001 - what Hydra itself raised (its launcher, sweeper, flags)
                 if interrupt.SIGNALLED:
                     raise
-                if multirun:
+                if multirun and _not_composed(exc):  # a job's config (Hydra composes each as it comes)
+                    _abandon_sweep()
+                elif multirun:
                     _interrupted_sweep()  # nothing it made is left unless a job finished
                 print(f"error: {hydra_error_line(exc, sys.argv[1:])}", file=sys.stderr)
                 return 2
@@ -697,43 +757,6 @@ def _missing_config_dir(argv: list[str]) -> str | None:
             if not Path(value).expanduser().is_dir():
                 return value
     return None
-_JOBLIB: dict = {}  # the joblib launcher's own Parallel while it is replaced (_workers_die_with_this_process)
-
-
-def _joblib_workers_die_with_this_process(config: DictConfig) -> None:
-    """For a multirun on Hydra's joblib launcher: its worker processes end when this process does,
-    even killed with SIGTERM or ``kill -9`` (which let it stop nothing) -- each worker starts with
-    :func:`pipeline.core.lifetime.die_with_parent`, as the report's pool workers do. Called when the
-    multirun starts (the launcher, and joblib, are imported only then); undone when the command
-    ends (:func:`_workers_die_with_this_process`). ``Parallel`` is the plugin's internal name
-    (hydra-joblib-launcher pinned); where it is missing, the launcher works as always and
-    :func:`_die_with_the_sweep` still ends a worker at its next job."""
-    if "joblib" not in str(OmegaConf.select(config, "hydra.launcher._target_", default="")) or _JOBLIB:
-        return
-    try:
-        from hydra_plugins.hydra_joblib_launcher import _core
-    except ImportError:
-        return
-    from pipeline.core.lifetime import die_with_parent
-
-    if getattr(_core, "Parallel", None) is None:
-        return
-    _JOBLIB["Parallel"] = _core.Parallel
-    _core.Parallel = functools.partial(_core.Parallel, initializer=die_with_parent, initargs=(os.getpid(),))
-
-
-@contextlib.contextmanager
-def _workers_die_with_this_process():
-    """Within the block a multirun on the joblib launcher may replace its ``Parallel``; restored at the end."""
-    try:
-        yield
-    finally:
-        if _JOBLIB:
-            from hydra_plugins.hydra_joblib_launcher import _core
-
-            _core.Parallel = _JOBLIB.pop("Parallel")
-
-
 def _hydra_options_checked(argv: list[str]) -> None:
     """Hydra's own options (``--cfg nope``, a parser the command does not build) checked first by one
     of ours holding them (:func:`pipeline.core.arguments.parse_as_ours`): a usage error is one line,
@@ -765,6 +788,15 @@ def _hydra_errors_raised():
             os.environ["HYDRA_FULL_ERROR"] = before
 
 
+def _not_composed(exc: BaseException) -> bool:
+    """Whether what Hydra raised says a config did not compose (:func:`hydra_error_line`'s cases)."""
+    import yaml
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    return isinstance(exc, (HydraException, OmegaConfBaseException, yaml.YAMLError)) or type(exc) is ValueError
+
+
 def hydra_error_line(exc: BaseException, argv: list[str]) -> str:
     """An error Hydra's launcher, sweeper or flag parsing raised, as the text of one line naming the
     setting: the ``hydra.launcher.*`` / ``--flag`` / override it is about where the message lets
@@ -788,36 +820,15 @@ def hydra_error_line(exc: BaseException, argv: list[str]) -> str:
     if "subcommand" in msg and any(a.startswith("--shell-completion") or a == "-sc" for a in argv):
         return f"--shell-completion: {msg} (e.g. --shell-completion install=bash)"
     from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
 
-    if isinstance(exc, HydraException):
+    if isinstance(exc, (HydraException, OmegaConfBaseException)):  # the config did not compose
         return composition_line(exc)
+    if type(exc) is ValueError:  # Hydra's check of a group's value (`sim=5`), which names no override
+        from pipeline.setup.config import group_value_line
+
+        return group_value_line([a for a in argv if "=" in a and not a.startswith("-")], composition_line(exc))
     return internal_line(exc)
-
-
-def composes_once(argv: list[str]) -> bool:
-    """Whether a command line is a plain run (only overrides, none of ``hydra.mode``).
-
-    Hydra composes such a run twice: once in ``MULTIRUN`` mode only to read ``hydra.mode``
-    from the config (``Hydra.get_mode``), then for the run. No file in ``conf/`` sets
-    ``hydra.mode`` (tests/test_startup.py checks), so for a plain run the first answer is
-    known to be ``None`` -- a run -- and the first composition can be skipped. A flag (``-m``,
-    ``--cfg``, ``--config-dir``, ...) or a ``hydra.mode`` override goes Hydra's own way.
-    """
-    return all(not a.startswith("-") and "hydra.mode" not in a for a in argv)
-
-
-@contextlib.contextmanager
-def _composed_once(argv: list[str]):
-    """Within the block, Hydra's mode probe answers ``None`` for a plain run (:func:`composes_once`).
-
-    ``Hydra.get_mode`` is Hydra's internal API (hydra-core pinned in constraints.txt); where it
-    is missing, Hydra composes as it always does.
-    """
-    if not composes_once(argv):
-        yield
-        return
-    with replaced("hydra._internal.hydra", "Hydra", "get_mode", lambda _: lambda hydra, config_name, overrides: None):
-        yield
 
 
 def composition_line(exc: BaseException) -> str:
@@ -875,61 +886,4 @@ def _interrupted_sweep() -> None:
         shutil.rmtree(root / FAILURES, ignore_errors=True)
         _abandon_sweep()
 
-
-def _overrides_of(args, kwargs) -> list[str]:
-    """The override strings of a ``compose_config`` / ``load_sweep_config`` call."""
-    found = kwargs.get("overrides")
-    if found is None:
-        found = next((a for a in args if isinstance(a, list) and all(isinstance(x, str) for x in a)), [])
-    return [str(o) for o in found]
-
-
-@contextlib.contextmanager
-def _composition_errors_in_one_line():
-    """Within the block, a config that does not compose ends the command with one line, exit 2.
-
-    Wraps Hydra's ``compose_config`` (the run, ``--cfg`` and the start of a multirun) and the
-    config loader's ``load_sweep_config`` (each job of a sweep, composed before any job runs);
-    both are Hydra internals under the pinned hydra-core, so where they are missing Hydra
-    reports as it always does.
-    """
-    try:
-        from hydra.errors import HydraException
-        from omegaconf.errors import OmegaConfBaseException
-    except ImportError:  # pragma: no cover - another Hydra layout
-        yield
-        return
-    import yaml
-
-    from pipeline.setup.config import group_value_line, yaml_error_line
-
-    def one_line(in_sweep: bool):
-        def make(fn):
-            def wrapped(*args, **kwargs):
-                try:
-                    cfg = fn(*args, **kwargs)
-                    if in_sweep:  # a job's directory is made when it runs: its values are checked now
-                        try:
-                            check_dir_settings(cfg, ("hydra.sweep.dir", "hydra.sweep.subdir"))
-                        except ConfigError as exc:
-                            _abandon_sweep()
-                            print(f"error: {exc}", file=sys.stderr)
-                            sys.exit(2)
-                    return cfg
-                # ValueError: Hydra's own check of a group override's value (`sim=5`: "Config group
-                # override must be a string or a list"); composing runs no task, so nothing else raises it
-                except (HydraException, OmegaConfBaseException, ValueError, yaml.YAMLError) as exc:
-                    if in_sweep:
-                        _abandon_sweep()
-                    line = yaml_error_line(exc) if isinstance(exc, yaml.YAMLError) else composition_line(exc)
-                    if type(exc) is ValueError:  # Hydra's message names no override: name the groups given a non-name
-                        line = group_value_line(_overrides_of(args, kwargs), line)
-                    print(f"error: {line}", file=sys.stderr)
-                    sys.exit(2)
-            return wrapped
-        return make
-
-    with replaced("hydra._internal.hydra", "Hydra", "compose_config", one_line(False)), \
-            replaced("hydra._internal.config_loader_impl", "ConfigLoaderImpl", "load_sweep_config", one_line(True)):
-        yield
 

@@ -30,6 +30,14 @@ def raise_interrupted(signum, frame):
     raise Interrupted
 
 
+def check() -> None:
+    """Raise :class:`Interrupted` if SIGINT arrived since the block began: an interrupt that came out
+    of C code or another package as an ordinary error, caught and recorded as a failure on the way
+    (a report item, a pool job), must still end the command rather than let it finish with failures."""
+    if signal.SIGINT in SIGNALLED:
+        raise Interrupted
+
+
 def ours_to_set() -> bool:
     """Whether SIGINT can be handled here: the main thread, and SIGINT not ignored or taken by
     someone else (Python's default handler, or already ours)."""
@@ -55,6 +63,7 @@ def one_line(what: str) -> Iterator[None]:
     saved = signal.signal(signal.SIGINT, raise_interrupted)
     try:
         yield
+        check()
     except KeyboardInterrupt:
         exit_interrupted(what)
     except Exception:

@@ -1,14 +1,13 @@
 """A library's internal replaced for the length of a block, with a fallback where it is missing.
 
-The pipeline reaches into a few internals of pinned libraries (constraints.txt) where their public
-API cannot do what a command needs: hydra-core's, to skip a second composition, print a composition
-error in one line, read each config file once per report; numba's, to answer its import-time BLAS
-probe without importing scipy.linalg and to read a damaged cache entry as a miss
-(pipeline/sim/compiled.py). Each goes through :func:`replaced`, which restores the original on
-the way out and, where another version of the library has moved or renamed the internal, runs the
-block with nothing replaced -- the library then behaves as it always does. Every one is listed in
-docs/architecture.md ("Library internals") with the reason no public way does it, and
-tests/test_patching.py fails when a new pinned version changes one.
+The pipeline reaches into a few internals of a pinned library (constraints.txt) where its public
+API cannot do what the engine needs: numba's, to answer its import-time BLAS probe without
+importing scipy.linalg and to read a damaged cache entry as a miss (pipeline/sim/compiled.py).
+Each goes through :func:`replaced`, which restores the original on the way out and, where another
+version of the library has moved or renamed the internal, runs the block with nothing replaced --
+the library then behaves as it always does. Every one is listed in docs/architecture.md ("Library
+internals") with the reason no public way does it, and tests/test_patching.py fails when a new
+pinned version changes one.
 """
 from __future__ import annotations
 

@@ -12,7 +12,9 @@ PANELS = (("roa_fraction", "ROA: recovered, cart settled (%)", None),
           ("mc_30", "Monte Carlo ±30 %: success (%)", ("mc_30_lo", "mc_30_hi")),
           ("rms_F", "Fig. 9: RMS force (N)", None), ("peak_F", "Fig. 9: peak |F| (N)", None),
           ("settling_x", "Fig. 9: cart settling (s)", None), ("peak_Va", "Fig. 9, motor: peak |Va| (V)", None),
-          ("rms_theta_deg", "noise: RMS θ (deg)", None), ("rms_x_err", "noise: RMS x (m)", None))
+          ("v_min_supply", "Fig. 9, motor: least supply (V)", None),
+          ("rms_theta_deg", "noise: RMS θ (deg)", None), ("rms_x_err", "noise: RMS x (m)", None),
+          ("delay_margin", "delay margin, by simulation (s)", None))
 PERCENT = ("roa_fraction", "roa_bounded_fraction", "mc_10", "mc_20", "mc_30")
 
 

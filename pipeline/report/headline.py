@@ -113,40 +113,42 @@ def read(res: Results, spec: dict) -> str:
     return f"{label}: {value}" if label else value
 
 
-def verdict(res: Results, rule: dict) -> tuple[str, str]:
-    """``(verdict, rule text)`` of one row."""
+def verdict(res: Results, rule: dict) -> tuple[str, str, str]:
+    """``(verdict, rule text, what the row applies it to)`` of one row: the rule's text is one
+    footnote for every row of its kind (:data:`RULES`), the row's own claims, check or threshold
+    the third."""
     kind = rule["rule"]
     if kind == "none":
-        return "—", RULES[kind]
+        return "—", RULES[kind], ""
     if kind == "claims":
         vs = [res.claim(c)["verdict"] for c in rule["claims"]]
         v = vs[0] if len(set(vs)) == 1 else _combine([x == "reproduced" for x in vs])
-        return v, f"{RULES[kind]}: {', '.join(rule['claims'])}"
+        return v, RULES[kind], ", ".join(rule["claims"])
     if kind == "checks":
         parts = []
         for side in ("ideal", "motor"):
             if rule.get(side):
                 flags = [bool(res.check(c, rule["check"])["passed"]) for c in rule[side]]
                 parts.append(f"{_combine(flags)} ({'ideal force' if side == 'ideal' else 'motor'})")
-        return "; ".join(parts), f"{RULES[kind]}: '{rule['check']}'"
+        return "; ".join(parts), RULES[kind], f"'{rule['check']}'"
     if kind == "source_set":
         df = res.frame(rule["table"])
         if _bool_col(df[rule["source_column"]]).all():
-            return "reproduced", RULES[kind]
+            return "reproduced", RULES[kind], ""
         others = [c for c in rule["other_columns"] if _bool_col(df[c]).all()]
-        return ("partly" if others else "not reproduced"), RULES[kind]
+        return ("partly" if others else "not reproduced"), RULES[kind], ""
     df = res.frame(rule["table"], rule.get("where"))
     col = df[rule["column"]]
     side = f" ({rule['side']})" if rule.get("side") else ""
     if kind in ("fraction_true", "all_true"):
         flags = list(_bool_col(col))
         v = _combine(flags) if kind == "fraction_true" else ("reproduced" if all(flags) else "not reproduced")
-        return v + side, RULES[kind]
+        return v + side, RULES[kind], ""
     if kind == "at_most":
         flags = [bool(x <= rule["threshold"]) for x in pd.to_numeric(col)]
-        return _combine(flags) + side, f"{RULES[kind]} ({rule['threshold']:g})"
+        return _combine(flags) + side, RULES[kind], f"the source's value: {rule['threshold']:g}"
     if kind == "below_zero":
-        return ("reproduced" if float(col.max()) < 0 else "not reproduced") + side, RULES[kind]
+        return ("reproduced" if float(col.max()) < 0 else "not reproduced") + side, RULES[kind], ""
     raise ValueError(f"conf/report/summary.yaml: unknown verdict rule {kind!r}")
 
 
@@ -156,11 +158,11 @@ def headline(claims: list[dict], tables: dict[str, dict], out: Path) -> dict:
     res = Results(claims, tables, out)
     rows, errors = [], []
     for spec in report_settings("summary")["rows"]:
-        row = {"result": spec["result"], "link": spec["link"], "source": spec["source"], "error": None}
+        row = {"result": spec["result"], "link": spec["link"], "source": spec["source"], "error": None, "basis": ""}
         try:
             row["ideal"] = [read(res, r) for r in spec.get("ideal") or []]
             row["motor"] = [read(res, r) for r in spec.get("motor") or []]
-            row["verdict"], row["rule"] = verdict(res, spec["verdict"])
+            row["verdict"], row["rule"], row["basis"] = verdict(res, spec["verdict"])
         except NotBuilt as exc:
             row.update(ideal=[], motor=[], verdict="—", rule="", error=f"not built: {exc.args[0]}")
         except Exception as exc:  # reported in the row, the build goes on

@@ -2,8 +2,6 @@
 (pipeline/analysis/identification.py, conf/identify.yaml's ``check``, docs/identification.md)."""
 from __future__ import annotations
 
-import functools
-
 import pandas as pd
 
 from pipeline.analysis.identification import identify, simulated_experiment
@@ -14,15 +12,17 @@ from pipeline.setup.config import conf_settings
 CONF = conf_settings("identify.yaml")
 
 
-@functools.cache
-def _identified() -> dict:
-    """Computed once per report: the table and the figure both show it."""
+def _compute() -> dict:
+    """The table and the figure both show it."""
     s, c = CONF["identify"], CONF["check"]
     return identify(simulated_experiment(s, c["truth"], c["noise"], c["seed"]), s)
 
 
+_identified = reg.computation("identification", _compute, cost=8.0)
+
+
 def _table(ctx) -> pd.DataFrame:
-    out, c = _identified(), CONF["check"]
+    out, c = _identified(ctx), CONF["check"]
     rows = []
     for k, truth in c["truth"].items():
         p = out["params"][k]
@@ -43,4 +43,4 @@ _NOTE = (f"Fig. 5's release (open loop, θ0 = 5°) simulated with the values in 
 reg.table(reg.TableItem("identification", "beyond", "Friction identified from a simulated release", _table, digits=4,
                         note=_NOTE))
 reg.figure(reg.FigureItem("identification_residuals", "beyond", "Identification residuals: simulated − measured", {},
-                          residuals_plot, data=lambda ctx: _identified(), caption=_NOTE))
+                          residuals_plot, data=_identified, caption=_NOTE))

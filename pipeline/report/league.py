@@ -6,7 +6,7 @@ from types import SimpleNamespace
 
 import pandas as pd
 
-from pipeline.analysis.league import COLUMNS, parts, rows, score_part
+from pipeline.analysis.league import COLUMNS, not_applicable, parts, rows, score_part
 from pipeline.report import registry as reg
 from pipeline.report.beyond import FORCE_BOUND_N
 from pipeline.setup.config import compose, to_plain
@@ -19,10 +19,10 @@ LEAGUE = {**to_plain(compose(config_name="league"))["league"], "force_limit": FO
 ROWS = rows(LEAGUE)
 #: the settings every row is measured with (a memo's key holds them: a changed setting measures again)
 SETTINGS = {k: v for k, v in LEAGUE.items() if k not in ("rows", "chattering")}
-PARTS = parts(LEAGUE)
-#: rough CPU s of a row's measurement, to start the long ones first: a controller with estimator states
-#: runs its batches on numpy (the compiled batch kernel holds one controller state)
-COST = {"LQR + Kalman": 4.0}
+#: each row's measurements (its league.not_applicable left out)
+PARTS = {r: parts(LEAGUE, r) for r in ROWS}
+#: rough CPU s of a row's measurement, to start the long ones first: MPC's runs go on scipy, a QP every 20 ms
+COST = {"MPC": 5.0}
 
 
 def _payload(label: str, part: str) -> dict:
@@ -31,7 +31,7 @@ def _payload(label: str, part: str) -> dict:
 
 def _score(ctx, label: str) -> dict:
     out: dict = {}
-    for part in PARTS:
+    for part in PARTS[label]:
         out.update(ctx.memo("league", _payload(label, part), lambda part=part: score_part(part, ROWS[label], LEAGUE)))
     return out
 
@@ -46,12 +46,20 @@ def league_task(cache_dir: str, label: str, part: str) -> str:
 
 
 def _prefetch(ctx) -> list[Task]:
-    return [Task(f"league {r} {p}", COST.get(r, 1.0), league_task, (r, p)) for r in ROWS for p in PARTS
+    return [Task(f"league {r} {p}", COST.get(r, 1.0), league_task, (r, p)) for r in ROWS for p in PARTS[r]
             if not memo_ok(ctx.runner.cache_dir, "league", _payload(r, p))]
 
 
 def _card(ctx) -> pd.DataFrame:
-    return pd.DataFrame([{"row": r, **_score(ctx, r)} for r in ROWS])
+    return pd.DataFrame([{"row": r, **_score(ctx, r),
+                          "not_applicable": "; ".join(f"{k}: {v}" for k, v in not_applicable(LEAGUE, r).items())}
+                         for r in ROWS]).reindex(columns=["row", *COLUMNS, *_EXTRA]).astype({c: float for c in COLUMNS})
+
+
+#: the scorecard's other columns (besides COLUMNS): a row without a part has them empty
+_EXTRA = ("roa_engine", *(f"mc_{int(round(100 * f))}{s}" for f in LEAGUE["monte_carlo"]["fractions"]
+                          for s in ("", "_lo", "_hi")), "motor_outcome", "supply_v", "v_fail_supply",
+          "hanging_upright_at_end", "effort_outcome", "noise_outcome", "not_applicable")
 
 
 def _table(ctx) -> pd.DataFrame:
@@ -63,10 +71,16 @@ def _table(ctx) -> pd.DataFrame:
     for f in LEAGUE["monte_carlo"]["fractions"]:
         k = f"mc_{int(round(100 * f))}"
         out[f"MC ±{100 * f:g} % success (%) [95 % CI]"] = [
-            f"{100 * v:.0f} [{100 * lo:.0f}, {100 * hi:.0f}]" for v, lo, hi in zip(card[k], card[f"{k}_lo"], card[f"{k}_hi"])]
-    for col in ("rms_F", "peak_F", "settling_x", "peak_Va", "rms_theta_deg", "rms_x_err"):
-        out[COLUMNS[col]] = card[col].astype(float)
-    out[f"Fig. 9 via the motor at {card['supply_v'].iloc[0]:g} V (assumed)"] = card["motor_outcome"]
+            "n/a" if pd.isna(v) else f"{100 * v:.0f} [{100 * lo:.0f}, {100 * hi:.0f}]"
+            for v, lo, hi in zip(card[k], card[f"{k}_lo"], card[f"{k}_hi"])]
+    for col in ("rms_F", "peak_F", "settling_x", "peak_Va", "v_min_supply", "rms_theta_deg", "rms_x_err",
+                "hanging_caught_s", "hanging_peak_x"):
+        out[COLUMNS[col]] = card[col]
+    supply = card["supply_v"].dropna()
+    out[f"Fig. 9 via the motor at {supply.iloc[0]:g} V (assumed)"] = card["motor_outcome"].fillna("n/a")
+    out["not measured, and why"] = card["not_applicable"].fillna("")
+    if "delay_margin" in card:
+        out["delay margin by simulation (s)"] = card["delay_margin"].astype(float)
     return out
 
 
@@ -79,7 +93,7 @@ def _best(card: pd.DataFrame, col: str, largest: bool) -> tuple[str, float]:
 def _findings(ctx) -> pd.DataFrame:
     """What the scorecard says, each sentence computed from it."""
     card = _card(ctx)
-    ok = card[card["roa_fraction"] > 0.05]   # a row whose cart never settles wins no effort or noise column
+    ok = card[~(card["roa_fraction"] <= 0.05)]   # a row whose cart never settles wins no effort or noise column
     roa, roa_v = _best(card, "roa_fraction", True)
     quiet, quiet_v = _best(ok, "rms_theta_deg", False)
     cheap, cheap_v = _best(ok, "peak_F", False)
@@ -94,13 +108,30 @@ def _findings(ctx) -> pd.DataFrame:
          else f"{fast[0]}: {fast[1]:.3g} s; rows with no number do not settle within the horizon"),
         ("parameter error ±30 %", f"lowest success of the rows that settle the cart: {100 * worst30:.0f} % "
          f"({', '.join(ok.loc[ok['mc_30'] == worst30, 'row'])})"),
-        ("not measured here", "the minimum supply with the motor, the "
-         "delay margin by simulation; swing-up + catch (animated) and MPC run on their own: docs/league.md"),
+        ("not measured here", "; ".join(f"{r}: {', '.join(not_applicable(LEAGUE, r))}" for r in card["row"] if not_applicable(LEAGUE, r))
+         + " (the table's last column says why)"),
     ]
+    low = ok.dropna(subset=["v_min_supply"])
+    if len(low):
+        least = low.loc[low["v_min_supply"].idxmin()]
+        lines.append(("least supply with the motor on Fig. 9", (
+            f"{least['row']}: {least['v_min_supply']:.3g} V (bisected to {LEAGUE['supply']['tol']:g} V); "
+            + ", ".join(f"{r} {v:.3g} V" for r, v in zip(low["row"], low["v_min_supply"]) if r != least["row"]))))
+    hung = card.dropna(subset=["hanging_caught_s"])
+    for _, r in hung.iterrows():
+        lines.append((f"{r['row']} from hanging", (
+            f"caught at {r['hanging_caught_s']:.3g} s and held, the cart within ±{r['hanging_peak_x']:.3g} m, "
+            f"|F| ≤ {r['hanging_peak_F']:.3g} N")))
+    if "delay_margin" in card and card["delay_margin"].notna().any():
+        late, late_v = _best(card[card["delay_margin"].notna()], "delay_margin", True)
+        lines.append(("largest input delay survived", f"{late}: {1e3 * late_v:.0f} ms on "
+                      f"{LEAGUE['delay']['scenario']} (the ROA's rule; bisected to "
+                      f"{1e3 * LEAGUE['delay']['resolution']:g} ms)"))
     holds = ok.loc[ok["motor_outcome"] == "ok", "row"].tolist()
     lines.append((f"Fig. 9 through the motor at the assumed {card['supply_v'].iloc[0]:g} V",
                   (", ".join(holds) if holds else "none of the rows that settle the cart") + " holds; "
-                  + ", ".join(f"{r} ends {o}" for r, o in zip(ok["row"], ok["motor_outcome"]) if o != "ok")))
+                  + ", ".join(f"{r} ends {o}" for r, o in zip(ok["row"], ok["motor_outcome"])
+                              if isinstance(o, str) and o != "ok")))
     if len(settled):
         pick = settled.loc[settled["roa_fraction"].idxmax()]
         lines.append(("for the rig, on these columns", (
@@ -130,7 +161,11 @@ _NOTE = ("Each row is a controller config (conf/league.yaml: league.rows) measur
          f"(n = {LEAGUE['monte_carlo']['n']} per fraction; percentile bootstrap interval); force and cart settling on "
          "Fig. 9; RMS θ and x under Fig. 13's noise (power 1e-6 on the measured x and θ) held at the origin. The "
          "full-state rows are handed the true velocities (noise only on x and θ); LQR + Kalman estimates them "
-         "from x and θ alone. `pendulum-repro league` computes the same table, a row of your own added with --row "
+         "from x and θ alone. The least supply with the motor is bisected on Fig. 9 (to "
+         f"{LEAGUE['supply']['tol']:g} V). MPC and swing-up + catch have the columns that apply to them (the last "
+         "column says which do not, and why); the swing-up's own task, from hanging, has columns of its own, and "
+         "its Fig. 9 and noise columns measure its catch (the LQR of Q = I4). `pendulum-repro league` computes "
+         "the same table, a row of your own added with --row "
          "(docs/league.md).")
 
 reg.table(reg.TableItem("league_scorecard", "beyond", "The controller league: one scorecard", _table,

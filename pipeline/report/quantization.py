@@ -18,7 +18,10 @@ def _table(ctx) -> pd.DataFrame:
                           "x step [m]": r["x_step"], "outcome": r["outcome"],
                           "θ peak to peak [rad]": r["theta_pp"], "θ peak to peak [counts]": r["theta_pp"] / r["theta_step"],
                           "x peak to peak [m]": r["x_pp"], "period [s]": r["period"], "periods measured": r["n_periods"]}
-                         for r in cycles(SETTINGS)])
+                         for r in _cycles(ctx)])
+
+
+_cycles = reg.computation("quantization", lambda: cycles(SETTINGS), cost=2.5)
 
 
 reg.table(reg.TableItem(

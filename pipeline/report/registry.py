@@ -38,6 +38,7 @@ ITEM_MODULES: list[str] = [
     "pipeline.report.league",
     "pipeline.report.delay",
     "pipeline.report.quantization",
+    "pipeline.report.friction",
     "pipeline.report.identification",
 ]
 
@@ -180,6 +181,48 @@ def claim(item: ClaimItem) -> ClaimItem:
 
 def ambiguity(item: AmbiguityItem) -> AmbiguityItem:
     return _add(AMBIGUITIES, item)
+
+
+@dataclass(frozen=True)
+class Computation:
+    """A computation of the report that reads no run (an identification, the symbolic check, a bisection
+    on its own runs): ``compute() -> JSON-able``, a module-level function of ``conf/`` and the code only.
+    The report computes it in a worker of its first phase, beside the runs, and memoizes it like a run's
+    analysis (keyed on its name, all of ``conf/`` and the science code); the items read it back with
+    :func:`computed`, as JSON gives it (lists, not arrays; None for a NaN). ``cost``: rough CPU seconds,
+    so that the long ones start first. ``depends``: ``() -> JSON-able``, what else the value depends on
+    (e.g. whether an optional package is installed), part of the memo's key."""
+
+    name: str
+    compute: Callable[[], Any]
+    cost: float
+    depends: Callable[[], Any] | None = None
+
+
+COMPUTATIONS: dict[str, Computation] = {}
+
+
+def computation(name: str, compute: Callable[[], Any], cost: float,
+                depends: Callable[[], Any] | None = None) -> Callable[[Any], Any]:
+    """Register a :class:`Computation`; returns ``ctx -> its value`` (:func:`computed`)."""
+    if name in COMPUTATIONS:
+        raise ValueError(f"duplicate report computation {name!r}")
+    COMPUTATIONS[name] = Computation(name, compute, cost, depends)
+    return lambda ctx: computed(ctx, name)
+
+
+def computation_payload(name: str) -> dict:
+    """What a computation's memo is keyed on besides the science code: its name, ``conf/`` and its
+    ``depends``."""
+    from pipeline.store.keys import conf_version
+
+    c = COMPUTATIONS[name]
+    return {"name": name, "conf": conf_version(), **({"depends": c.depends()} if c.depends else {})}
+
+
+def computed(ctx, name: str) -> Any:
+    """The value of the computation ``name``: from the context's memo (computed there if missing)."""
+    return ctx.memo("computed", computation_payload(name), COMPUTATIONS[name].compute)
 
 
 #: The report's headings, in order: the one place the order is declared. A module registers

@@ -17,16 +17,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from pipeline.core import interrupt
 from pipeline.core.io import write_atomic, write_json
 from pipeline.report import registry as reg
 from pipeline.report.paths import OUT_DIR
 from pipeline.store.compose import flush_configs, resolved_config, yaml_of
 from pipeline.store.entries import error_line
 from pipeline.store.keys import config_hash, data_hash, report_version
-from pipeline.store.memo import memo_json
+from pipeline.store.memo import memo_json, memo_ok
 from pipeline.store.paths import CACHE_DIR
 from pipeline.store.pool import Runner
-from pipeline.store.runs import Run
+from pipeline.store.runs import Run, Task
 
 
 class _Marks:
@@ -83,9 +84,7 @@ class Context:
     def analysis_config(self, config_name: str, overrides: tuple[str, ...]) -> dict:
         """The resolved config of an analysis command (``conf/<config_name>.yaml``: roa, robustness)
         under ``overrides``, as plain containers."""
-        from pipeline.setup.config import compose, to_plain
-
-        return to_plain(compose(list(overrides), config_name=config_name))
+        return resolved_config(overrides, config_name)
 
     def memo(self, kind: str, payload: Any, compute):
         return memo_json(self.runner.cache_dir, kind, payload, compute)
@@ -108,9 +107,19 @@ def _runs_of(item, ctx) -> tuple[Run, ...]:
     return tuple(runs.values()) if isinstance(runs, dict) else tuple(runs)
 
 
+def computation_task(cache_dir: str, name: str) -> str:
+    """A prefetch task: one :class:`~pipeline.report.registry.Computation`, memoized in ``cache_dir``."""
+    load_items()
+    c = reg.COMPUTATIONS[name]
+    memo_json(Path(cache_dir), "computed", reg.computation_payload(name), c.compute)
+    return f"{name} computed"
+
+
 def collect_tasks(ctx: Context, built: Built) -> list:
-    """The tables' prefetch tasks (:class:`~pipeline.store.runs.Task`), run with the runs."""
-    tasks = []
+    """The tables' prefetch tasks (:class:`~pipeline.store.runs.Task`) and the computations whose memo is
+    missing, run with the runs."""
+    tasks = [Task(f"computed {c.name}", c.cost, computation_task, (c.name,)) for c in reg.COMPUTATIONS.values()
+             if not memo_ok(ctx.runner.cache_dir, "computed", reg.computation_payload(c.name))]
     for item in reg.TABLES:
         if item.prefetch is not None:
             try:
@@ -338,6 +347,7 @@ def _build(out: Path, cache_dir: Path | str, n_jobs: int | None, progress) -> di
         marks("figures_waited")
         task_seconds = dict(runner.task_seconds)
     marks("pool_closed")  # the workers' CPU seconds are counted here, when they have ended
+    interrupt.check()  # an interrupt recorded as an item's failure on the way: nothing is rendered
     from pipeline.report.headline import headline, story
 
     built.headline = headline(built.claims, built.tables, out)

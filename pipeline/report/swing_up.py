@@ -2,8 +2,6 @@
 paper's one-swing bound n = 4/3 (pipeline/analysis/swing_up.py, conf/report/swing_up.yaml)."""
 from __future__ import annotations
 
-import functools
-
 import pandas as pd
 
 from pipeline.analysis.swing_up import one_swing_boundary, staircase
@@ -14,20 +12,18 @@ from pipeline.setup.config import report_settings
 SETTINGS = report_settings("swing_up")
 
 
-@functools.cache
-def _boundary() -> float:
-    """Computed once per report: the figure and the table both show it."""
-    return one_swing_boundary(SETTINGS)
-
-
-def _data(ctx) -> dict:
+def _compute() -> dict:
+    """The staircase and the bisected boundary: the figure and the table both show them."""
     d = staircase(SETTINGS)
     return {"n": d["n"].tolist(), "swings": [None if pd.isna(v) else int(v) for v in d["swings"]],
-            "boundary": _boundary()}
+            "boundary": one_swing_boundary(SETTINGS)}
+
+
+_data = reg.computation("swing_up", _compute, cost=4.0)
 
 
 def _table(ctx) -> pd.DataFrame:
-    b = _boundary()
+    b = _data(ctx)["boundary"]
     return pd.DataFrame([{"quantity": "smallest n with one swing", "paper": 4.0 / 3.0, "computed": b,
                           "difference": b - 4.0 / 3.0, "bisection tolerance": SETTINGS["boundary"]["tol"]}])
 

@@ -17,16 +17,33 @@ def _params(overrides):
 
 
 def _table(ctx) -> pd.DataFrame:
-    s = SETTINGS
-    try:
-        import sympy  # noqa: F401  (the test extra; the installed wheel's core has no sympy)
-    except ImportError:
+    rows = _checked(ctx)
+    if rows is None:
         return pd.DataFrame([{"equation": "all", "comparison": "not run: sympy (the `test` extra) is not installed",
                               "states": 0, "largest relative error": float("nan")}])
-    out = symbolic_check(_params(s["cart"]["overrides"]), _params(s["two_wheel"]["overrides"]), s["states"], s["seed"],
-                         {"cart": s["cart"]["box"], "two_wheel": s["two_wheel"]["box"]})
-    out["within bound"] = out["largest relative error"] <= s["max_relative_error"]
+    out = pd.DataFrame(rows)
+    out["within bound"] = out["largest relative error"] <= SETTINGS["max_relative_error"]
     return out
+
+
+def _has_sympy() -> bool:
+    """sympy is the test extra's: the installed wheel's core has none."""
+    import importlib.util
+
+    return importlib.util.find_spec("sympy") is not None
+
+
+def _compute() -> list[dict] | None:
+    """The check's rows; None without sympy."""
+    if not _has_sympy():
+        return None
+    s = SETTINGS
+    return symbolic_check(_params(s["cart"]["overrides"]), _params(s["two_wheel"]["overrides"]), s["states"], s["seed"],
+                          {"cart": s["cart"]["box"], "two_wheel": s["two_wheel"]["box"]}).to_dict("records")
+
+
+# keyed on sympy's presence: a "not run" stored without it is not read back once it is installed
+_checked = reg.computation("symbolic_check", _compute, cost=3.0, depends=_has_sympy)
 
 
 reg.table(reg.TableItem(

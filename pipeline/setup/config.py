@@ -17,7 +17,6 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from pipeline.core.patching import replaced
 from pipeline.core.validation import ConfigError
 
 _PACKAGE = Path(__file__).resolve().parents[1]
@@ -95,7 +94,7 @@ _register_resolvers()
 def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "config") -> DictConfig:
     """The config ``python -m pipeline.run <overrides>`` would see (without ``hydra.*``).
 
-    Inside :func:`composition_session` Hydra is initialised once and each config file is read once."""
+    Inside :func:`composition_session` Hydra is initialised once for all of them."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
@@ -111,31 +110,12 @@ def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "con
 _SESSION: dict = {"hydra": None}
 
 
-def _memoized(load):
-    """Hydra's ``ConfigRepository.load_config`` ``load`` as one that reads each (search path, config)
-    once and hands out deep copies -- what Hydra's own per-composition ``CachingConfigRepository``
-    does, kept across compositions."""
-    import copy
-
-    memo: dict = {}
-
-    def load_config(self, config_path):
-        # the sources are part of the key: a search path that differs reads its own files
-        key = (tuple((type(s).__name__, s.provider, s.path) for s in self.get_sources()), config_path)
-        if key not in memo:
-            memo[key] = load(self, config_path)
-        return copy.deepcopy(memo[key])  # Hydra mutates what it loads (schema merge, defaults list)
-
-    return load_config
-
-
 @contextlib.contextmanager
 def composition_session():
-    """Within the block, :func:`compose` uses one Hydra initialisation and reads every ``conf/``
-    file once (the report composes ~40 group sets; without the session each re-reads and
-    re-parses the same YAML files). The files must not change inside the block. The compositions
-    are Hydra's own and equal those outside a session (tests/test_report.py). Re-entrant;
-    a process forked inside the block (the report's pool) inherits it."""
+    """Within the block, :func:`compose` uses one Hydra initialisation (the report composes ~40
+    group sets) instead of one each. The compositions are Hydra's own and equal those outside a
+    session (tests/test_report.py). Re-entrant; a process forked inside the block (the report's
+    pool) inherits it."""
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
@@ -146,9 +126,7 @@ def composition_session():
     init = initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3")
     _SESSION["hydra"] = GlobalHydra.instance().hydra
     try:
-        # a Hydra internal (hydra-core pinned); where it is missing, compositions read their files as always
-        with replaced("hydra._internal.config_repository", "ConfigRepository", "load_config", _memoized):
-            yield
+        yield
     finally:
         _SESSION["hydra"] = None
         init.__exit__(None, None, None)

@@ -18,10 +18,13 @@ from omegaconf import DictConfig, OmegaConf
 from pipeline.core.validation import ConfigError, checked, choice, flag, mapping, number, plain_name, setting
 from pipeline.model.actuators import build_actuator
 from pipeline.model.controllers import build_controller
+from pipeline.model.delay import Delay
+from pipeline.model.delay import from_config as delay_from_config
+from pipeline.model.friction import from_config as coulomb_from_config
 from pipeline.model.plants import build_model, build_sim_plant
-from pipeline.model.sensors import resolutions
+from pipeline.model.sensors import differenced, resolutions, velocity_difference
 from pipeline.model.signals import Signal, ceil_count, noise_from_config, signal_from_config
-from pipeline.model.track import half_length
+from pipeline.model.track import half_length, stop_kind
 from pipeline.setup import config as _config  # noqa: F401  (registers the ${deg:} resolver)
 from pipeline.sim.metrics import compute_metrics
 from pipeline.sim.metrics import settings as metric_settings
@@ -73,10 +76,11 @@ SCENARIO_KEYS = ("name", "figure", "source", "title", "claim", "choices")
 ROOT_SECTIONS = frozenset({"plant", "actuator", "controller", "sim", "signals", "metrics", "run", "scenario",
                            "defaults"})
 #: what a plant section holds (conf/plant/*.yaml); published_J is the report's (conf/plant/cart_pendulum_quanser_ip02)
-PLANT_KEYS = ("name", "param_set", "model", "linear_model", "params", "perturbation", "initial_state", "published_J")
+PLANT_KEYS = ("name", "param_set", "model", "linear_model", "params", "perturbation", "initial_state", "published_J",
+              "coulomb")
 SIM_KEYS = ("t_end", "dt_out", "method", "rtol", "atol", "max_step", "fall_angle_deg", "stop_on_fall",
-            "max_wall_s", "limits", "engine", "batch_engine")
-LIMIT_KEYS = ("samples", "pieces", "steps", "runs", "memory")
+            "max_wall_s", "limits", "engine", "batch_engine", "batch_dt_max")
+LIMIT_KEYS = ("samples", "pieces", "steps", "runs", "memory", "switches")
 #: peak memory of a single run (``python -m pipeline.run``: integration, trajectory, its CSV text) per
 #: trajectory value, bytes: measured 89 (cart, 7 columns) and 94 (two-wheel, 11 columns) per row and
 #: column from the peak RSS at 2e5 and 1e6 rows (docs/runs.md), rounded up
@@ -238,8 +242,19 @@ def build_setup(cfg) -> Built:
     actuator = build_actuator(c.get("actuator"), model)
     plant = actuator.plant_for(build_sim_plant(plant_cfg, model))
     controller = build_controller(mapping("controller", c.get("controller")), plant_cfg, model)
-    check_work(t_end, dt_out, max_step, _count_pieces(t_end, {f"signals.{k}": v for k, v in signals.items()},
-                                                      noise_ts, controller.sample_time), lim)
+    delay = delay_from_config(c.get("delay"), controller.sample_time)
+    velocity = None
+    if differenced(c.get("sensors"), plant):  # read on the controller's grid, as a delay of 0 reads it
+        if delay is None:
+            hold = None if controller.sample_time else checked(
+                "delay.hold", setting(mapping("delay", c.get("delay")), "hold", "delay"), "positive")
+            delay = Delay(float(controller.sample_time or hold), 0.0, "sensors.velocity=difference")
+        velocity = velocity_difference(c.get("sensors"), plant, delay.period)
+    pieces = _count_pieces(t_end, {f"signals.{k}": v for k, v in signals.items()}, noise_ts, controller.sample_time)
+    if delay is not None:  # the grid's instants and their outputs' arrivals
+        key = "delay.hold" if not controller.sample_time else "controller.sample_time"
+        pieces = sorted([*pieces, (key, 2.0 * ceil_count(t_end / delay.period) + 2.0)], key=lambda kv: -kv[1])
+    check_work(t_end, dt_out, max_step, pieces, lim)
     noise = {}
     for state, spec in noise_cfg.items():
         if state not in plant.state_names:
@@ -247,11 +262,17 @@ def build_setup(cfg) -> Built:
                               f"({', '.join(plant.state_names)})")
         noise[state] = noise_from_config(spec, f"signals.noise.{state}", t_end)
     method = choice("sim.method", setting(sim, "method", "sim"), METHODS)
+    x0 = initial_state(plant_cfg, plant.state_names)
+    track = half_length(c.get("track"), plant)
+    inelastic = stop_kind(c.get("track"), track, x0[plant.index(plant.cart_state)] if plant.cart_state else 0.0) \
+        == "inelastic"
     setup = Setup(
         plant=plant, controller=controller, actuator=actuator,
-        x0=initial_state(plant_cfg, plant.state_names), t_end=t_end,
+        x0=x0, t_end=t_end,
         reference=signals["reference"], input=signals["input"], noise=noise,
         resolution=resolutions(c.get("sensors"), plant),
+        delay=delay,
+        velocity=velocity,
         dt_out=dt_out,
         method=integration_method(method, actuator), method_explicit=method != "auto",
         rtol=rtol,
@@ -259,10 +280,13 @@ def build_setup(cfg) -> Built:
         max_step=max_step,
         fall_angle=math.radians(checked("sim.fall_angle_deg", setting(sim, "fall_angle_deg", "sim"), "positive")),
         stop_on_fall=stop_on_fall,
-        track=half_length(c.get("track"), plant),
+        track=math.inf if inelastic else track,
+        coulomb=coulomb_from_config(plant_cfg.get("coulomb"), plant, track if inelastic else 0.0),
+        max_switches=lim["switches"],
         max_wall_s=wall,
         engine=choice("sim.engine", setting(sim, "engine", "sim"), ENGINES),
         batch_engine=choice("sim.batch_engine", setting(sim, "batch_engine", "sim"), BATCH_ENGINES),
+        batch_dt_max=checked("sim.batch_dt_max", setting(sim, "batch_dt_max", "sim"), "positive"),
     )
     check_memory(setup, lim)
     metric_settings(c.get("metrics"))  # refused now, not after the simulation
@@ -431,7 +455,7 @@ def unread_keys(cfg, config_name: str = "config") -> dict[str, str]:
     plant, ctrl = c.get("plant") or {}, c.get("controller") or {}
     out: dict[str, str] = {}
     if config_name == "linearize":
-        for key in ("sim", "signals", "metrics"):
+        for key in ("sim", "signals", "metrics", "delay"):
             out[key] = "pipeline.linearize simulates nothing (it reads plant, controller and actuator)"
         return out
     kind, which = plant.get("model"), plant.get("linear_model")
@@ -453,6 +477,13 @@ def unread_keys(cfg, config_name: str = "config") -> dict[str, str]:
             out[f"plant.perturbation.{key}"] = "read only with plant.perturbation.fraction > 0"
     if law == "servo_lqr" and ctrl.get("sample_time") is None:
         out["controller.discretization"] = "read only by a sampled controller (controller.sample_time set)"
+    delay, sensors = c.get("delay") or {}, c.get("sensors") or {}
+    diff = isinstance(sensors, Mapping) and sensors.get("velocity") == "difference"
+    if isinstance(delay, Mapping) and ((delay.get("seconds") is None and not diff) or ctrl.get("sample_time") is not None):
+        out["delay.hold"] = ("read only by a continuous law (no controller.sample_time) with delay.seconds or "
+                             "sensors.velocity=difference")
+    if not diff:
+        out["sensors.velocity_filter"] = "read only with sensors.velocity=difference"
     if law in REFERENCE_FREE:
         out["signals.reference"] = (f"controller={law} reads no reference (the reference acts only through "
                                     f"the controller)")
@@ -470,8 +501,12 @@ def unread_keys(cfg, config_name: str = "config") -> dict[str, str]:
     if plant_cls is not None and plant_cls.angle_state is None:
         for key in ("fall_angle_deg", "stop_on_fall"):
             out[f"sim.{key}"] = f"plant {plant.get('name')} has no angle that could fall"
+    coulomb, track = plant.get("coulomb") or {}, c.get("track") or {}
+    if isinstance(coulomb, Mapping) and all(coulomb.get(e) is None for e in ("cart", "pivot")) \
+            and not (isinstance(track, Mapping) and track.get("stop") == "inelastic"):
+        out["sim.limits.switches"] = "read only with Coulomb friction (plant.coulomb) or track.stop=inelastic"
     out["plant.published_J"] = "read by the report only (ambiguity A01), not by a run"
-    for key in ("batch_engine", "limits.runs"):
+    for key in ("batch_engine", "batch_dt_max", "limits.runs"):
         out[f"sim.{key}"] = "read by the batch commands (roa, robustness), not by a single run"
     return out
 

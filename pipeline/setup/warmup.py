@@ -6,8 +6,12 @@ run these under a lock each, one process per engine, before their work (pipeline
 tests/conftest.py)."""
 from __future__ import annotations
 
+import functools
+from pathlib import Path
+
 import numpy as np
 
+from pipeline.core.io import write_atomic
 from pipeline.setup.config import compose
 from pipeline.setup.scenario import build_setup, run
 from pipeline.sim.batch import Runs, simulate_batch
@@ -60,8 +64,9 @@ def reference() -> None:
     test run: one start of the ROA's (4.19) loop."""
     from pipeline.sim.batch_reference import reference_batch
 
-    s = build_setup(compose(["controller=io_lyapunov", "sim.t_end=0.1"], config_name="roa")).setup
-    reference_batch(s, np.array([s.x0]), 0.005, 1)
+    cfg = compose(["controller=io_lyapunov", "sim.t_end=0.1"], config_name="roa")
+    s = build_setup(cfg).setup
+    reference_batch(s, np.array([s.x0]), cfg.roa.dt, 1)
 
 
 def preload() -> None:
@@ -74,27 +79,33 @@ def preload() -> None:
     from pipeline.sim import compiled, compiled_batch  # noqa: F401
 
 
+_PIPELINE = Path(__file__).resolve().parents[1]
+
 #: name -> warm-up (each compiles what the others do not)
 WARMUPS = {"single": single, "batch": batch, "batch-generic": batch_generic, "reference": reference}
 
 
-def built_once(names, lock_prefix: str) -> None:
-    """Run the warm-ups ``names`` of :data:`WARMUPS`, each under its own file lock in the engines'
-    cache directory (``<lock_prefix><name>.lock``), so that processes started together compile
-    each engine once between them: a process takes the first warm-up that no other one holds, and
-    when every one left is held, waits for the first. After another process's build the warm-up
-    only loads what it wrote. Without ``fcntl`` (not POSIX) each runs as it comes."""
+def built_once(names, lock_prefix: str, warmups=WARMUPS, cache_dir: Path | None = None) -> None:
+    """Run the warm-ups ``names`` of ``warmups`` (:data:`WARMUPS`), each under its own file lock in the
+    engines' cache directory ``cache_dir`` (``pipeline.sim.compiled.CACHE_DIR``;
+    ``<lock_prefix><name>.lock``), so that processes started together compile each engine once
+    between them: a process takes the first warm-up that no other one holds, and when every one left
+    is held, waits for the first. A warm-up that succeeded for this directory and engine code
+    (:func:`_marker`) is skipped: its kernels are on disk, and a process loads only those it uses.
+    Without ``fcntl`` (not POSIX) each runs as it comes."""
+    if cache_dir is None:
+        from pipeline.sim.compiled import CACHE_DIR as cache_dir
+    todo = [n for n in names if not _marker(cache_dir, n).exists()]
     try:
         import fcntl
     except ImportError:
-        for name in names:
-            WARMUPS[name]()
+        for name in todo:
+            _warm(warmups[name], _marker(cache_dir, name))
         return
-    from pipeline.sim.compiled import CACHE_DIR
-
-    todo = list(names)
-    CACHE_DIR.mkdir(parents=True, exist_ok=True)
-    handles = {name: open(CACHE_DIR / f"{lock_prefix}{name}.lock", "w") for name in todo}
+    if not todo:
+        return
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    handles = {name: open(cache_dir / f"{lock_prefix}{name}.lock", "w") for name in todo}
     try:
         while todo:
             name = next((n for n in todo if _lock_free(handles[n])), None)
@@ -103,12 +114,36 @@ def built_once(names, lock_prefix: str) -> None:
                 fcntl.flock(handles[name], fcntl.LOCK_EX)
             try:
                 todo.remove(name)
-                WARMUPS[name]()
+                marker = _marker(cache_dir, name)
+                if not marker.exists():  # not built by the process that held the lock meanwhile
+                    _warm(warmups[name], marker)
             finally:
                 fcntl.flock(handles[name], fcntl.LOCK_UN)
     finally:
         for fh in handles.values():
             fh.close()
+
+
+def _warm(warmup, marker: Path) -> None:
+    warmup()
+    try:
+        write_atomic(marker, "")
+    except OSError:  # a read-only cache: warmed again next time
+        pass
+
+
+def _marker(cache_dir: Path, name: str) -> Path:
+    """The file that says warm-up ``name`` succeeded in ``cache_dir``: named after a digest of
+    pipeline/sim and pipeline/model, since a law's kernels are named after their own files
+    (``pipeline.sim.kernels.tree_key``) within a directory keyed on the engines' code only."""
+    return Path(cache_dir) / f"warmed-{name}-{_engine_code()}"
+
+
+@functools.cache
+def _engine_code() -> str:
+    from pipeline.sim.compiled import source_key
+
+    return source_key(sorted(f for d in ("sim", "model") for f in (_PIPELINE / d).rglob("*.py")))
 
 
 def _lock_free(fh) -> bool:

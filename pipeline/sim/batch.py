@@ -36,8 +36,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from pipeline.core.validation import ConfigError
 from pipeline.model.track import track_margin
-from pipeline.sim.loop import BLOWUP, ClosedLoop, Setup
+from pipeline.sim.loop import BLOWUP, ClosedLoop, DifferencedVelocities, Setup
 from pipeline.sim.runs import (  # noqa: F401
     EVENTS,
     BatchNoise,
@@ -51,21 +52,24 @@ from pipeline.sim.runs import (  # noqa: F401
 )
 from pipeline.sim.simulate import fallback_note, simulate
 
-#: default fixed step, s
-DT = 0.005
 #: fewest runs worth a process of their own when ``n_jobs > 1``
 MIN_CHUNK = 2000
 
 
-def auto_dt(setup: Setup, dt_max: float = DT, record: bool = False) -> float:
-    """The largest step ``<= dt_max`` dividing ``t_end``, every signal breakpoint, the sample time
-    and, with ``record``, ``dt_out``.
+def auto_dt(setup: Setup, dt_max: float | None = None, record: bool = False) -> float:
+    """The largest step ``<= dt_max`` (None: ``setup.batch_dt_max``, ``sim.batch_dt_max``) dividing
+    ``t_end``, every signal breakpoint, the sample time and, with ``record``, ``dt_out``.
 
     Tried: ``dt_max / k`` and ``sample_time / k`` (k = 1 ... 100), largest first.
     """
+    if dt_max is None:
+        dt_max = setup.batch_dt_max
+    if dt_max is None:
+        raise ValueError("the setup has no sim.batch_dt_max; give the batch step explicitly")
     loop = ClosedLoop(setup)
     pts = np.append(loop.breakpoints(), [setup.t_end] + ([setup.dt_out] if record else []))
-    bases = [dt_max] + ([setup.controller.sample_time] if setup.controller.sample_time else [])
+    bases = [dt_max] + ([setup.controller.sample_time] if setup.controller.sample_time else []) \
+        + ([setup.delay.period] if setup.delay is not None else [])
     for dt in sorted({b / k for b in bases for k in range(1, 101) if b / k <= dt_max * (1 + 1e-12)}, reverse=True):
         q = pts / dt
         if np.all(np.abs(q - np.round(q)) <= 1e-6):
@@ -161,7 +165,7 @@ def _progress_printer(label: str, stream=sys.stderr):
     return show
 
 
-def simulate_batch(setup: Setup, runs: Runs, dt: float | None = DT, *, record: bool = False,
+def simulate_batch(setup: Setup, runs: Runs, dt: float | None = None, *, record: bool = False,
                    progress: bool | str | Callable = False, n_jobs: int = 1,
                    substeps: tuple[int, int] = (8, 3), engine: str | None = None,
                    deadline: float | None = None) -> BatchResult:
@@ -217,6 +221,9 @@ def simulate_batch(setup: Setup, runs: Runs, dt: float | None = DT, *, record: b
 
 def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress, substeps,
                     deadline: float | None = None) -> BatchResult:
+    if setup.coulomb is not None:  # never integrated without its switches
+        raise ConfigError("plant.coulomb: the batch engines do not integrate Coulomb friction's stick-slip events "
+                          "(nor track.stop=inelastic); such runs go one at a time (roa.engine=auto or single)")
     t_wall, t_cpu = time.perf_counter(), time.process_time()
     n_runs = len(runs)
     x0 = runs.x0
@@ -244,6 +251,7 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
         if abs(sample_every - round(sample_every)) > 1e-6:
             raise ValueError(f"batch dt = {dt:g} s does not divide the controller's sample time")
         sample_every = int(round(sample_every))
+    delayed = DelayedOutputs(s, dt) if s.delay is not None else None
 
     xa0 = np.asarray(s.actuator.initial_state(x0.T), dtype=float)
     if xa0.ndim == 1:
@@ -298,7 +306,9 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
                 alive = alive[:0]
                 break
             t_mid = t + 0.5 * dt
-            if sample_every is not None and k % sample_every == 0:
+            if delayed is not None:
+                u_held = delayed.output(k, loop, z, t, t_mid)
+            elif sample_every is not None and k % sample_every == 0:
                 xp, _, xc = loop.split(z)
                 u_held = s.controller.output(t, xc, loop.measured(t_mid, xp), s.reference(t_mid))
             z1 = _rk4(loop, z, t, dt, t_mid, u_held)
@@ -323,6 +333,8 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
                 alive, z1, m1 = alive[keep], z1[:, keep], sub(m1, keep)
                 if u_held is not None:
                     u_held = u_held[:, keep]
+                if delayed is not None:
+                    delayed.keep(keep)
                 loop = ClosedLoop(setup_for(alive))
             z, m = z1, m1
             if angle_i is not None and alive.size:
@@ -337,6 +349,37 @@ def _simulate_batch(setup: Setup, runs: Runs, dt: float, record: bool, progress,
                        state_names=tuple(setup.plant.state_names), x0=x0, dt=dt, t_end=setup.t_end,
                        wall_seconds=time.perf_counter() - t_wall, steps=n_steps, run_steps=run_steps,
                        cpu_seconds=time.process_time() - t_cpu, t_rec=t_rec, rec=rec, unfinished=unfinished)
+
+
+class DelayedOutputs:
+    """The delay's buffer on the numpy batch (:mod:`pipeline.model.delay`): the outputs read at the
+    grid instants still in flight, one column per run alive; step ``k`` is held at the one acting on it."""
+
+    def __init__(self, s: Setup, dt: float):
+        self.every, self.shift = s.delay.steps(dt)
+        self.m = s.plant.n_inputs
+        self.outs: dict[int, np.ndarray] = {}
+        self.velocities = DifferencedVelocities(s.velocity) if s.velocity is not None else None
+
+    def output(self, k: int, loop: ClosedLoop, z, t: float, t_mid: float) -> np.ndarray:
+        s = loop.s
+        if k % self.every == 0:
+            xp, _, xc = loop.split(z)
+            y = loop.measured(t_mid, xp)
+            if self.velocities is not None:
+                y = self.velocities(y)
+            u = np.asarray(s.controller.output(t, xc, y, s.reference(t_mid)), dtype=float)
+            self.outs[k // self.every] = np.array(np.broadcast_to(u.reshape(self.m, -1), (self.m, z.shape[1])))
+        j = (k - self.shift) // self.every if k >= self.shift else -1
+        for old in [i for i in self.outs if i < j]:  # no later step reads them
+            del self.outs[old]
+        return self.outs[j] if j >= 0 else np.zeros((self.m, z.shape[1]))
+
+    def keep(self, keep) -> None:
+        """Only the runs ``keep`` go on (the others met an event)."""
+        self.outs = {j: v[:, keep] for j, v in self.outs.items()}
+        if self.velocities is not None:
+            self.velocities.keep(keep)
 
 
 def _one(setup: Setup) -> tuple[str, float, np.ndarray, float, str]:
@@ -406,6 +449,9 @@ def broadcasts(setup: Setup, n: int = 3, seed: int = 0) -> str | None:
     the analyses fall back to :func:`simulate_each`. Plants, controllers and
     actuators broadcast when they index states as ``x[i]`` and use numpy ufuncs.
     """
+    if setup.coulomb is not None:
+        return ("Coulomb friction or an inelastic end stop (plant.coulomb, track.stop): their switches are events of "
+                "each run, which a fixed-step batch does not locate")
     if getattr(setup.actuator, "stiff", False):
         # a fast internal loop (the motor's electrical pole, ~ -2.9e3 rad/s) is far past the fixed-step
         # RK4's stability limit at the batch step (|lambda| dt <= 2.8): it needs the implicit solver

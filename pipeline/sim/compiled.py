@@ -36,7 +36,21 @@ import numpy as np
 
 from pipeline.core.code_cache import default_base, safe_cache_dir
 from pipeline.core.patching import replaced
-from pipeline.sim.loop import BLOWUP, OUTCOMES, ClosedLoop, SimResult, frame, narrow_pulses, quantize
+from pipeline.sim.loop import (
+    BLOWUP,
+    FR_SIZE,
+    OUTCOMES,
+    ClosedLoop,
+    SimResult,
+    coulomb_of,
+    crossed,
+    engine_array,
+    event_code,
+    filtered_difference,
+    frame,
+    narrow_pulses,
+    quantize,
+)
 
 _SIM = Path(__file__).resolve().parent
 #: every file whose code ends up in the engines' machine code under numba's own names: the kernel
@@ -46,7 +60,7 @@ _SIM = Path(__file__).resolve().parent
 #: (:func:`pipeline.sim.kernels.tree_key`).
 SOURCES = tuple(sorted({_SIM / "compiled.py", _SIM / "compiled_batch.py", _SIM / "batch_reference.py",
                         _SIM / "kernels.py", _SIM.parent / "model" / "plants" / "cart_pendulum.py",
-                        _SIM.parent / "model" / "sensors.py",
+                        _SIM.parent / "model" / "sensors.py", _SIM.parent / "model" / "friction.py",
                         _SIM.parent / "model" / "controllers" / "feedback_linearization.py"}))
 
 
@@ -136,9 +150,12 @@ def parts(s) -> tuple:
 
 
 def pack(s, found=None) -> tuple:
-    """``(ints, pp, ap, cpar, track, resolution)`` of a :class:`~pipeline.sim.loop.Setup`: the layout
-    ``I_*``, the plant's and the actuator's parameter tuples, the law's parameters (``found``: its
-    :func:`parts`), the end stops' half-length (inf: none), the encoders' step per plant state (0: exact)."""
+    """``(ints, pp, ap, cpar, track, resolution, fr, switches)`` of a :class:`~pipeline.sim.loop.Setup`: the
+    layout ``I_*``, the plant's and the actuator's parameter tuples, the law's parameters (``found``: its
+    :func:`parts`), the end stops' half-length (inf: none), the encoders' step per plant state (0: exact);
+    with stick-slip friction (``plant.coulomb``, pipeline/model/friction.py) its array ``fr`` (levels, modes, last forces, the
+    count of switches logged) and the log of switches ``(t, code)`` the run fills (one row past
+    ``sim.limits.switches``)."""
     law, fp, fa = parts(s) if found is None else found
     plant, c = s.plant, s.controller
     angle = plant.index(plant.angle_state) if plant.angle_state else -1
@@ -147,8 +164,12 @@ def pack(s, found=None) -> tuple:
                      len(s.actuator.output_names), cart], dtype=np.int64)
     res = np.zeros(plant.n_states)
     res[:len(s.resolution)] = s.resolution
+    fr, log = np.zeros(FR_SIZE), np.zeros((1, 2))
+    if s.coulomb is not None:
+        fr[:] = engine_array(s.coulomb)
+        log = np.zeros((int(min(s.max_switches, 1e7)) + 1, 2))
     return (ints, fp.params or (0.0,), fa.params or (0.0,), np.array(law.params or (0.0,), dtype=float),
-            float(s.track), res)
+            float(s.track), res, fr, log)
 
 
 def law_of(c):
@@ -183,9 +204,17 @@ def supports(s) -> str | None:
 # CompiledLaw.vector.
 LAW = MARGIN = UPDATE = DERIV = APPLY = None
 VECTOR = False
+# The stick-slip friction's functions (``plant.coulomb``: its compiled form) and the plant states of its two
+# velocities, constants of the kernels of a run with friction (COULOMB true); the others never call them
+COULOMB = False
+FRICTION = SWITCH = FMARGINS = None
+POS_C, VEL_C, VEL_P = 0, 1, 3
 
 
 _quantize = _jit(quantize)
+_crossed = _jit(crossed)
+_event_code = _jit(event_code)
+_differenced = _jit(filtered_difference)
 
 
 @_jit
@@ -242,9 +271,16 @@ def _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra):
         extra[1] = e1
     if ne > 2:
         extra[2] = e2
-    d = DERIV(z, f0, f1, pp)
-    for i in range(n_p):
-        dz[i] = d[i]
+    if COULOMB:  # the plant's equations in the elements' present modes (M[6]: pipeline.model.friction)
+        fr = M[6]
+        dc = FRICTION(z, f0, pp, fr, fr[4], fr[5])
+        for i in range(n_p):
+            dz[i] = dc[i]
+        fr[6], fr[7] = dc[4], dc[5]
+    else:
+        d = DERIV(z, f0, f1, pp)
+        for i in range(n_p):
+            dz[i] = d[i]
     if nc:  # the controller's internal state(s)
         if VECTOR:
             dxc = UPDATE(y, xc, r, M[3])
@@ -265,6 +301,37 @@ def _margins(z, off, M, fall_angle, y):
     _measure(z, off, M[5], n_p, y)
     stop = 1.0 if ints[I_CART] < 0 else M[4] - abs(z[ints[I_CART]])  # pipeline.model.track.track_margin
     return fall, BLOWUP - big, MARGIN(y, M[3]) if ints[I_SING] else 1.0, stop
+
+
+def _switch(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra, which, log):
+    """A stick-slip switch of element ``which`` at ``(t, z)`` (-1: the modes made consistent at a start or
+    a piece's start): the modes in ``M[6]`` and the velocities in ``z`` switched
+    (pipeline.model.friction.coulomb_switch), each change logged in ``M[7]`` when ``log``. False: the
+    log is full (more than ``sim.limits.switches``)."""
+    fr, book = M[6], M[7]
+    _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra)
+    pos, v, w, mc, mp, held = SWITCH(z, u_app[0], M[1], fr, fr[4], fr[5], which)
+    z[POS_C], z[VEL_C], z[VEL_P] = pos, v, w
+    moved = held != fr[10]  # the stop's impact or release: the cart's own mode change is part of it
+    for el in range(3):
+        if el < 2 and (fr[1 + 2 * el] == 0.0 or (el == 0 and moved)):  # an element that is off: not logged
+            continue
+        before = fr[10] if el == 2 else fr[4 + el]
+        code = _event_code(el, before, held if el == 2 else (mc if el == 0 else mp))
+        if log and code >= 0:
+            n = int(fr[8])
+            if n >= book.shape[0]:
+                return False
+            book[n, 0], book[n, 1] = t, code
+            fr[8] = n + 1
+    fr[4], fr[5], fr[10] = mc, mp, held
+    return True
+
+
+def _fmargins(z, M):
+    """The friction's switch margins ``(cart, pivot, inelastic stop)`` at ``z``, from the forces of the last :func:`_loop` there."""
+    fr = M[6]
+    return FMARGINS(z, fr[6], fr[7], fr, fr[4], fr[5])
 
 
 @_jit
@@ -310,7 +377,7 @@ MESSAGES = {1: "budget_start", 2: "guard", 3: "controller singular at start of p
             "between numbers.", 7: "pendulum passed the fall angle", 8: "state diverged",
             9: "cos(theta) reached the controller's guard", 10: "budget_event", 11: "non-finite state",
             12: "pendulum passed the fall angle (run continued)", 13: "cart reached the track's end stop",
-            14: "start_track"}
+            14: "start_track", 15: "switches"}
 
 
 @_jit
@@ -350,10 +417,15 @@ def _row(rows_t, rows_z, rows_u, rows_p, n_rows, t, z, u_held, held, piece):
 
 
 def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rtol, atol, max_step, fall_angle,
-               stop_on_fall, wall_s, M, rows_t, rows_z, rows_u, rows_p, res):
+               stop_on_fall, wall_s, M, rows_t, rows_z, rows_u, rows_p, res, latest, acting, outs, vel_idx, vel_par,
+               vel_state):
     """The single run; see :func:`simulate_compiled`. Piece ``k``'s output samples are
     ``t_out[first_out[k]:end_out[k]]`` (:func:`out_ranges`). ``res`` gets
-    ``[n_rows, outcome, message, t_event, fall_time (NaN: none), steps]``."""
+    ``[n_rows, outcome, message, t_event, fall_time (NaN: none), steps]``. With a delay
+    (``latest`` not empty: the delay's schedule, pipeline/model/delay.py), the output read at each grid
+    instant goes into ``outs`` and piece ``k`` is held at ``outs[acting[k]]`` (0 before the first); there the
+    velocities ``vel_idx[q, 1]`` are read as the filtered differences of the positions ``vel_idx[q, 0]``
+    (``vel_par``: period and alpha; ``vel_state``: the last reading and estimate of each)."""
     ints = M[0]
     n_p, m = ints[I_NP], ints[I_M]
     n = z0.size
@@ -370,12 +442,15 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
     angle = ints[I_ANGLE]
     has_sing = ints[I_SING] != 0
     has_stop = ints[I_CART] >= 0
+    g_fc = g_fp = g_fs = 1.0
     outcome, msg, t_event, fall_time = OK, 0, np.nan, np.nan
     n_rows = 0
     steps = 0
     deadline = _now() + wall_s if math.isfinite(wall_s) else np.inf
     h_abs = -1.0
     done = False
+    delayed = latest.size > 0
+    read = -1  # the delay's last grid instant read
     for k in range(edges.size - 1):
         a, b = edges[k], edges[k + 1]
         if b - a < 1e-12:
@@ -386,7 +461,22 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
         off, r, u_in = offs[k], rs[k], uins[k]
         held = False
         if not _beyond_guard(z):
-            if sampled:
+            if delayed:
+                if latest[k] > read:
+                    _measure(z, off, M[5], n_p, y)
+                    for q in range(vel_idx.shape[0]):  # sensors.velocity=difference
+                        pos = y[vel_idx[q, 0]]
+                        if read < 0:
+                            vel_state[q, 0], vel_state[q, 1] = pos, 0.0
+                        v = _differenced(pos, vel_state[q, 0], vel_state[q, 1], vel_par[0], vel_par[1])
+                        vel_state[q, 0], vel_state[q, 1] = pos, v
+                        y[vel_idx[q, 1]] = v
+                    read = latest[k]
+                    _command(y, _xc(z, n_p + ints[I_NA], ints[I_NC]), r, M, m, outs[read])
+                for i in range(m):
+                    u_held[i] = outs[acting[k], i] if acting[k] >= 0 else 0.0
+                held = True
+            elif sampled:
                 _measure(z, off, M[5], n_p, y)
                 _command(y, _xc(z, n_p + ints[I_NA], ints[I_NC]), r, M, m, u_held)
                 held = True
@@ -408,12 +498,18 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
             outcome, msg, t_event = TRACK, 14, a
             n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, a, z, u_held, held, k)
             break
+        if COULOMB and not _switch(a, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra, -1, a > edges[0]):
+            outcome, msg, t_event = FAILED, 15, a
+            n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, a, z, u_held, held, k)
+            break
         j, i1 = first_out[k], end_out[k]
         if j < i1 and t_out[j] <= a:
             n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, a, z, u_held, held, k)
             j += 1
         _loop(a, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra)
         _put(Kst[0], dz)
+        if COULOMB:
+            g_fc, g_fp, g_fs = _fmargins(z, M)
         t = a
         if h_abs < 0:  # scipy's select_initial_step (order 4), once per run
             d0 = d1 = 0.0
@@ -529,8 +625,29 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
                         continue
                 if root < t_stop:
                     t_stop, kind = root, ev + 1
-            # output samples in (t, t_new], before a terminal event's time (inclusive)
-            t_lim = min(t_new, t_stop)
+            # a stick-slip switch (plant.coulomb): the first of the elements' margins to cross
+            t_sw, which = np.inf, -1
+            if COULOMB:
+                n_fc, n_fp, n_fs = _fmargins(z_new, M)  # _loop ran last at (t_new, z_new), for Kst[6]
+                for el in range(3):
+                    g0 = g_fc if el == 0 else (g_fp if el == 1 else g_fs)
+                    if not _crossed(g0, n_fc if el == 0 else (n_fp if el == 1 else n_fs)):
+                        continue
+                    lo, hi = t, t_new
+                    for _ in range(200):  # bisection, as for the events above
+                        if hi - lo <= 4 * 2.220446049250313e-16 * max(abs(lo), 1.0):
+                            break
+                        mid = 0.5 * (lo + hi)
+                        _dense(t, h, z, Kst, mid, xq)
+                        _loop(mid, xq, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra)
+                        if _crossed(g0, _fmargins(xq, M)[el]):
+                            hi = mid
+                        else:
+                            lo = mid
+                    if hi < t_sw:
+                        t_sw, which = hi, el
+            # output samples in (t, t_new], before a terminal event's or a switch's time (inclusive)
+            t_lim = min(t_new, min(t_stop, t_sw))
             while j < i1 and t_out[j] <= t_lim:
                 if t_out[j] >= t_new:
                     _put(xq, z_new)
@@ -547,9 +664,9 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
                 j += 1
             if done:
                 break
-            if math.isnan(fall_time) and t_fall_root < np.inf:
+            if math.isnan(fall_time) and t_fall_root < np.inf and t_fall_root <= t_sw:
                 fall_time = t_fall_root
-            if kind > 0:
+            if kind > 0 and t_stop <= t_sw:
                 _dense(t, h, z, Kst, t_stop, xq)
                 t_event = t_stop
                 if kind == 1:
@@ -563,6 +680,22 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
                 n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, t_stop, xq, u_held, held, k)
                 done = True
                 break
+            if COULOMB and t_sw < np.inf:  # switch the modes there and go on from it: a new step starts at the switch
+                _dense(t, h, z, Kst, t_sw, xq)
+                _put(z, xq)
+                t = t_sw
+                if not _switch(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra, which, True):
+                    outcome, msg, t_event = FAILED, 15, t
+                    n_rows = _row(rows_t, rows_z, rows_u, rows_p, n_rows, t, z, u_held, held, k)
+                    done = True
+                    break
+                g_fall, g_big, g_sing, g_stop = _margins(z, off, M, fall_angle, y)
+                _loop(t, z, off, r, u_in, held, u_held, M, dz, y, u_cmd, u_app, extra)
+                _put(Kst[0], dz)
+                g_fc, g_fp, g_fs = _fmargins(z, M)
+                continue
+            if COULOMB:
+                g_fc, g_fp, g_fs = n_fc, n_fp, n_fs
             _put(z, z_new)
             g_fall, g_big, g_sing, g_stop = n_fall, n_big, n_sing, n_stop
             t = t_new
@@ -601,24 +734,44 @@ def _row_signals(rows_z, offs, rs, uins, rows_u, M, y_out, ucmd_out, extra_out):
 
 
 _TEMPLATES = {"_xc": (_xc, {"inline": "always"}), "_command": (_command, {"inline": "always"}),
-              "_loop": (_loop, {}), "_margins": (_margins, {}),
+              "_loop": (_loop, {}), "_margins": (_margins, {}), "_switch": (_switch, {}),
+              "_fmargins": (_fmargins, {"inline": "always"}),
               "_integrate": (_integrate, {}), "_row_signals": (_row_signals, {})}
 
 
-def kernels_for(law, plant, actuator) -> tuple:
+def kernels_for(law, plant, actuator, coulomb=None) -> tuple:
     """``(integrate, row_signals)``: the engine's kernels with ``law``'s, ``plant``'s and ``actuator``'s
-    functions (their :func:`parts`) compiled in, made once per law, plant and actuator and process."""
+    functions (their :func:`parts`) compiled in, and ``coulomb``'s (a
+    friction's compiled form, ``plant.coulomb``) when the run has stick-slip friction; made once
+    per law, plant, actuator, friction and process."""
     fns = (law.output, law.margin, law.update, plant.derivative, actuator.apply)
-    return _kernels(fns, kernels.tree_key(*fns), law.vector)
+    if coulomb is None:
+        return _kernels(fns, kernels.tree_key(*fns), law.vector)
+    fric = (coulomb.derivative, coulomb.switch, coulomb.margins)
+    return _kernels(fns, kernels.tree_key(*fns, *fric), law.vector, fric, coulomb.states)
 
 
 @functools.cache
-def _kernels(fns, key, vector):
+def _kernels(fns, key, vector, fric=None, states=(0, 1, 3)):
     output, margin, update, deriv, apply = (kernels.jit_tree(f, key, False) for f in kernels.with_defaults(fns))
-    made = kernels.specialise(_TEMPLATES, {"LAW": output, "MARGIN": margin,
-                                           "UPDATE": update, "DERIV": deriv, "APPLY": apply,
-                                           "VECTOR": vector}, key + ("_vector" if vector else ""))
+    constants = {"LAW": output, "MARGIN": margin, "UPDATE": update, "DERIV": deriv, "APPLY": apply, "VECTOR": vector}
+    name = key + ("_vector" if vector else "")
+    if fric is not None:
+        friction, switch, fmargins = (kernels.jit_tree(f, key, False) for f in fric)
+        constants.update(COULOMB=True, FRICTION=friction, SWITCH=switch, FMARGINS=fmargins,
+                         POS_C=states[0], VEL_C=states[1], VEL_P=states[2])
+        name += "_coulomb"
+    made = kernels.specialise(_TEMPLATES, constants, name)
     return made["_integrate"], made["_row_signals"]
+
+
+def velocity_pack(s) -> tuple[np.ndarray, np.ndarray]:
+    """``sensors.velocity=difference`` for the kernels: (position, velocity) index pairs (none: an empty
+    array) and ``[period, alpha]``."""
+    v = s.velocity
+    if v is None:
+        return np.zeros((0, 2), dtype=np.int64), np.zeros(2)
+    return np.array(v.pairs, dtype=np.int64).reshape(-1, 2), np.array([v.period, v.alpha])
 
 
 def pieces(loop, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -730,7 +883,7 @@ def simulate_compiled(s):
     """:func:`pipeline.sim.simulate.simulate_scipy`'s run, integrated by the compiled engine."""
     found = parts(s)
     M = pack(s, found)
-    integrate, row_signals = kernels_for(*found)
+    integrate, row_signals = kernels_for(*found, None if s.coulomb is None else coulomb_of(s.plant))
     loop = ClosedLoop(s)
     z0 = np.concatenate((s.x0, s.actuator.initial_state(s.x0), np.zeros(loop.nc))).astype(float)
     t_out = np.round(np.arange(0.0, s.t_end + 0.5 * s.dt_out, s.dt_out), 12)
@@ -744,10 +897,17 @@ def simulate_compiled(s):
     rows_u, rows_p = np.zeros((cap, loop.s.plant.n_inputs)), np.zeros(cap, dtype=np.int64)
     res = np.zeros(6)
     wall = float(s.max_wall_s)
+    latest, acting = np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    outs = np.zeros((1, s.plant.n_inputs))
+    if s.delay is not None:
+        latest, acting = s.delay.schedule(edges)
+        outs = np.zeros((s.delay.count(s.t_end), s.plant.n_inputs))
+    vel_idx, vel_par = velocity_pack(s)
     with kernel_call(integrate, "the simulation engine"):
         integrate(z0, edges, offs, rs, us, t_out, *out_ranges(t_out, edges), bool(s.controller.sample_time),
                    float(s.rtol), float(s.atol), float(s.max_step), float(s.fall_angle), bool(s.stop_on_fall), wall,
-                   M, rows_t, rows_z, rows_u, rows_p, res)
+                   M, rows_t, rows_z, rows_u, rows_p, res, latest, acting, outs, vel_idx, vel_par,
+                   np.zeros((max(vel_idx.shape[0], 1), 2)))
     n = int(res[0])
     outcome = OUTCOMES[int(res[1])]
     t_event = None if outcome == "ok" else float(res[3])
@@ -762,6 +922,8 @@ def simulate_compiled(s):
         message = "the start is already past the fall angle" if t_event == 0 else "pendulum past the fall angle"
     elif code == 14:
         message = "the start is beyond the track's end stop" if t_event == 0 else "cart at the track's end stop"
+    elif code == 15:
+        message = f"more than sim.limits.switches={s.max_switches:g} stick-slip switches (the friction chatters)"
     else:
         message = MESSAGES.get(code, "")
     t, z, held, piece_of = rows_t[:n], rows_z[:n], rows_u[:n], rows_p[:n]
@@ -782,4 +944,7 @@ def simulate_compiled(s):
     traj = frame(loop, t, z, y.T, r_row[None, :], u_cmd.T, extra.T)
     result = SimResult(traj, outcome, t_event, message, [], engine="compiled")
     result.steps = int(res[5])
+    if s.coulomb is not None:
+        book = M[7][:int(M[6][8])]
+        result.switches = [(float(t_), int(c_)) for t_, c_ in book]
     return result

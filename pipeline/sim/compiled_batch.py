@@ -17,11 +17,13 @@ compiler sees the one loop the kernel integrates, nothing to dispatch on (docs/e
 
 The equations are the model's own module-level functions, compiled inline: no second copy.
 Supported: any plant of 4 states, actuator of at most 2 states and controller with a compiled law of
-at most one internal state; anything else runs on the numpy batch (:func:`batch_supports` says why).
+one internal state, or up to :data:`MAX_VECTOR` with ``CompiledLaw.vector`` (an estimator's states, handed to
+the law as a tuple); anything else runs on the numpy batch (:func:`batch_supports` says why).
 """
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 import sys
 import time
@@ -37,8 +39,11 @@ from pipeline.sim.runs import EVENTS, BatchNoise, BatchResult, batch_steps, brea
 
 _inline = numba.njit(cache=True, error_model="numpy", inline="always")
 
-#: the closed-loop state tuple: 4 plant states + 2 actuator states + 1 controller state
+#: the closed-loop state tuple: 4 plant states + 2 actuator states + 1 controller state; a vector law's
+#: kernel is longer, 4 + the actuator's + the law's states (:func:`tuple_width`)
 NZ = 7
+#: the most internal states of a vector law (CompiledLaw.vector) the kernel holds
+MAX_VECTOR = 8
 # the loop's sizes (KD, a compile-time constant of each kernel; K_SING: the law has a singularity margin)
 K_SING, K_NA, K_NC, K_M, K_ANGLE, K_CART = range(6)
 #: with a progress label, a batch goes in at least this many slices of its runs, a line after each
@@ -58,13 +63,65 @@ P0 = ()
 # The law's, plant's and actuator's functions and the loop's sizes, compile-time constants of each
 # copy of the templates below (_kernels_for); None here: the templates are never compiled as they are.
 LAW = MARGIN = UPDATE = DERIV = APPLY = KD = None
+#: the encoders' steps of the four plant states (0.0: exact), constants of a kernel that quantizes (QUANT)
+QUANT, RES = False, (0.0, 0.0, 0.0, 0.0)
+#: the kernel reads its outputs into a delay ring (pipeline.model.delay): a constant, so that a loop
+#: without a delay carries none of the ring's code (its ROA grid ran ~15 % slower with it)
+DELAYED = False
+
+
+def _meas(z, off):
+    """The measured plant state: ``z + off``, quantized where ``RES`` has a step (as
+    :func:`pipeline.sim.compiled._measure`, by the same :func:`pipeline.model.sensors.quantize`)."""
+    y = (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
+    if QUANT:
+        for q in range(4):
+            if RES[q] != 0.0:
+                y = tuple_setitem(y, q, cm._quantize(y[q], RES[q]))
+    return y
+
+
+#: zeros of the kernel's state tuple (its length the kernel's NZ) and of a vector law's states
+Z0 = (0.0,) * NZ
+XC0 = ()
+#: the slots of the state tuple the loop uses (4 + the actuator's + the law's states); the others stay
+#: 0.0 and are neither integrated nor checked, so the compiler drops their arithmetic
+NUSED = NZ
+
+
+def _xc_one(z, at):
+    """The controller's state as a scalar law reads it: the float at ``at`` (0.0 without a state)."""
+    return z[at] if KD[K_NC] else 0.0
+
+
+def _xc_all(z, at):
+    """A vector law's states (CompiledLaw.vector): the tuple of ``len(XC0)`` floats from ``at``."""
+    xc = XC0
+    for q in range(len(XC0)):
+        xc = tuple_setitem(xc, q, z[at + q])
+    return xc
+
+
+def _dxc_one(dz, at, d):
+    """``dz`` with a scalar law's state derivative ``d`` at ``at`` (none without a state)."""
+    return tuple_setitem(dz, at, d) if KD[K_NC] else dz
+
+
+def _dxc_all(dz, at, d):
+    """``dz`` with a vector law's state derivatives (the tuple ``d``) from ``at``."""
+    for q in range(len(XC0)):
+        dz = tuple_setitem(dz, at + q, d[q])
+    return dz
+
+
+_xc, _dxc = _xc_one, _dxc_one  # each kernel's copy sees the pair of its law (_STATE)
 
 
 def _rhs(z, off, r, u_in, held, uh, P, AP, C):
     """The closed loop's derivative (an ``NZ``-tuple): :func:`pipeline.sim.compiled._loop` on tuples."""
-    y = (z[0], z[1], z[2], z[3]) if SHARED else (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
-    na, nc = KD[K_NA], KD[K_NC]
-    xc = z[4 + na] if nc else 0.0
+    y = (z[0], z[1], z[2], z[3]) if SHARED else _meas(z, off)
+    na = KD[K_NA]
+    xc = _xc(z, 4 + na)
     if held:
         u0, u1 = uh
     else:
@@ -73,41 +130,36 @@ def _rhs(z, off, r, u_in, held, uh, P, AP, C):
     u1 += u_in
     f0, f1, a0, a1, _, _, _ = APPLY(z, z[4], z[5], u0, u1, AP)
     d0, d1, d2, d3 = DERIV(z, f0, f1, P)
-    integ = UPDATE(y, xc, r, C) if nc else 0.0  # the controller's internal state
+    dz = tuple_setitem(tuple_setitem(tuple_setitem(tuple_setitem(Z0, 0, d0), 1, d1), 2, d2), 3, d3)
+    if na:
+        dz = tuple_setitem(dz, 4, a0)
     if na == 2:
-        return d0, d1, d2, d3, a0, a1, integ
-    if na == 1:
-        return d0, d1, d2, d3, a0, integ, 0.0
-    return d0, d1, d2, d3, integ, 0.0, 0.0
+        dz = tuple_setitem(dz, 5, a1)
+    return _dxc(dz, 4 + na, UPDATE(y, xc, r, C))  # the controller's internal state(s)
 
 
-@_inline
 def _axpy(z, a, k):
-    return (z[0] + a * k[0], z[1] + a * k[1], z[2] + a * k[2], z[3] + a * k[3], z[4] + a * k[4],
-            z[5] + a * k[5], z[6] + a * k[6])
+    """``z + a k`` on the used slots (a template: ``NUSED`` is its kernel's)."""
+    out = z
+    for q in range(NUSED):
+        out = tuple_setitem(out, q, z[q] + a * k[q])
+    return out
 
 
 def _rk4(z, h, off, r, u_in, held, uh, P, AP, C):
     """One classical RK4 step (pipeline.sim.batch._rk4, the same operations in the same order) with
-    the signals held over it. The four stages are one loop around one call of :func:`_rhs`: the
-    right-hand side is compiled once, not four times (the compile time is mostly its size)."""
-    k1 = k2 = k3 = k4 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    zi = z
-    for stage in range(4):
-        k = _rhs(zi, off, r, u_in, held, uh, P, AP, C)
-        if stage == 0:
-            k1, zi = k, _axpy(z, 0.5 * h, k)
-        elif stage == 1:
-            k2, zi = k, _axpy(z, 0.5 * h, k)
-        elif stage == 2:
-            k3, zi = k, _axpy(z, h, k)
-        else:
-            k4 = k
+    the signals held over it. The four stages are written out, each its own inlined copy of
+    :func:`_rhs`: the kernel compiles slower than with one loop around a single call, and integrates
+    faster (the compiler schedules across the stages); both measured in docs/performance.md."""
+    k1 = _rhs(z, off, r, u_in, held, uh, P, AP, C)
+    k2 = _rhs(_axpy(z, 0.5 * h, k1), off, r, u_in, held, uh, P, AP, C)
+    k3 = _rhs(_axpy(z, 0.5 * h, k2), off, r, u_in, held, uh, P, AP, C)
+    k4 = _rhs(_axpy(z, h, k3), off, r, u_in, held, uh, P, AP, C)
     w = h / 6.0
-    return (z[0] + w * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0]), z[1] + w * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1]),
-            z[2] + w * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]), z[3] + w * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]),
-            z[4] + w * (k1[4] + 2.0 * (k2[4] + k3[4]) + k4[4]), z[5] + w * (k1[5] + 2.0 * (k2[5] + k3[5]) + k4[5]),
-            z[6] + w * (k1[6] + 2.0 * (k2[6] + k3[6]) + k4[6]))
+    out = z
+    for q in range(NUSED):
+        out = tuple_setitem(out, q, z[q] + w * (k1[q] + 2.0 * (k2[q] + k3[q]) + k4[q]))
+    return out
 
 
 def _margins(z, off, C, fall_angle, track):
@@ -116,7 +168,7 @@ def _margins(z, off, C, fall_angle, track):
     fall = 1.0 if angle < 0 else fall_angle - abs(z[angle])
     stop = 1.0 if cart < 0 else track - abs(z[cart])  # pipeline.model.track.track_margin
     if KD[K_SING]:
-        return fall, MARGIN((z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3]), C), stop
+        return fall, MARGIN(_meas(z, off), C), stop
     return fall, 1.0, stop
 
 
@@ -130,8 +182,8 @@ def _crossing(m0, m1):
 def _events(m0_fall, m0_sing, m0_stop, z1, off, C, fall_angle, track):
     """pipeline.sim.batch._events for one run: ``(code, fraction, fall, singularity and end-stop margins)``."""
     m1_fall, m1_sing, m1_stop = _margins(z1, off, C, fall_angle, track)
-    for v in z1:
-        if not abs(v) < BLOWUP:  # also NaN
+    for q in range(NUSED):
+        if not abs(z1[q]) < BLOWUP:  # also NaN
             return 3, 1.0, m1_fall, m1_sing, m1_stop
     has_sing = KD[K_SING] != 0
     f_fall = _crossing(m0_fall, m1_fall) if m1_fall <= 0 else np.inf
@@ -147,15 +199,18 @@ def _events(m0_fall, m0_sing, m0_stop, z1, off, C, fall_angle, track):
 
 
 def _batch(i0, i1, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every,
-           fall_angle, track, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+           fall_angle, track, n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps,
+           delay_every, delay_shift, vel_idx, vel_par):
     """Runs ``i0 .. i1 - 1`` of a batch (see :func:`batch_compiled`), in parallel."""
     for i in numba.prange(i0, i1):
         _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle, track,
-             n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps)
+             n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps, delay_every, delay_shift,
+             vel_idx, vel_par)
 
 
 def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise, sample_every, fall_angle, track,
-         n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps):
+         n_sub, depth, rec_every, rec, out_code, out_t, out_z, out_peak, out_steps, delay_every, delay_shift,
+         vel_idx, vel_par):
     """Run ``i`` of :func:`_batch` (a function of its own: the parallel loop's analysis stays out of it).
 
     One call site of the step (:func:`_rk4`, inlined): the run's loop either takes its next step
@@ -167,7 +222,12 @@ def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise,
     has_sing = KD[K_SING] != 0
     nz = out_z.shape[1]
     n_noise, width = (0 if SHARED else noise_idx.size), noise.shape[2]
-    held = sample_every > 0
+    held = sample_every > 0 or delay_every > 0
+    # the delay (pipeline.model.delay): the outputs read every delay_every steps, in flight for delay_shift
+    # steps, in a ring of the run's own
+    n_ring = delay_shift // delay_every + 2 if delay_every > 0 else 1
+    ring = np.zeros((n_ring, 2))
+    vel = np.zeros((max(vel_idx.shape[0], 1), 2))  # sensors.velocity=difference: last reading, estimate
     pr = pp_runs[i]
     P = P0  # the run's plant parameters, as a tuple of P0's length
     for q in range(len(P0)):
@@ -175,7 +235,9 @@ def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise,
     if SHARED:  # the law's model is this plant: its numbers the plant's own, so LLVM computes their terms once
         for q in range(MODEL_LEN):
             C = tuple_setitem(C, MODEL_AT + q, P[q])
-    z = (z0[i, 0], z0[i, 1], z0[i, 2], z0[i, 3], z0[i, 4], z0[i, 5], z0[i, 6])
+    z = Z0
+    for q in range(len(Z0)):
+        z = tuple_setitem(z, q, z0[i, q])
     uh = (0.0, 0.0)
     peak = abs(z[angle]) if angle >= 0 else 0.0
     off = (0.0, 0.0, 0.0, 0.0)
@@ -220,9 +282,27 @@ def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise,
                 k = 0
                 continue
             r, u_in = rs[k], us[k]
-            if held and k % sample_every == 0:
-                y = (z[0] + off[0], z[1] + off[1], z[2] + off[2], z[3] + off[3])
-                uh = LAW(y, z[4 + KD[K_NA]] if KD[K_NC] else 0.0, r, C)
+            if DELAYED:
+                if k % delay_every == 0:
+                    y = _meas(z, off)
+                    for q in range(vel_idx.shape[0]):
+                        pos = y[vel_idx[q, 0]]
+                        if k == 0:
+                            vel[q, 0], vel[q, 1] = pos, 0.0
+                        v = cm._differenced(pos, vel[q, 0], vel[q, 1], vel_par[0], vel_par[1])
+                        vel[q, 0], vel[q, 1] = pos, v
+                        y = tuple_setitem(y, vel_idx[q, 1], v)
+                    u0, u1 = LAW(y, _xc(z, 4 + KD[K_NA]), r, C)
+                    slot = (k // delay_every) % n_ring
+                    ring[slot, 0], ring[slot, 1] = u0, u1
+                if k >= delay_shift:
+                    slot = ((k - delay_shift) // delay_every) % n_ring
+                    uh = (ring[slot, 0], ring[slot, 1])
+                else:
+                    uh = (0.0, 0.0)
+            elif held and k % sample_every == 0:
+                y = _meas(z, off)
+                uh = LAW(y, _xc(z, 4 + KD[K_NA]), r, C)
             zin, a_f, a_s, a_t, hh = z, mf, ms, mt, dt
         z1 = _rk4(zin, hh, off, r, u_in, held, uh, P, AP, C)
         c1, f1, b_f, b_s, b_t = _events(a_f, a_s, a_t, z1, off, C, fall_angle, track)
@@ -266,11 +346,20 @@ def _run(i, z0, pp_runs, AP, C, dt, n_steps, rs, us, noise_idx, noise_ts, noise,
 
 
 _INLINE, _PARALLEL = {"inline": "always"}, {"parallel": True}
-_TEMPLATES = {"_rhs": (_rhs, _INLINE), "_rk4": (_rk4, _INLINE), "_margins": (_margins, _INLINE),
-              "_events": (_events, _INLINE), "_run": (_run, {})}
+_TEMPLATES = {"_meas": (_meas, _INLINE), "_rhs": (_rhs, _INLINE), "_axpy": (_axpy, _INLINE), "_rk4": (_rk4, _INLINE),
+              "_margins": (_margins, _INLINE), "_events": (_events, _INLINE), "_run": (_run, {})}
+#: a scalar and a vector law's reading and writing of its state (CompiledLaw.vector), compiled before _rhs
+_STATE = {False: {"_xc": (_xc_one, _INLINE), "_dxc": (_dxc_one, _INLINE)},
+          True: {"_xc": (_xc_all, _INLINE), "_dxc": (_dxc_all, _INLINE)}}
 
 
-def kernels_for(law, plant, actuator, kd: tuple, shared: bool = False):
+def tuple_width(kd: tuple) -> int:
+    """The length of a kernel's state tuple: :data:`NZ`, or 4 + the actuator's + a vector law's states."""
+    return max(NZ, 4 + kd[K_NA] + kd[K_NC])
+
+
+def kernels_for(law, plant, actuator, kd: tuple, shared: bool = False, resolution: tuple = (),
+                delayed: bool = False):
     """The batch kernel with ``law``'s, ``plant``'s and ``actuator``'s functions (their
     :func:`pipeline.sim.compiled.parts`) and the loop's sizes ``kd`` (layout ``K_*``, :func:`pack_kinds`)
     compiled in, made once per such loop and process.
@@ -278,22 +367,35 @@ def kernels_for(law, plant, actuator, kd: tuple, shared: bool = False):
     ``shared``: for a law whose model is the simulated plant (``law.model_at``, its numbers equal
     the plant's) measuring the true state. The law is then handed the plant's own numbers and state,
     so that the compiler computes the model terms the law and the plant both evaluate once
-    (``affine_terms`` (4.4) in (4.7), (4.19)): the same values, one evaluation fewer per step."""
+    (``affine_terms`` (4.4) in (4.7), (4.19)): the same values, one evaluation fewer per step.
+    ``delayed``: the loop has an input delay (a kernel of its own, :data:`DELAYED`)."""
     fns = (law.output, law.margin, law.update, plant.derivative, actuator.apply)
     return _kernels(fns, kernels.tree_key(*fns), tuple(kd), len(plant.params),
-                    law.model_at if shared else None)
+                    law.model_at if shared else None, bool(law.vector), tuple(float(v) for v in resolution),
+                    bool(delayed))
 
 
 @functools.cache
-def _kernels(fns, key, kd, n_params, model_at):
+def _kernels(fns, key, kd, n_params, model_at, vector=False, resolution=(), delayed=False):
     output, margin, update, deriv, apply = (kernels.jit_tree(f, key, True) for f in kernels.with_defaults(fns))
     constants = {"LAW": output, "MARGIN": margin, "UPDATE": update, "DERIV": deriv,
-                 "APPLY": apply, "KD": kd, "P0": (0.0,) * n_params}
+                 "APPLY": apply, "KD": kd, "P0": (0.0,) * n_params, "Z0": (0.0,) * tuple_width(kd),
+                 "NUSED": 4 + kd[K_NA] + kd[K_NC],
+                 "XC0": (0.0,) * (kd[K_NC] if vector else 0)}
     tag = f"{key}_{''.join(str(k + 1) for k in kd)}_{n_params}"  # the sizes, one digit each (-1: none, as 0)
     if model_at is not None:
         constants.update(SHARED=True, MODEL_AT=model_at, MODEL_LEN=n_params)
         tag += f"_shared{model_at}"
-    return kernels.specialise({**_TEMPLATES, "_batch": (_batch, _PARALLEL)}, constants, tag)["_batch"]
+    if any(resolution):  # the encoders' steps compiled in: a kernel of their own
+        constants.update(QUANT=True, RES=tuple(resolution))
+        tag += "_q" + hashlib.sha256(repr(resolution).encode()).hexdigest()[:8]
+    if vector:
+        tag += "_vector"
+    if delayed:
+        constants["DELAYED"] = True
+        tag += "_delayed"
+    return kernels.specialise({**_STATE[vector], **_TEMPLATES, "_batch": (_batch, _PARALLEL)}, constants,
+                              tag)["_batch"]
 
 
 def pack_kinds(setup, ints=None) -> tuple:
@@ -307,11 +409,14 @@ def batch_supports(setup, runs) -> str | None:
     why = cm.supports(setup)
     if why:
         return why
-    if setup.resolution:
-        return "encoders (sensors.resolution) quantize the measurement, which the batch kernel does not"
+    if setup.coulomb is not None:
+        return ("stick-slip friction or an inelastic end stop (plant.coulomb, track.stop) switches modes at events, "
+                "which the batch kernel does not")
     ints = cm.pack(setup)[0]
-    if ints[cm.I_NP] != 4 or ints[cm.I_NA] + ints[cm.I_NC] > NZ - 4 or ints[cm.I_NC] > 1:
-        return "a closed loop larger than the batch kernel's state (4 plant states, 3 more)"
+    vector = cm.law_of(setup.controller).vector
+    if ints[cm.I_NP] != 4 or ints[cm.I_NC] > (MAX_VECTOR if vector else 1):
+        return (f"a closed loop larger than the batch kernel's state (4 plant states, a law's one state or "
+                f"up to {MAX_VECTOR} with CompiledLaw.vector)")
     return None
 
 
@@ -343,6 +448,7 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
         if abs(q - round(q)) > 1e-6:
             raise ValueError(f"batch dt = {dt:g} s does not divide the controller's sample time")
         sample_every = int(round(q))
+    delay_every, delay_shift = s.delay.steps(dt) if s.delay is not None else (0, 0)
     found = cm.parts(setup)
     law, plant, actuator = found
     ints, pp, ap = cm.pack(setup, found)[:3]
@@ -373,7 +479,7 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
         xa0 = np.repeat(xa0[:, None], n_runs, axis=1)
     z0 = np.vstack((x0.T, xa0.reshape(loop.na, n_runs), np.zeros((loop.nc, n_runs)))).T
     nz = z0.shape[1]
-    z0 = np.ascontiguousarray(np.hstack((z0, np.zeros((n_runs, NZ - nz)))))
+    z0 = np.ascontiguousarray(np.hstack((z0, np.zeros((n_runs, tuple_width(kd) - nz)))))
     rec_every, t_rec, rec = 0, None, np.zeros((1, nz, 1))
     if record:
         rec_every, t_rec, rec = record_buffer(s.dt_out, dt, n_steps, nz, n_runs)
@@ -387,9 +493,9 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
     # the law's parameters as the law gave them (its functions see the same p on both engines)
     pp_runs, cpar = np.ascontiguousarray(pp_runs, dtype=float), tuple(law.params or (0.0,))
     n_model = len(plant.params)
-    shared = bool(law.model_at is not None and not names and np.all(pp_runs[:, :n_model] == np.array(
+    shared = bool(law.model_at is not None and not names and not s.resolution and np.all(pp_runs[:, :n_model] == np.array(
         law.params[law.model_at:law.model_at + n_model])))
-    kernel = kernels_for(law, plant, actuator, kd, shared)
+    kernel = kernels_for(law, plant, actuator, kd, shared, s.resolution, delay_every > 0)
     cuts = np.linspace(0, n_runs, slices(n_runs, n_steps, threads, bool(progress)) + 1).round().astype(int)
     unfinished = 0
     for i0, i1 in zip(cuts[:-1], cuts[1:]):
@@ -405,7 +511,7 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
                                     f"{setup.controller.name} (regions of attraction, Monte Carlo)"):
             kernel(int(i0), int(i1), z0, pp_runs, ap, cpar, float(dt), n_steps, rs, us, noise_idx, noise_ts,
                    noise, sample_every, float(s.fall_angle), float(s.track), int(substeps[0]), int(substeps[1]), rec_every, rec, code,
-                   t_event, z_final, peak, steps)
+                   t_event, z_final, peak, steps, delay_every, delay_shift, *cm.velocity_pack(s))
         if progress:
             print(f"{progress}: {i1}/{n_runs} runs done, {time.perf_counter() - t_wall:5.1f} s",
                   file=sys.stderr, flush=True)

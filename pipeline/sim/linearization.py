@@ -65,8 +65,8 @@ def closed_loop_poles(setup, eps: float = 1e-6) -> np.ndarray:
 
     loop = ClosedLoop(replace(setup, noise={}, reference=Signal(), input=Signal()))
     n = loop.np_ + loop.na + loop.nc
-    if setup.controller.sample_time:
-        raise ValueError("closed_loop_poles is for continuous-time controllers")
+    if setup.controller.sample_time or setup.delay is not None:
+        raise ValueError("closed_loop_poles is for continuous-time controllers without a delay")
     piece = loop.piece(0.0)
     f = lambda z, _u: loop.rhs(0.0, z, piece, None)  # noqa: E731
     A, _ = finite_difference(f, np.zeros(n), np.zeros(1), eps)

@@ -13,8 +13,11 @@ import numpy as np
 
 from pipeline.model.actuators import Actuator
 from pipeline.model.controllers.base import Controller
+from pipeline.model.delay import Delay
+from pipeline.model.friction import FR_SIZE, Coulomb, crossed, engine_array, event_code  # noqa: F401 (FR_SIZE, crossed)
+from pipeline.model.friction import compiled as coulomb_of
 from pipeline.model.plants.base import Plant
-from pipeline.model.sensors import quantize
+from pipeline.model.sensors import VelocityDifference, filtered_difference, quantize
 from pipeline.model.signals import BandLimitedWhiteNoise, Signal
 from pipeline.sim.trajectory import Trajectory
 
@@ -44,6 +47,11 @@ class Setup:
     #: encoders (``sensors.resolution``): the quantization step of each plant state's measurement
     #: (0.0: exact); ``()``: none quantized (pipeline.model.sensors)
     resolution: tuple[float, ...] = ()
+    #: the controller's output applied late (``delay.*``, pipeline.model.delay); None: on time
+    delay: Delay | None = None
+    #: ``sensors.velocity=difference``: the velocities the controller reads at its grid's instants, a filtered
+    #: difference of the measured positions (pipeline.model.sensors); None: the true velocities
+    velocity: VelocityDifference | None = None
     dt_out: float = 0.01
     method: str = "RK45"
     #: ``sim.method`` named a method (not ``auto``): the compiled engine then runs only RK45's pair
@@ -56,12 +64,20 @@ class Setup:
     #: the cart's end stops at ``+/- track`` (m, ``track.half_length``; inf: none): reaching one ends the
     #: run ``track_limit`` (pipeline.model.track)
     track: float = math.inf
+    #: Coulomb friction with stick-slip (``plant.coulomb``, pipeline.model.friction); None: none
+    coulomb: Coulomb | None = None
+    #: with Coulomb friction, the most stick-slip switches a run may take (``sim.limits.switches``); past
+    #: it the run ends ``solver_failed`` (the friction chatters)
+    max_switches: float = math.inf
     #: wall-clock budget of one run, s (``sim.max_wall_s``); past it the run ends ``solver_failed``
     max_wall_s: float = math.inf
     #: ``sim.engine``: ``compiled`` (pipeline.sim.compiled) or ``scipy`` (solve_ivp, the reference)
     engine: str = "compiled"
     #: ``sim.batch_engine``: ``compiled`` (pipeline.sim.compiled_batch) or ``numpy`` (pipeline.sim.batch)
     batch_engine: str = "compiled"
+    #: ``sim.batch_dt_max``, s: the largest RK4 step :func:`pipeline.sim.batch.auto_dt` fits to the
+    #: signals (None: not configured, a batch needs its step given)
+    batch_dt_max: float | None = None
 
 
 @dataclass
@@ -75,6 +91,8 @@ class SimResult:
     notes: list[str] = field(default_factory=list)
     #: the engine that integrated the run: ``compiled`` or ``scipy``
     engine: str = "scipy"
+    #: with Coulomb friction: ``(t, code)`` of each stick-slip switch (pipeline.model.friction.event_code)
+    switches: list = field(default_factory=list)
 
     @property
     def trajectory(self):
@@ -91,6 +109,15 @@ class ClosedLoop:
         self.nc = s.controller.n_states
         self.noise_idx = [(s.plant.index(k), n) for k, n in s.noise.items()]
         self.quant_idx = [(i, d) for i, d in enumerate(s.resolution) if d > 0]
+        #: Coulomb friction: its functions, levels and the elements' modes (+1/-1 slip, 0 stick)
+        self.coulomb = None if s.coulomb is None else coulomb_of(s.plant)
+        self.fr = None if s.coulomb is None else engine_array(s.coulomb)
+        self.modes = [1.0, 1.0]
+
+    @property
+    def sampled(self) -> bool:
+        """The output is held on pieces: a sampled controller, or any law with a delay."""
+        return bool(self.s.controller.sample_time) or self.s.delay is not None
 
     def split(self, z):
         return z[:self.np_], z[self.np_:self.np_ + self.na], z[self.np_ + self.na:]
@@ -158,12 +185,42 @@ class ClosedLoop:
         s = self.s
         xp, xa, xc, y = self.parts(z, piece)
         _, r, _, u_app, dxa, _ = self._signals(t, xp, xa, xc, y, piece, u_held)
-        dxp = s.plant.dynamics(t, xp, u_app)
+        if self.coulomb is None:
+            dxp = s.plant.dynamics(t, xp, u_app)
+        else:
+            dxp = np.array(self.coulomb.derivative(xp, u_app[0], s.plant.coefficients, self.fr, *self.modes)[:4])
         if not (self.na or self.nc):
             return dxp
         parts = [dxp] + ([dxa] if self.na else []) + ([s.controller.update(t, xc, y, r)] if self.nc else [])
         # axis 0 is the state; a batch of runs (pipeline.sim.batch) adds a trailing run axis
         return np.concatenate(parts, axis=0)
+
+    def friction(self, t: float, z, piece, u_held) -> tuple[float, float, float]:
+        """``(applied force, Ff, Tf)`` at ``(t, z)`` in the present modes (pipeline.model.friction)."""
+        xp, xa, xc, y = self.parts(z, piece)
+        u_app = self._signals(t, xp, xa, xc, y, piece, u_held)[3]
+        f = float(u_app[0])
+        d = self.coulomb.derivative(xp, f, self.s.plant.coefficients, self.fr, *self.modes)
+        return f, d[4], d[5]
+
+    def switch(self, t: float, z, piece, u_held, which: int, log: list | None) -> np.ndarray:
+        """The state after a stick-slip switch of element ``which`` (-1: the modes made consistent at a
+        start or a piece's start), the modes updated and each change appended to ``log`` as ``(t, code)``."""
+        f = self.friction(t, z, piece, u_held)[0]
+        xp = np.asarray(z[:self.np_], dtype=float)
+        pos, v, w, mc, mp, held = self.coulomb.switch(xp, f, self.s.plant.coefficients, self.fr, *self.modes, which)
+        z = np.array(z, dtype=float)
+        for i, value in zip(self.coulomb.states, (pos, v, w)):
+            z[i] = value
+        if log is not None:
+            moved = held != self.fr[10]  # the stop's impact or release: the cart's own mode change is part of it
+            for i, (before, after) in enumerate(zip((*self.modes, self.fr[10]), (mc, mp, held))):
+                code = event_code(i, before, after)
+                if code >= 0 and (i == 2 or (self.fr[1 + 2 * i] > 0 and not (i == 0 and moved))):
+                    log.append((float(t), code))
+        self.modes = [mc, mp]
+        self.fr[10] = held
+        return z
 
     def breakpoints(self) -> np.ndarray:
         s = self.s
@@ -175,7 +232,35 @@ class ClosedLoop:
         if s.controller.sample_time:
             n = int(math.ceil(s.t_end / s.controller.sample_time))
             pts.update(k * s.controller.sample_time for k in range(n + 1))
+        if s.delay is not None:
+            pts.update(s.delay.breakpoints(s.t_end))
         return np.unique(np.round([p for p in pts if 0.0 <= p <= s.t_end], 12))
+
+
+class DifferencedVelocities:
+    """``sensors.velocity=difference`` on the scipy path and the numpy batch: the filter's state (the last
+    readings and estimates), one column per run in a batch."""
+
+    def __init__(self, v: VelocityDifference):
+        self.v = v
+        self.pos, self.vel = [p for p, _ in v.pairs], [q for _, q in v.pairs]
+        self.last = None
+
+    def __call__(self, y) -> np.ndarray:
+        """``y`` (a measured state, or one per run as columns) with its velocities the filtered differences."""
+        y = np.array(y, dtype=float)  # a copy: the state itself stays exact
+        p = y[self.pos]
+        if self.last is None:
+            self.last = (p, np.zeros_like(p))
+        v = filtered_difference(p, self.last[0], self.last[1], self.v.period, self.v.alpha)
+        self.last = (p, v)
+        y[self.vel] = v
+        return y
+
+    def keep(self, keep) -> None:
+        """Only the runs ``keep`` go on (a batch)."""
+        if self.last is not None:
+            self.last = (self.last[0][:, keep], self.last[1][:, keep])
 
 
 def narrow_pulses(s: Setup) -> list[tuple[str, Signal]]:

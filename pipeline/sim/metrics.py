@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from pipeline.core.validation import ConfigError, checked, mapping
+from pipeline.model import friction
 
 #: the settling bands' settings (their defaults: conf/config.yaml, ``metrics:``)
 KEYS = ("ref_band_rel", "ref_band_abs", "angle_band_deg")
@@ -84,6 +85,9 @@ def compute_metrics(result, setup, cfg: Mapping[str, Any]) -> dict:
                          "engine": getattr(result, "engine", "scipy")}
     if getattr(result, "notes", None):
         m["notes"] = list(result.notes)
+    if getattr(setup, "coulomb", None) is not None:  # the stick-slip switches, counted and timed
+        switches = getattr(result, "switches", [])
+        m["coulomb"] = friction.summary([w[0] for w in switches], [w[1] for w in switches], setup.coulomb)
     if not t.size:
         return m
     m["final_state"] = {k: float(_column(traj, k)[-1]) for k in plant.state_names}

@@ -20,7 +20,18 @@ import numpy as np
 
 from pipeline.model.signals import Signal
 from pipeline.model.track import track_margin
-from pipeline.sim.loop import BLOWUP, MIN_PULSE_WIDTH, OUTCOMES, ClosedLoop, Setup, SimResult, column_count, frame, narrow_pulses  # noqa: F401  (re-exported: the names callers import from here)
+from pipeline.sim.loop import (  # noqa: F401  (re-exported: the names callers import from here)
+    BLOWUP,
+    MIN_PULSE_WIDTH,
+    OUTCOMES,
+    ClosedLoop,
+    DifferencedVelocities,
+    Setup,
+    SimResult,
+    column_count,
+    frame,
+    narrow_pulses,
+)
 from pipeline.sim.trajectory import Trajectory
 
 
@@ -133,6 +144,7 @@ def simulate_scipy(s: Setup) -> SimResult:
     if kicks:
         edges = np.unique(np.concatenate((edges, np.round([sig.t0 for _, sig in kicks], 12))))
     times, states, held = [], [], []
+    switches: list = []  # Coulomb friction's (t, code) of each stick-slip switch
     outcome, t_event, message = "ok", None, ""
     fall_time = None
     clock = WallClock(s.max_wall_s) if math.isfinite(s.max_wall_s) else None
@@ -160,7 +172,8 @@ def simulate_scipy(s: Setup) -> SimResult:
         events.append(_event(stop, True))
         kinds.append("track_limit")
 
-    for a, b in zip(edges[:-1], edges[1:]):
+    delayed = DelayedOutput(loop, edges) if s.delay is not None else None
+    for k_piece, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
         if b - a < 1e-12:
             continue
         if clock is not None and clock.spent():
@@ -171,7 +184,9 @@ def simulate_scipy(s: Setup) -> SimResult:
         skip_first = False
         try:
             if not _beyond_guard(z):
-                if s.controller.sample_time:
+                if delayed is not None:
+                    u_held = delayed.output(k_piece, a, z, piece)
+                elif s.controller.sample_time:
                     xp, _, xc = loop.split(z)
                     u_held = s.controller.output(a, xc, loop.measure(xp, piece), piece[1])
                 for role, sig in kicks:
@@ -216,6 +231,8 @@ def simulate_scipy(s: Setup) -> SimResult:
             message = "the start is beyond the track's end stop" if a == 0 else "cart at the track's end stop"
             stop_here(float(a), z, u_held)
             break
+        if loop.coulomb is not None:  # the signals changed: a stuck element may break away
+            z = loop.switch(float(a), z, piece, u_held, -1, switches if a > 0 else None)
         last = b >= s.t_end
         # the samples in [a, b) -- [a, b] on the last piece -- of the sorted output grid
         t_eval = t_out[np.searchsorted(t_out, a):np.searchsorted(t_out, b, "right" if last else "left")]
@@ -228,8 +245,11 @@ def simulate_scipy(s: Setup) -> SimResult:
         try:
             # an overflow becomes inf/NaN, which the blow-up event and the finiteness check catch
             with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-                sol = solve_ivp(loop.rhs, (a, b), z, method=s.method, t_eval=t_eval, events=piece_events,
-                                args=(piece, u_held), rtol=s.rtol, atol=s.atol, max_step=s.max_step)
+                solve = dict(method=s.method, args=(piece, u_held), rtol=s.rtol, atol=s.atol, max_step=s.max_step)
+                if loop.coulomb is None:
+                    sol = solve_ivp(loop.rhs, (a, b), z, t_eval=t_eval, events=piece_events, **solve)
+                else:
+                    sol = _solve_with_switches(loop, solve_ivp, a, b, z, t_eval, piece_events, solve, switches)
         except (FloatingPointError, ZeroDivisionError, OverflowError, ValueError) as exc:
             outcome, t_event, message = "solver_failed", float(a), f"{type(exc).__name__}: {exc}"
             break
@@ -278,7 +298,87 @@ def simulate_scipy(s: Setup) -> SimResult:
         outcome, t_event, message = "fallen", fall_time, "pendulum passed the fall angle (run continued)"
     t_all = np.concatenate(times) if times else np.zeros(0)
     z_all = np.vstack(states) if states else np.zeros((0, z.size))
-    return SimResult(_trajectory(loop, t_all, z_all, held), outcome, t_event, message, notes)
+    return SimResult(_trajectory(loop, t_all, z_all, held), outcome, t_event, message, notes, switches=switches)
+
+
+def _solve_with_switches(loop: ClosedLoop, solve_ivp, a: float, b: float, z, t_eval, events, solve: dict,
+                         switches: list):
+    """``solve_ivp`` over the piece ``[a, b]`` with Coulomb friction or an inelastic end stop: each switch
+    (pipeline.model.friction.coulomb_margins falling through zero) is a terminal event, after which
+    the modes and velocities are switched (:meth:`ClosedLoop.switch`) and the piece goes on from there.
+    Returns what ``solve_ivp`` does for the whole piece: the samples ``t_eval`` reached, the other
+    events' times and states of every stretch, the last stretch's status."""
+    from types import SimpleNamespace
+
+    piece, u_held = solve["args"]
+
+    def margin(k):
+        def g(t, zz, *args):
+            f, ff, tf = loop.friction(t, zz, piece, u_held)
+            return loop.coulomb.margins(zz, ff, tf, loop.fr, *loop.modes)[k]
+        g.terminal, g.direction = True, -1.0
+        return g
+
+    n_ev = len(events)
+    all_events = list(events) + [margin(0), margin(1), margin(2)]
+    ts, ys = [], []
+    t_events = [[] for _ in range(n_ev)]
+    y_events = [[] for _ in range(n_ev)]
+    t0, zz, todo = float(a), np.asarray(z, dtype=float), np.asarray(t_eval, dtype=float)
+    limit, stretches = loop.s.max_switches, 0
+    while True:
+        if b - t0 < 1e-12:  # a switch at the piece's end: its remaining samples are that state
+            sol = SimpleNamespace(t=todo, y=np.repeat(zz[:, None], todo.size, axis=1), status=0, message="",
+                                  t_events=[np.zeros(0)] * len(all_events), y_events=[np.zeros((0, zz.size))] * len(all_events))
+        else:
+            sol = solve_ivp(loop.rhs, (t0, b), zz, t_eval=todo, events=all_events, **solve)
+        t_sol = np.asarray(sol.t, dtype=float)
+        ts.append(t_sol)
+        ys.append(np.asarray(sol.y, dtype=float).reshape(zz.size, t_sol.size))
+        for i in range(n_ev):
+            t_events[i].extend(np.asarray(sol.t_events[i]).tolist())
+            y_events[i].extend(list(np.asarray(sol.y_events[i]).reshape(-1, zz.size)))
+        fired = [k for k in (0, 1, 2) if sol.status == 1 and np.size(sol.t_events[n_ev + k])]
+        other = sol.status == 1 and any(np.size(sol.t_events[i]) and events[i].terminal for i in range(n_ev))
+        if not fired or other or sol.status == -1:
+            status, message = sol.status, sol.message
+            break
+        k = fired[0]
+        t0 = float(sol.t_events[n_ev + k][0])
+        zz = loop.switch(t0, sol.y_events[n_ev + k][0], piece, u_held, k, switches)
+        todo = todo[t_sol.size:]
+        stretches += 1
+        if len(switches) > limit or stretches > limit:  # a switch changing no mode counts too: no endless loop
+            status, message = -1, (f"more than sim.limits.switches={limit:g} stick-slip switches (the friction "
+                                   f"chatters)")
+            break
+    return SimpleNamespace(t=np.concatenate(ts), y=np.concatenate(ys, axis=1), status=status, message=message,
+                           t_events=[np.array(v) for v in t_events],
+                           y_events=[np.array(v).reshape(-1, zz.size) for v in y_events])
+
+
+class DelayedOutput:
+    """The delay's buffer on the scipy path (:mod:`pipeline.model.delay`): the controller's output at
+    each grid instant, kept for the whole run; a piece gets the one acting on it (zeros before the first)."""
+
+    def __init__(self, loop: ClosedLoop, edges: np.ndarray):
+        self.loop = loop
+        self.latest, self.acting = loop.s.delay.schedule(edges)
+        self.outputs = np.zeros((loop.s.delay.count(loop.s.t_end), loop.s.plant.n_inputs))
+        self.read = -1  # the last grid instant read
+        v = loop.s.velocity
+        self.velocities = DifferencedVelocities(v) if v is not None else None
+
+    def output(self, k: int, t: float, z, piece) -> np.ndarray:
+        if self.latest[k] > self.read:
+            self.read = int(self.latest[k])
+            xp, _, xc = self.loop.split(z)
+            y = self.loop.measure(xp, piece)
+            if self.velocities is not None:
+                y = self.velocities(y)
+            self.outputs[self.read] = self.loop.s.controller.output(t, xc, y, piece[1])
+        j = self.acting[k]
+        return self.outputs[j].copy() if j >= 0 else np.zeros(self.outputs.shape[1])
 
 
 def _sample_signals(loop: ClosedLoop, t: np.ndarray, z: np.ndarray, held) -> tuple[np.ndarray, ...]:

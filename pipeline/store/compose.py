@@ -1,11 +1,13 @@
-"""A run's config, composed exactly as ``python -m pipeline.run <overrides>`` composes it, fast.
+"""A run's config, composed exactly as ``python -m pipeline.run <overrides>`` composes it, fast
+(and an analysis's: ``config_name`` ``roa``, ``robustness``, ... as its command composes it).
 
 Composition is Hydra's own, split the way Hydra splits it: the group choices (``scenario=``,
 ``plant=``, ...) build the defaults list and are composed once per distinct set, then the value
 overrides are applied to a copy: parsed by Hydra's public overrides parser and set with
 ``OmegaConf.update`` under Hydra's command-line rules (:func:`_apply`) -- the result equals
 ``pipeline.setup.config.compose`` (a test checks this) at a fraction of the cost. Both the group
-compositions and the resolved configs are kept on disk behind a checksum, keyed by
+compositions and the resolved configs are kept in the process and, once a run store names its
+directory (:func:`use_cache_dir`), on disk behind a checksum, keyed by
 :func:`~pipeline.store.keys.conf_version`, which keeps a no-change report fast.
 """
 from __future__ import annotations
@@ -22,13 +24,14 @@ from pipeline.core.io import write_atomic
 from pipeline.setup.config import CONF_DIR, compose, to_plain
 from pipeline.store.entries import error_line, warn
 from pipeline.store.keys import FORMAT, code_version, conf_version, sha
-from pipeline.store.paths import CACHE_DIR
 
 #: config groups of conf/ (an override of one of these changes the defaults list)
 GROUPS = frozenset(p.name for p in CONF_DIR.iterdir() if p.is_dir()) | {"hydra"}
 
 
-_COMPOSE = {"dir": CACHE_DIR / "compose"}
+#: where compositions are kept on disk (:func:`use_cache_dir`, the run store's); None: in this process
+#: only, so a command without a run store (``pendulum-repro identify``, ``league``) writes nothing
+_COMPOSE: dict = {"dir": None}
 
 
 def use_cache_dir(cache_dir: Path) -> None:
@@ -56,34 +59,41 @@ def _unseal(sealed: str) -> str:
 
 
 @functools.cache
-def _group_config(group_overrides: tuple[str, ...]) -> DictConfig:
-    """Hydra's composition of the group choices, kept on disk (unresolved YAML behind its
-    checksum) keyed by :func:`conf_version`, so a report whose ``conf/`` did not change
-    composes nothing."""
-    path = _COMPOSE["dir"] / f"{sha(FORMAT + conf_version() + json.dumps(group_overrides))[:32]}.yaml"
+def _group_config(group_overrides: tuple[str, ...], config_name: str = "config") -> DictConfig:
+    """Hydra's composition of ``conf/<config_name>.yaml`` under the group choices, kept on disk
+    (unresolved YAML behind its checksum) keyed by :func:`conf_version`, so a report whose ``conf/``
+    did not change composes nothing."""
+    key = sha(FORMAT + conf_version() + json.dumps([config_name, *group_overrides]))[:32]
+    path = None if _COMPOSE["dir"] is None else _COMPOSE["dir"] / f"{config_name}-{key}.yaml"
     cfg = None
-    if path.exists():
+    if path is not None and path.exists():
         try:
             cfg = OmegaConf.create(_unseal(path.read_text()))
         except (OSError, ValueError) as exc:
             warn(f"cache file {path} {error_line(exc)}; recomputed")
     if cfg is None:
-        cfg = compose(list(group_overrides))
+        cfg = compose(list(group_overrides), config_name=config_name)
         try:
-            write_atomic(path, _sealed(OmegaConf.to_yaml(cfg)))
+            if path is not None:
+                write_atomic(path, _sealed(OmegaConf.to_yaml(cfg)))
         except OSError:  # a read-only checkout still reports, only slower
             pass
     OmegaConf.set_struct(cfg, True)  # as Hydra leaves it, so unknown keys are rejected alike
     return cfg
 
 
-def compose_run(overrides: Iterable[str]) -> DictConfig:
-    """The config ``python -m pipeline.run <overrides>`` sees (see module docstring)."""
+def compose_run(overrides: Iterable[str], config_name: str = "config") -> DictConfig:
+    """The config ``python -m pipeline.run <overrides>`` sees, or with ``config_name`` the one
+    ``conf/<config_name>.yaml`` composes to under them (see module docstring)."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     parsed = OverridesParser.create().parse_overrides(list(overrides))
+    if any(o.key_or_group.split(".")[0] == "hydra" for o in parsed):
+        # hydra.searchpath: a user's folder can bring groups conf/ does not have, and conf_version does
+        # not cover it (no memo): Hydra composes it all
+        return compose([o.input_line for o in parsed], config_name=config_name)
     groups = tuple(o.input_line for o in parsed if o.key_or_group.split("/")[0] in GROUPS)
-    cfg = copy.deepcopy(_group_config(groups))
+    cfg = copy.deepcopy(_group_config(groups, config_name))
     for o in parsed:
         if o.key_or_group.split("/")[0] not in GROUPS:
             _apply(cfg, o)
@@ -138,26 +148,28 @@ class _PlainConfigs:
         self.dirty = False
 
     @property
-    def path(self) -> Path:
+    def path(self) -> Path | None:
+        if _COMPOSE["dir"] is None:
+            return None
         return _COMPOSE["dir"] / f"resolved-{sha(conf_version() + code_version())[:32]}.json"
 
-    def get(self, overrides: tuple[str, ...]) -> dict:
+    def get(self, overrides: tuple[str, ...], config_name: str = "config") -> dict:
         if self.table is None:
             self.table = {}
             path = self.path
-            if path.exists():
+            if path is not None and path.exists():
                 try:
                     self.table = json.loads(_unseal(path.read_text()))
                 except (OSError, ValueError) as exc:
                     warn(f"cache file {path} {error_line(exc)}; recomputed")
-        key = json.dumps(list(overrides))
+        key = json.dumps(list(overrides) if config_name == "config" else {config_name: list(overrides)})
         if key not in self.table:
-            self.table[key] = to_plain(compose_run(overrides))
+            self.table[key] = to_plain(compose_run(overrides, config_name))
             self.dirty = True
         return copy.deepcopy(self.table[key])
 
     def flush(self) -> None:
-        if self.dirty and self.table is not None:
+        if self.dirty and self.table is not None and self.path is not None:
             try:
                 write_atomic(self.path, _sealed(json.dumps(self.table, sort_keys=True)))
             except OSError:
@@ -168,9 +180,9 @@ class _PlainConfigs:
 _PLAIN = _PlainConfigs()
 
 
-def resolved_config(overrides: Iterable[str]) -> dict:
-    """``to_plain(compose_run(overrides))``, memoized on disk."""
-    return _PLAIN.get(tuple(overrides))
+def resolved_config(overrides: Iterable[str], config_name: str = "config") -> dict:
+    """``to_plain(compose_run(overrides, config_name))``, memoized on disk."""
+    return _PLAIN.get(tuple(overrides), config_name)
 
 
 

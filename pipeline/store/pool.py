@@ -5,6 +5,7 @@ a whole report: :class:`Runner`. Its workers die with the process that started t
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import threading
 import time
@@ -13,6 +14,7 @@ from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
+from pipeline.core import interrupt
 from pipeline.core.lifetime import die_with_parent
 from pipeline.store.compose import flush_configs, resolved_config, use_cache_dir
 from pipeline.store.entries import CorruptEntry, discard_entry, error_line, load_entry, read_entry, simulate_entry, warn
@@ -32,10 +34,10 @@ def _compiled_once(engines: tuple[str, ...]) -> None:
     compiled engine (pipeline/sim/compiled.py) and the batch kernel (compiled_batch.py) loaded, each
     compiled by one worker only (:func:`pipeline.setup.warmup.built_once`). numba's disk cache helps
     only a process that starts after its files were written, so on a fresh clone the report's workers
-    would compile the same code at the same time (twice the CPU). With the cache warm a worker only
-    loads them, as its first run and task would. The batch kernel only before a task: a plain run
-    never starts numba's parallel threads, which a worker forked from a process that already ran
-    them must not (tests). The report's runs, supply rows, cart regions and Monte Carlo need no
+    would compile the same code at the same time (twice the CPU). A warm-up that already succeeded
+    for this cache is skipped: the worker's runs and tasks load only the kernels they use. The batch
+    kernel only before a task: a plain run never starts numba's parallel threads, which a worker
+    forked from a process that already ran them must not (tests). The report's runs, supply rows, cart regions and Monte Carlo need no
     other compilation (its one two-wheel region compiles that kernel in its task)."""
     todo = [e for e in engines if e in _WARMED["pending"]]
     if not todo:
@@ -109,7 +111,19 @@ def _worker_init(parent: int, pdeathsig: bool) -> None:
     ``kill -9`` (:func:`pipeline.core.lifetime.die_with_parent`; the kernel's death signal only
     when the pool is started from the main thread, since it fires when the forking *thread* ends)."""
     die_with_parent(parent, pdeathsig)
+    # Ctrl-C reaches the whole process group: the report says the one line and ends; a worker just
+    # ends. Raised inside numba's compiler (LLVM's callbacks) an interrupt would be lost with an
+    # "Exception ignored ... Traceback" on stderr, and the worker would go on compiling. Where the
+    # report ignores SIGINT (started as a shell's background job), so do its workers: else they would
+    # die and the report, not interrupted, would finish with every job they held failed.
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, _end_worker)
     _WARMED["pending"] = set(_WORKER_WARMUPS)
+
+
+def _end_worker(signum, frame) -> None:
+    """A pool worker's SIGINT: exit at once, as the kill that follows the report's own exit would."""
+    os._exit(128 + signum)
 
 
 class Runner:
@@ -233,6 +247,7 @@ class Runner:
                           f"{sum(self.results[r].cached for r in todo)} cached, {len(self._tasks)} task(s) not yet "
                           f"reported")
         for fut in as_completed(list(futures) + list(self._tasks)):
+            interrupt.check()  # a worker ended by Ctrl-C is the interrupt, not a failed job
             if fut in self._tasks:
                 task = self._tasks.pop(fut)
                 try:

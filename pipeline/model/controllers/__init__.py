@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.core.validation import ConfigError, checked, choice, integer, number, setting, weight_matrix
+from pipeline.core.validation import ConfigError, checked, choice, integer, number, params_from_config, setting, weight_matrix
 from pipeline.model.controllers import lqg, sliding_mode, swing_up_catch
 from pipeline.model.controllers.base import Controller, OpenLoop
 from pipeline.model.controllers.feedback_linearization import IOLinearization, IOLyapunov
@@ -196,9 +196,10 @@ def _lqg(cfg, plant_cfg, model):
     return lqg.LQG(A, B, C, d["K"], L, ref, measured, design, linear)
 
 
-@register("mpc", keys=("linear_model", "Q", "R", "sample_time", "horizon", "u_max", "x_max", "tol"))
+@register("mpc", keys=("linear_model", "Q", "R", "sample_time", "horizon", "u_max", "x_max", "tol", "va_max",
+                        "motor"))
 def _mpc(cfg, plant_cfg, model):
-    """Linear MPC with force and track limits, OSQP (:mod:`.mpc`)."""
+    """Linear MPC with force, track and armature-voltage limits, OSQP (:mod:`.mpc`)."""
     from pipeline.model.controllers import mpc  # osqp: imported by a run that uses it only
 
     _cart_only(model, "mpc")
@@ -212,10 +213,22 @@ def _mpc(cfg, plant_cfg, model):
         raise ConfigError(f"controller.horizon must be <= 1000 samples (a dense QP of N^2 entries), got {N}")
     u_max, x_max, tol = (checked(f"controller.{k}", setting(cfg, k, "controller"), "positive")
                          for k in ("u_max", "x_max", "tol"))
+    voltage = None
+    if cfg.get("va_max") is not None:
+        from pipeline.model.plants.dc_motor import DCMotorParams
+
+        va_max = checked("controller.va_max", cfg.get("va_max"), "positive")
+        if not cfg.get("motor"):
+            raise ConfigError("controller.va_max: an armature-voltage bound needs the motor's constants "
+                              "(controller.motor; by default actuator.motor, an actuator with a motor: "
+                              "actuator=dc_motor_lqr)")
+        p = params_from_config(DCMotorParams, cfg.get("motor"), "controller.motor")
+        voltage = (*mpc.armature_voltage(p.Ra, p.Kt, p.Kg, p.drive_ratio), model.index("x_dot"), va_max)
     design = {"linear_model": which, "Q": Q.diagonal().tolist(), "R": R.tolist(), "sample_time": ts,
-              "horizon": N, "u_max": u_max, "x_max": x_max, "tol": tol}
+              "horizon": N, "u_max": u_max, "x_max": x_max, "tol": tol,
+              "va_max": None if voltage is None else voltage[3]}
     return mpc.build(A, B, Q, R, ts, N, u_max, x_max, model.index(model.reference_state), tol, design,
-                     hint=input_hint(model))
+                     hint=input_hint(model), voltage=voltage)
 
 
 SWING_KEYS = ("force_max", "n", "k", "k_x", "k_v", "catch_angle", "catch_rate", "release_angle", "release_rate",

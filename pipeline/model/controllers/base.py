@@ -30,8 +30,8 @@ class CompiledLaw:
     - ``update(y, xc, r, p) -> float``: ``d xc / dt`` of a controller with one internal state, or None;
     - ``vector``: True for a controller with several internal states (``n_states > 1``): ``xc`` is then
       all of them (indexable, an array view in the single-run engine) and ``update`` returns a tuple of
-      their derivatives, one per state. The compiled batch kernel holds one controller state: such a
-      law's batches run on numpy (noted on stderr);
+      their derivatives, one per state (the batch kernel hands ``xc`` as a tuple: index it, do not
+      use array operations on it);
     - ``model_at``: for a law built on a model of the plant, where in ``params`` that model's
       parameters start (the plant's ``compiled_plant().params``, in order); where they are the
       simulated plant's and nothing is measured with noise, the batch kernel hands the law the

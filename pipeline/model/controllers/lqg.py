@@ -31,19 +31,23 @@ def lqg_output(y, xc, r, p):
     return u, 0.0
 
 
+def _a_row(i, xc, p):
+    """``(A x_hat)_i``, ``A`` row by row in ``p``: written out, so that ``xc`` may be the 4 states as
+    an array (the single-run engine), a tuple (the batch kernel) or 4 rows of a batch (numpy)."""
+    a = P_A + 4 * i
+    return p[a] * xc[0] + p[a + 1] * xc[1] + p[a + 2] * xc[2] + p[a + 3] * xc[3]
+
+
 def estimator_update(y, xc, r, p):
-    """``x_hat' = A x_hat + B u + L (C y - C x_hat)``, ``C y = (y[i0], y[i1])`` the measured output.
-    ``A x_hat`` as one matrix product: ``xc`` is the 4 states (numba) or 4 rows of a batch (numpy)."""
-    q = np.asarray(p)
-    ax = q[P_A:P_A + 16].reshape((4, 4)) @ xc
+    """``x_hat' = A x_hat + B u + L (C y - C x_hat)``, ``C y = (y[i0], y[i1])`` the measured output."""
     u = lqg_output(y, xc, r, p)[0]
-    i0, i1 = int(q[P_MEAS]), int(q[P_MEAS + 1])
+    i0, i1 = int(p[P_MEAS]), int(p[P_MEAS + 1])
     e0 = y[i0] - xc[i0]
     e1 = y[i1] - xc[i1]
-    return (ax[0] + q[P_B] * u + q[P_L] * e0 + q[P_L + 1] * e1,
-            ax[1] + q[P_B + 1] * u + q[P_L + 2] * e0 + q[P_L + 3] * e1,
-            ax[2] + q[P_B + 2] * u + q[P_L + 4] * e0 + q[P_L + 5] * e1,
-            ax[3] + q[P_B + 3] * u + q[P_L + 6] * e0 + q[P_L + 7] * e1)
+    return (_a_row(0, xc, p) + p[P_B] * u + p[P_L] * e0 + p[P_L + 1] * e1,
+            _a_row(1, xc, p) + p[P_B + 1] * u + p[P_L + 2] * e0 + p[P_L + 3] * e1,
+            _a_row(2, xc, p) + p[P_B + 2] * u + p[P_L + 4] * e0 + p[P_L + 5] * e1,
+            _a_row(3, xc, p) + p[P_B + 3] * u + p[P_L + 6] * e0 + p[P_L + 7] * e1)
 
 
 def design_estimator(A, B, C, process_noise: float, measurement_noise) -> tuple[np.ndarray, np.ndarray]:

@@ -97,18 +97,29 @@ def design_lqr(A, B, Q, R, keys: str = "controller.Q, controller.R", hint: str =
     """
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B)) and np.any(B)):
         _refuse(keys, A, B, Q, False, "", hint)
-    import control as ct  # here, not at module level: a run that designs no LQR never imports it
+    problem = tuple(np.atleast_2d(np.asarray(v, float)) for v in (A, B, Q, R))
+    key = tuple((v.shape, v.tobytes()) for v in problem)
+    if key not in _DESIGNS:
+        import control as ct  # here, not at module level: a run that designs no LQR never imports it
 
-    try:
-        with np.errstate(all="ignore"):
-            K, P, poles = ct.lqr(np.asarray(A, float), np.asarray(B, float), np.asarray(Q, float),
-                                 np.atleast_2d(R))
-    except Exception as exc:  # noqa: BLE001 - slycot/scipy: no or no accurate stabilising solution
-        _refuse(keys, A, B, Q, False, f"ill-conditioned: the Riccati solver failed ({_first_line(exc)})", hint)
-    bad = check_lqr_result(A, B, Q, R, K, P)
-    if bad:
-        _refuse(keys, A, B, Q, False, bad, hint)
-    return np.asarray(K), np.asarray(P), np.asarray(poles)
+        try:
+            with np.errstate(all="ignore"):
+                K, P, poles = ct.lqr(*problem)
+        except Exception as exc:  # noqa: BLE001 - slycot/scipy: no or no accurate stabilising solution
+            _refuse(keys, A, B, Q, False, f"ill-conditioned: the Riccati solver failed ({_first_line(exc)})", hint)
+        bad = check_lqr_result(A, B, Q, R, K, P)
+        if bad:
+            _refuse(keys, A, B, Q, False, bad, hint)
+        if len(_DESIGNS) >= _MAX_DESIGNS:
+            _DESIGNS.clear()
+        _DESIGNS[key] = (np.asarray(K), np.asarray(P), np.asarray(poles))
+    return tuple(v.copy() for v in _DESIGNS[key])
+
+
+#: the designs of this process by their problem's exact bytes: a report's bisections and regions build the
+#: same loop's setup many times (each its own Riccati solve, the largest part of building it)
+_DESIGNS: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+_MAX_DESIGNS = 512
 
 
 def design_dlqr(Phi, Gamma, Q, R, keys: str, hint: str = "") -> tuple[np.ndarray, np.ndarray]:
