@@ -22,7 +22,6 @@ league:
     swing-up + catch:
       roa: "the region's rule ends a run at the 90 deg fall angle, which a swing-up passes by design"
       roa_bounded: "as its roa"
-      mc: "the Monte Carlo study checks that the law broadcasts over a numpy batch, which its mode switch does not"
   # the rows whose own task starts hanging at rest (a swing-up): also measured on it (from_hanging)
   from_hanging:
     rows: [swing-up + catch]

@@ -250,11 +250,12 @@ def test_a_row_s_columns_that_do_not_apply_are_empty_and_say_why():
     from pipeline.analysis.league import parts, scorecard
 
     assert parts(LEAGUE, "MPC") == ["runs"]
-    assert parts(LEAGUE, "swing-up + catch") == ["runs", "supply", "delay", "hanging"]
+    assert parts(LEAGUE, "swing-up + catch") == ["mc_10", "mc_20", "mc_30", "runs", "supply", "delay", "hanging"]
     league = compose(list(SMALL), config_name="league").league
     card = scorecard(league, only=["swing-up + catch"]).iloc[0]
-    assert "roa_fraction" not in card and "mc_20" not in card
-    assert "fall angle" in card["not_applicable"] and "mc:" in card["not_applicable"]
+    assert "roa_fraction" not in card and "fall angle" in card["not_applicable"]
+    # its mode switch does not broadcast over a numpy batch, but the compiled batch kernel runs it
+    assert "mc:" not in card["not_applicable"] and 0.0 <= card["mc_20"] <= 1.0
     assert card["hanging_caught_s"] == pytest.approx(3.1, abs=0.05) and card["hanging_upright_at_end"]
     assert card["hanging_peak_x"] <= 0.4 and card["hanging_peak_F"] <= 6.0 + 1e-12
     assert card["effort_outcome"] == "ok" and card["v_min_supply"] > 0

@@ -132,3 +132,22 @@ def test_batch_engine_is_checked():
     cfg = compose(["robustness.n=2", "sim.batch_engine=fast"], config_name="robustness")
     with pytest.raises(ConfigError, match="sim.batch_engine"):
         robustness.study(cfg)
+
+
+def test_a_law_that_does_not_broadcast_runs_on_the_compiled_batch_and_is_refused_on_numpy():
+    """swing_up_catch's mode switch does not broadcast over a numpy batch, but the compiled batch kernel
+    has its form: the study runs there (each run's outcome and peak angle those of the configured single
+    run, as in the first test), and asked for the numpy batch it is refused in one line naming the key."""
+    base = ["robustness.n=4", "sim.t_end=8", "robustness.progress=false", "controller=swing_up_catch"]
+    # at half the default batch step: the fixed-step RK4's own error in the peak is then <= 1.8e-4 deg on
+    # these runs (1.3e-3 deg at the default 5 ms step), measured against the adaptive single runs; 2 %
+    # more cart mass moves the peak by 3.3e-3 deg
+    table, summ = robustness.study(compose([*base, "robustness.dt=0.0025"], config_name="robustness"))
+    assert summ["n"] == 4 and summ["success_rate"] == table.success.mean()
+    for i in (0, 3):
+        _, m, _ = run(compose(["scenario=fig09_step_reference", "sim.t_end=8", "controller=swing_up_catch",
+                               "plant.perturbation.fraction=0.2", f"plant.perturbation.seed={i}"]))
+        assert m["outcome"] == table.outcome[i]
+        assert table.peak_abs_angle_deg[i] == pytest.approx(m["peak_abs_theta_deg"], abs=5e-4)
+    with pytest.raises(ConfigError, match=r"sim.batch_engine=numpy\): .*TypeError"):
+        robustness.study(compose([*base, "sim.batch_engine=numpy"], config_name="robustness"))

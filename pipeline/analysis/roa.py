@@ -41,11 +41,12 @@ import pandas as pd
 
 from pipeline.core.validation import ConfigError, checked, choice, flag, integer, mapping, n_jobs, setting, wall_budget
 from pipeline.setup.scenario import build_setup, check_batch_work, check_runs, limits
-from pipeline.sim.batch import Runs, auto_dt, broadcasts, simulate_batch, simulate_each
+from pipeline.sim.batch import Runs, auto_dt, batch_refusal, simulate_batch, simulate_each
 
 #: ``roa.engine``: ``batch`` (pipeline.sim.batch), ``single`` (one start at a time through
 #: pipeline.sim.simulate, with ``sim.engine``: compiled by default), ``scipy`` (one at a time by the scipy
-#: reference engine), ``auto`` (batch if the loop broadcasts over runs, else single)
+#: reference engine), ``auto`` (batch if a batch engine runs the loop,
+#: :func:`~pipeline.sim.batch.batch_refusal`, else single)
 ENGINES = ("auto", "batch", "single", "scipy")
 #: the keys of ``roa`` (conf/roa.yaml sets each): another one is a typo, refused
 KEYS = ("grid", "line", "upright_deg", "upright_rate", "cart_settle_m", "cart_settle_rate", "engine", "dt",
@@ -180,10 +181,10 @@ def run_starts(setup, runs: Runs, engine: str, dt: float, n_jobs: int, progress,
     engine as the summary names it: ``batch``, or ``single (<the single-run engine that ran>)``.
     Runs the ``deadline`` (``time.monotonic()``) ends first are ``solver_failed`` (``attrs["unfinished"]``)."""
     if engine == "auto":
-        reason = broadcasts(setup)
+        reason = batch_refusal(setup, runs)
         engine = "batch" if reason is None else "single"
         if reason is not None:
-            print(f"roa: the closed loop does not broadcast over runs ({reason}); simulating {len(runs)} starts "
+            print(f"roa: no batch engine runs this closed loop ({reason}); simulating {len(runs)} starts "
                   f"one at a time (sim.engine={setup.engine})", flush=True)
     if engine == "batch":
         try:

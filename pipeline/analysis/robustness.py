@@ -50,7 +50,7 @@ from pipeline.analysis.roa import apply_rule, cart_reference, rule_settings, sha
 from pipeline.core.validation import ConfigError, checked, choice, flag, integer, mapping, n_jobs, setting, wall_budget
 from pipeline.model.plants import perturbation_factors, perturbation_keys, perturbed_params
 from pipeline.setup.scenario import build_setup, check_batch_work, check_runs, limits
-from pipeline.sim.batch import Runs, broadcasts, simulate_batch
+from pipeline.sim.batch import Runs, batch_refusal, simulate_batch
 from pipeline.sim.metrics import settings as metric_settings
 from pipeline.sim.metrics import settling_time
 
@@ -183,9 +183,10 @@ def study(cfg, label: str | None = None, perturb=None) -> tuple[pd.DataFrame, di
         sl = shard_slice(opt["n"], opt["shard"], opt["shards"])
         shard = {"index": opt["shard"], "of": opt["shards"], "runs": [sl.start, sl.stop], "n": opt["n"]}
         runs, drawn = runs.subset(np.arange(sl.start, sl.stop)), drawn.iloc[sl].reset_index(drop=True)
-    reason = broadcasts(s)
+    reason = batch_refusal(s, runs)
     if reason is not None:
-        raise ConfigError(f"robustness needs a closed loop that broadcasts over runs: {reason}")
+        raise ConfigError(f"robustness needs a closed loop that a batch engine runs (sim.batch_engine="
+                          f"{s.batch_engine}): {reason}")
     t0 = time.perf_counter()
     try:
         res = simulate_batch(s, runs, opt["dt"], record=True, n_jobs=opt["n_jobs"],

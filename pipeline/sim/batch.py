@@ -449,14 +449,9 @@ def broadcasts(setup: Setup, n: int = 3, seed: int = 0) -> str | None:
     the analyses fall back to :func:`simulate_each`. Plants, controllers and
     actuators broadcast when they index states as ``x[i]`` and use numpy ufuncs.
     """
-    if setup.coulomb is not None:
-        return ("Coulomb friction or an inelastic end stop (plant.coulomb, track.stop): their switches are events of "
-                "each run, which a fixed-step batch does not locate")
-    if getattr(setup.actuator, "stiff", False):
-        # a fast internal loop (the motor's electrical pole, ~ -2.9e3 rad/s) is far past the fixed-step
-        # RK4's stability limit at the batch step (|lambda| dt <= 2.8): it needs the implicit solver
-        return (f"actuator {setup.actuator.name} is stiff: its fast pole is past the fixed-step RK4's "
-                "stability limit at a batch step")
+    why = _no_fixed_step(setup)
+    if why is not None:
+        return why
     loop = ClosedLoop(setup)
     nz = loop.np_ + loop.na + loop.nc
     rng = np.random.default_rng(seed)
@@ -470,3 +465,30 @@ def broadcasts(setup: Setup, n: int = 3, seed: int = 0) -> str | None:
     if many.shape != one.shape or not np.allclose(many, one, rtol=1e-12, atol=1e-12):
         return f"batched right-hand side has shape {many.shape} or values different from column-wise {one.shape}"
     return None
+
+
+def _no_fixed_step(setup: Setup) -> str | None:
+    """Why no fixed-step batch (numpy or compiled) integrates this loop, whatever its code; None if one may."""
+    if setup.coulomb is not None:
+        return ("Coulomb friction or an inelastic end stop (plant.coulomb, track.stop): their switches are events of "
+                "each run, which a fixed-step batch does not locate")
+    if getattr(setup.actuator, "stiff", False):
+        # a fast internal loop (the motor's electrical pole, ~ -2.9e3 rad/s) is far past the fixed-step
+        # RK4's stability limit at the batch step (|lambda| dt <= 2.8): it needs the implicit solver
+        return (f"actuator {setup.actuator.name} is stiff: its fast pole is past the fixed-step RK4's "
+                "stability limit at a batch step")
+    return None
+
+
+def batch_refusal(setup: Setup, runs: Runs | None = None) -> str | None:
+    """``None`` if :func:`simulate_batch` runs this loop as a batch with the setup's ``sim.batch_engine``:
+    the compiled batch kernel has its form (:func:`~pipeline.sim.compiled_batch.batch_supports`; a law
+    need not broadcast there), or its code broadcasts over runs (:func:`broadcasts`) for the numpy
+    batch; never for a loop no fixed step integrates (stick-slip events, a stiff actuator). Otherwise the
+    numpy batch's reason."""
+    if setup.batch_engine == "compiled" and _no_fixed_step(setup) is None:
+        from pipeline.sim import compiled_batch  # numba only when the compiled engine is asked for
+
+        if compiled_batch.batch_supports(setup, runs) is None:
+            return None
+    return broadcasts(setup)
