@@ -724,11 +724,22 @@ def _row_signals(rows_z, offs, rs, uins, rows_u, M, y_out, ucmd_out, extra_out):
     u_app = np.zeros(m)
     extra = np.zeros(max(ints[I_NEXTRA], 1))
     u_cmd = np.zeros(m)
+    # the row's state, offsets and held input copied into buffers of their own: a view per row
+    # (rows_z[k]) costs its reference counting, measurably (docs/performance.md)
+    z, off, uh = np.zeros(n), np.zeros(offs.shape[1]), np.zeros(m)
     for k in range(rows_z.shape[0]):
         held = not math.isnan(rows_u[k, 0])
-        _loop(0.0, rows_z[k], offs[k], rs[k], uins[k], held, rows_u[k], M, dz, y, u_cmd, u_app, extra)
-        _put(y_out[k], y)
-        _put(ucmd_out[k], u_cmd)
+        for i in range(n):
+            z[i] = rows_z[k, i]
+        for i in range(off.size):
+            off[i] = offs[k, i]
+        for i in range(m):
+            uh[i] = rows_u[k, i]
+        _loop(0.0, z, off, rs[k], uins[k], held, uh, M, dz, y, u_cmd, u_app, extra)
+        for i in range(n_p):
+            y_out[k, i] = y[i]
+        for i in range(m):
+            ucmd_out[k, i] = u_cmd[i]
         for i in range(ints[I_NEXTRA]):
             extra_out[k, i] = extra[i]
 
