@@ -29,3 +29,17 @@ def test_band_limited_noise_has_variance_power_over_ts_and_is_held():
     again = BandLimitedWhiteNoise(power=1e-6, sample_time=0.1, seed=23341, t_end=1.0)
     assert again(0.55) == n(0.55)  # a seed is a realization, reproducible
     assert BandLimitedWhiteNoise(1e-6, 0.1, 7, 1.0)(0.55) != n(0.55)
+
+
+@pytest.mark.parametrize("sig", [Signal(), Signal("constant", offset=0.3), Signal("step", amplitude=0.5, t0=1.0, offset=0.1),
+                                 Signal("square", amplitude=0.5, period=2.0, t0=0.5),
+                                 Signal("impulse", area=0.2, width=0.1, t0=1.0)])
+def test_the_signal_on_many_instants_is_the_signal_at_each(sig):
+    """``at`` (the engines read the reference and input at every piece's midpoint with it) gives the
+    values of calling the signal at each instant, its breakpoints and their neighbours included:
+    bit for bit, since its filled kinds do no arithmetic on t and the others are those calls."""
+    edges = np.array([0.0, 0.5, 1.0, 1.1, 1.5, 2.5])
+    ts = np.concatenate((np.linspace(-1.0, 5.0, 1001), edges, np.nextafter(edges, -np.inf), np.nextafter(edges, np.inf)))
+    got = sig.at(ts)
+    assert got.dtype == float and got.shape == ts.shape
+    assert np.array_equal(got, [sig(t) for t in ts])

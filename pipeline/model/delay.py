@@ -39,11 +39,11 @@ class Delay:
         """How many grid instants ``k T`` lie in ``[0, t_end]``."""
         return int(math.floor(t_end / self.period + 1e-9)) + 1
 
-    def breakpoints(self, t_end: float) -> list[float]:
+    def breakpoints(self, t_end: float) -> np.ndarray:
         """The grid instants and the instants their outputs arrive, within ``[0, t_end]``."""
-        n = self.count(t_end)
-        pts = [k * self.period for k in range(n)]
-        return pts + [p + self.shift for p in pts if p + self.shift <= t_end]
+        pts = np.arange(self.count(t_end)) * self.period
+        arrive = pts + self.shift
+        return np.concatenate((pts, arrive[arrive <= t_end]))
 
     def schedule(self, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Per held piece ``[edges[k], edges[k+1])``: ``latest[k]``, the last grid instant at or before

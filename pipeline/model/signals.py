@@ -51,6 +51,17 @@ class Signal:
         # impulse: a short rectangular pulse with the given area (N s for a force)
         return self.area / self.width if t < self.t0 + self.width else 0.0
 
+    def at(self, ts) -> np.ndarray:
+        """``s(t)`` at each instant of ``ts``: the values of calling it at each one (filled, for the
+        kinds whose value takes no arithmetic on ``t``; called one by one for the others, whose
+        arithmetic on ``t`` is then exactly :meth:`__call__`'s)."""
+        ts = np.asarray(ts, dtype=float)
+        if self.kind in ("none", "constant"):
+            return np.full(ts.shape, self(0.0))
+        if self.kind == "step":
+            return np.where(ts < self.t0, self.offset, self.offset + self.amplitude)
+        return np.array([self(t) for t in ts], dtype=float).reshape(ts.shape)
+
     def breakpoints(self, t_end: float) -> list[float]:
         if self.kind in ("step",):
             return [self.t0]

@@ -455,7 +455,7 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
         a, b = edges[k], edges[k + 1]
         if b - a < 1e-12:
             continue
-        if _now() >= deadline:  # also with no budget: entering Python here lets Ctrl-C through
+        if k % 32 == 0 and _now() >= deadline:  # also with no budget: entering Python lets Ctrl-C through
             outcome, msg, t_event = FAILED, 1, a
             break
         off, r, u_in = offs[k], rs[k], uins[k]
@@ -791,8 +791,8 @@ def pieces(loop, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     P = max(edges.size - 1, 1)
     offs = np.zeros((P, loop.np_))
     mids = 0.5 * (edges[:-1] + edges[1:]) if edges.size > 1 else edges[:1]
-    rs = np.array([s.reference(t) for t in mids], dtype=float)
-    us = np.array([s.input(t) for t in mids], dtype=float)
+    rs = s.reference.at(mids)
+    us = s.input.at(mids)
     for i, noise in loop.noise_idx:
         offs[:, i] = [noise(t) for t in mids]
     return offs, rs, us

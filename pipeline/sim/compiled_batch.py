@@ -458,8 +458,8 @@ def batch_compiled(setup, runs, dt: float, record: bool, substeps: tuple[int, in
     else:
         pp_runs = np.repeat(np.array(pp, dtype=float)[None, :], n_runs, axis=0)
     mids = (np.arange(n_steps) + 0.5) * dt
-    rs = np.array([s.reference(t) for t in mids], dtype=float)
-    us = np.array([s.input(t) for t in mids], dtype=float)
+    rs = s.reference.at(mids)
+    us = s.input.at(mids)
     names = list(setup.noise)
     noise_idx = np.array([s.plant.index(k) for k in names], dtype=np.int64)
     noise_ts = np.array([setup.noise[k].sample_time for k in names], dtype=float)

@@ -224,17 +224,15 @@ class ClosedLoop:
 
     def breakpoints(self) -> np.ndarray:
         s = self.s
-        pts = {0.0, s.t_end}
-        pts.update(s.reference.breakpoints(s.t_end))
-        pts.update(s.input.breakpoints(s.t_end))
-        for n in s.noise.values():
-            pts.update(n.breakpoints(s.t_end))
+        pts = [np.array([0.0, s.t_end]), *(np.asarray(g.breakpoints(s.t_end), dtype=float)
+                                          for g in (s.reference, s.input, *s.noise.values()))]
         if s.controller.sample_time:
-            n = int(math.ceil(s.t_end / s.controller.sample_time))
-            pts.update(k * s.controller.sample_time for k in range(n + 1))
+            pts.append(np.arange(int(math.ceil(s.t_end / s.controller.sample_time)) + 1) * s.controller.sample_time)
         if s.delay is not None:
-            pts.update(s.delay.breakpoints(s.t_end))
-        return np.unique(np.round([p for p in pts if 0.0 <= p <= s.t_end], 12))
+            pts.append(s.delay.breakpoints(s.t_end))
+        pts = np.concatenate(pts)
+        # + 0.0: a -0.0 is the 0.0 it equals (np.unique would keep either)
+        return np.unique(np.round(pts[(pts >= 0.0) & (pts <= s.t_end)], 12) + 0.0)
 
 
 class DifferencedVelocities:
