@@ -486,7 +486,10 @@ def batch_refusal(setup: Setup, runs: Runs | None = None) -> str | None:
     need not broadcast there), or its code broadcasts over runs (:func:`broadcasts`) for the numpy
     batch; never for a loop no fixed step integrates (stick-slip events, a stiff actuator). Otherwise the
     numpy batch's reason."""
-    if setup.batch_engine == "compiled" and _no_fixed_step(setup) is None:
+    why = _no_fixed_step(setup)
+    if why is not None:
+        return why
+    if setup.batch_engine == "compiled":
         from pipeline.sim import compiled_batch  # numba only when the compiled engine is asked for
 
         if compiled_batch.batch_supports(setup, runs) is None:

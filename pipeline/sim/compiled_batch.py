@@ -66,7 +66,7 @@ LAW = MARGIN = UPDATE = DERIV = APPLY = KD = None
 #: the encoders' steps of the four plant states (0.0: exact), constants of a kernel that quantizes (QUANT)
 QUANT, RES = False, (0.0, 0.0, 0.0, 0.0)
 #: the kernel reads its outputs into a delay ring (pipeline.model.delay): a constant, so that a loop
-#: without a delay carries none of the ring's code (its ROA grid ran ~15 % slower with it)
+#: without a delay carries none of the ring's code (what the ring cost the ROA grid: docs/performance.md)
 DELAYED = False
 
 

@@ -114,11 +114,6 @@ class ClosedLoop:
         self.fr = None if s.coulomb is None else engine_array(s.coulomb)
         self.modes = [1.0, 1.0]
 
-    @property
-    def sampled(self) -> bool:
-        """The output is held on pieces: a sampled controller, or any law with a delay."""
-        return bool(self.s.controller.sample_time) or self.s.delay is not None
-
     def split(self, z):
         return z[:self.np_], z[self.np_:self.np_ + self.na], z[self.np_ + self.na:]
 
