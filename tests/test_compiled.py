@@ -137,6 +137,11 @@ def _kd(name):
     return compiled_batch.pack_kinds(_loop_setup(name) if name in LOOPS else _law_setup(name))
 
 
+def _rows(name):
+    """The row kernel's sizes of a case of _parts (a law's name) or LOOPS."""
+    return compiled.row_sizes(_loop_setup(name) if name in LOOPS else _law_setup(name))
+
+
 def _fns(found):
     law, plant, actuator = found
     return law.output, law.margin, law.update, plant.derivative, actuator.apply
@@ -159,7 +164,7 @@ def test_the_cache_directory_is_keyed_on_every_file_the_machine_code_holds(tmp_p
     for name, found in cases.items():
         key = kernels.tree_key(*_fns(found))
         keys.add(key)
-        for kernel in (*compiled.kernels_for(*found), compiled_batch.kernels_for(*found, _kd(name))):
+        for kernel in (*compiled.kernels_for(*found, _rows(name)), compiled_batch.kernels_for(*found, _kd(name))):
             assert kernel.py_func.__qualname__.split("__")[1].startswith(key), (name, kernel.py_func.__qualname__)
             for callee in ("LAW", "MARGIN", "UPDATE", "DERIV", "APPLY"):  # compiled under the same key
                 f = kernel.py_func.__globals__[callee]
@@ -210,9 +215,10 @@ def test_a_damaged_cache_entry_is_compiled_again(tmp_path):
     shutil.copytree(compiled.CACHE_DIR, copy, ignore=shutil.ignore_patterns("*.lock"))
     from pipeline.sim.kernels import tree_key
 
-    found = compiled.parts(build_setup(compose("fig09_step_reference")).setup)
-    # the cheapest of the engine's two kernels, for that run's law, plant and actuator
-    (entry,) = copy.glob(f"sim_*/compiled._row_signals__{tree_key(*_fns(found))}-*.nbc")
+    setup = build_setup(compose("fig09_step_reference")).setup
+    found, sizes = compiled.parts(setup), "_".join(map(str, compiled.row_sizes(setup)))
+    # the cheapest of the engine's kernels, for that run's law, plant, actuator and sizes
+    (entry,) = copy.glob(f"sim_*/compiled._row_signals__{tree_key(*_fns(found))}_{sizes}-*.nbc")
     size = entry.stat().st_size
     entry.write_bytes(entry.read_bytes()[:1000])
     done = subprocess.run([sys.executable, "-c", RUN_ONE], capture_output=True, text=True, timeout=300,
@@ -237,11 +243,11 @@ def test_compiled_code_is_the_model_functions():
     from pipeline.sim import compiled_batch
 
     modules = {"cart_pendulum": cp, "two_wheel": tw, "actuators": act}
-    expect = {"cart_pendulum": (cp.derivative, act.ideal_apply), "two_wheel+pwm": (tw.derivative, act.pwm_apply),
-              "linear": (plants_base.linear_derivative4, act.ideal_apply), "motor": (cp.derivative, act.motor_apply)}
+    expect = {"cart_pendulum": (cp.derivative, act.ideal_unlimited), "two_wheel+pwm": (tw.derivative, act.pwm_apply),
+              "linear": (plants_base.linear_derivative4, act.ideal_unlimited), "motor": (cp.derivative, act.motor_apply)}
     for name, (deriv, apply) in expect.items():
         found = _loop_parts(name) if name in LOOPS else _parts()["lqr"]
-        integrate, _ = compiled.kernels_for(*found)
+        integrate, _ = compiled.kernels_for(*found, _rows(name if name in LOOPS else "lqr"))
         kernel = compiled_batch.kernels_for(*found, _kd(name if name in LOOPS else "lqr"))
         for k in (integrate, kernel):
             g = k.py_func.__globals__
@@ -255,6 +261,7 @@ def test_compiled_code_is_the_model_functions():
     assert {"motor_lqr_voltage", "motor_drive"} <= set(act.motor_apply.__code__.co_names)
     assert {"pwm_voltage", "pwm_duty"} <= set(act.pwm_apply.__code__.co_names)
     assert "force_clip" in act.ideal_apply.__code__.co_names
+    assert act.Ideal(5.0).compiled_actuator(1).apply is act.ideal_apply  # a limit: clipped
     # and the classes (the scipy path) call them: a changed function changes both paths
     src = {m: inspect.getsource(mod) for m, mod in modules.items()}
     assert "affine_terms(s, c, x[1], x[3]" in src["cart_pendulum"]
@@ -263,11 +270,11 @@ def test_compiled_code_is_the_model_functions():
     assert "lyapunov_term(y[0] - r" in inspect.getsource(fl)
     # the controllers' laws: the engines compile the laws' own code, and the functions they call
     for name, found in _parts().items():
-        integrate, _ = compiled.kernels_for(*found)
+        integrate, _ = compiled.kernels_for(*found, _rows(name))
         assert integrate.py_func.__globals__["LAW"].py_func.__code__ is found[0].output.__code__, name
     fl_law = _laws()["io_lyapunov"].output
     assert fl_law is fl.lyapunov_law and "affine_terms" in fl_law.__code__.co_names
-    made, _ = compiled.kernels_for(*_parts()["io_lyapunov"])
+    made, _ = compiled.kernels_for(*_parts()["io_lyapunov"], _rows("io_lyapunov"))
     for callee in ("LAW", "DERIV"):  # the law and the plant call the same affine_terms (4.4)
         assert made.py_func.__globals__[callee].py_func.__globals__["affine_terms"].py_func.__code__ \
             is cp.affine_terms.__code__

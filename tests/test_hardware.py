@@ -70,6 +70,12 @@ def test_no_limit_is_the_identity_bit_for_bit():
                              [0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, -5e-324, 1.7976931348623157e308]))
     out = np.array([clip(v, np.inf) for v in values])
     assert out.view(np.int64).tolist() == values.view(np.int64).tolist()
+    # what the compiled engines run without a limit: the same as the clip at inf, on both inputs
+    unlimited = numba.njit(act.ideal_unlimited)
+    for v, w in zip(values, values[::-1]):
+        f0, f1, da0, da1, out0, out1, _ = unlimited(None, 0.0, 0.0, v, w, (np.inf,))
+        got, clipped = np.array([f0, f1, out0, out1]), np.array([clip(v, np.inf), clip(w, np.inf)] * 2)
+        assert got.view(np.int64).tolist() == clipped.view(np.int64).tolist() and (da0, da1) == (0.0, 0.0)
     s = _setup()
     assert s.actuator.force_limit is None and s.actuator.output_names == ()
     u = np.array([3.0])

@@ -123,7 +123,17 @@ class Ideal(Actuator):
         return {"name": self.name, "force_limit": self.force_limit}
 
     def compiled_actuator(self, n_inputs):
-        return CompiledActuator(ideal_apply, (math.inf if self.force_limit is None else self.force_limit,))
+        if self.force_limit is None:
+            return CompiledActuator(ideal_unlimited, (math.inf,))
+        return CompiledActuator(ideal_apply, (self.force_limit,))
+
+
+def ideal_unlimited(x, xa0, xa1, u0, u1, p):
+    """The ideal actuator without a limit: the command unchanged, which is what :func:`ideal_apply`
+    gives with ``p[0] = inf``, bit for bit. A function of its own because the kernels compile the
+    clip's NaN-aware minimum and maximum even when the limit is infinite, and on the batch kernel's
+    step they cost measurably (docs/performance.md)."""
+    return u0, u1, 0.0, 0.0, u0, u1, 0.0
 
 
 def ideal_apply(x, xa0, xa1, u0, u1, p):

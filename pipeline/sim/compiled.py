@@ -92,6 +92,7 @@ CACHE_DIR = safe_cache_dir(_cache_dir())
 os.environ["NUMBA_CACHE_DIR"] = str(CACHE_DIR)
 
 import numba  # noqa: E402
+from numba.cpython.unsafe.tuple import tuple_setitem  # noqa: E402
 
 if numba.config.CACHE_DIR != str(CACHE_DIR):  # numba was imported before this module: read it again
     numba.config.reload_config()
@@ -126,6 +127,8 @@ I_SING, I_NP, I_NA, I_NC, I_M, I_ANGLE, I_NEXTRA, I_CART = range(8)
 #: the most plant inputs a compiled law commands (CompiledLaw.output's two values), the most actuator
 #: states and outputs a CompiledActuator has
 MAX_INPUTS, MAX_ACTUATOR_STATES, MAX_OUTPUTS = 2, 2, 3
+#: how many of :func:`pack`'s entries are numbers (the friction's arrays, when there, follow them)
+N_NUMBERS = 6
 
 
 class Unsupported(Exception):
@@ -150,26 +153,30 @@ def parts(s) -> tuple:
 
 
 def pack(s, found=None) -> tuple:
-    """``(ints, pp, ap, cpar, track, resolution, fr, switches)`` of a :class:`~pipeline.sim.loop.Setup`: the
+    """``(ints, pp, ap, cpar, track, resolution[, fr, switches])`` of a :class:`~pipeline.sim.loop.Setup`: the
     layout ``I_*``, the plant's and the actuator's parameter tuples, the law's parameters (``found``: its
     :func:`parts`), the end stops' half-length (inf: none), the encoders' step per plant state (0: exact);
-    with stick-slip friction (``plant.coulomb``, pipeline/model/friction.py) its array ``fr`` (levels, modes, last forces, the
-    count of switches logged) and the log of switches ``(t, code)`` the run fills (one row past
-    ``sim.limits.switches``)."""
+    with stick-slip friction (``plant.coulomb``, pipeline/model/friction.py) also its array ``fr`` (levels,
+    modes, last forces, the count of switches logged) and the log of switches ``(t, code)`` the run fills
+    (one row past ``sim.limits.switches``).
+
+    Numbers, not arrays, where the kernels only read them, and no array at all without friction: the
+    kernels pass this tuple to every closed-loop evaluation, and each array in it is reference-counted
+    there, at a cost that showed in a run's time (docs/performance.md)."""
     law, fp, fa = parts(s) if found is None else found
     plant, c = s.plant, s.controller
     angle = plant.index(plant.angle_state) if plant.angle_state else -1
     cart = plant.index(plant.cart_state) if math.isfinite(s.track) else -1
-    ints = np.array([int(law.margin is not None), plant.n_states, fa.n_states, c.n_states, plant.n_inputs, angle,
-                     len(s.actuator.output_names), cart], dtype=np.int64)
-    res = np.zeros(plant.n_states)
-    res[:len(s.resolution)] = s.resolution
-    fr, log = np.zeros(FR_SIZE), np.zeros((1, 2))
-    if s.coulomb is not None:
-        fr[:] = engine_array(s.coulomb)
-        log = np.zeros((int(min(s.max_switches, 1e7)) + 1, 2))
-    return (ints, fp.params or (0.0,), fa.params or (0.0,), np.array(law.params or (0.0,), dtype=float),
-            float(s.track), res, fr, log)
+    ints = (int(law.margin is not None), plant.n_states, fa.n_states, c.n_states, plant.n_inputs, angle,
+            len(s.actuator.output_names), cart)
+    res = tuple(float(v) for v in s.resolution) + (0.0,) * (plant.n_states - len(s.resolution))
+    M = (ints, fp.params or (0.0,), fa.params or (0.0,), tuple(float(v) for v in law.params or (0.0,)),
+         float(s.track), res)
+    if s.coulomb is None:
+        return M
+    fr = np.zeros(FR_SIZE)
+    fr[:] = engine_array(s.coulomb)
+    return (*M, fr, np.zeros((int(min(s.max_switches, 1e7)) + 1, 2)))
 
 
 def law_of(c):
@@ -714,66 +721,106 @@ def _integrate(z0, edges, offs, rs, uins, t_out, first_out, end_out, sampled, rt
     res[0], res[1], res[2], res[3], res[4], res[5] = n_rows, outcome, msg, t_event, fall_time, steps
 
 
+#: the row kernel's sizes, compile-time constants of each copy (_row_kernel): plant states, actuator
+#: states, controller states, inputs, actuator outputs; zeros of the whole state's length, the plant's
+#: and a vector law's states
+ROW = (0, 0, 0, 1, 0)
+Z0 = YP0 = XC0 = ()
+
+
 def _row_signals(rows_z, offs, rs, uins, rows_u, M, y_out, ucmd_out, extra_out):
-    """Measured state, command and actuator outputs at every row (what ClosedLoop.signals gives)."""
-    ints = M[0]
-    n_p, m = ints[I_NP], ints[I_M]
-    n = rows_z.shape[1]
-    dz = np.zeros(n)
-    y = np.zeros(n_p)
-    u_app = np.zeros(m)
-    extra = np.zeros(max(ints[I_NEXTRA], 1))
-    u_cmd = np.zeros(m)
-    # the row's state, offsets and held input copied into buffers of their own: a view per row
-    # (rows_z[k]) costs its reference counting, measurably (docs/performance.md)
-    z, off, uh = np.zeros(n), np.zeros(offs.shape[1]), np.zeros(m)
+    """Measured state, command and actuator outputs at every row (what ClosedLoop.signals gives): what
+    :func:`_loop` computes besides the derivative, on tuples of the row's numbers. The sizes (:data:`ROW`)
+    are constants of the kernel, so nothing in a row is an array and nothing is reference-counted there,
+    which a row through :func:`_loop`'s buffers was, at several times the cost of its arithmetic
+    (docs/performance.md)."""
+    n_p, na, nc, m, ne = ROW
+    res, ap, cp = M[5], M[2], M[3]
     for k in range(rows_z.shape[0]):
-        held = not math.isnan(rows_u[k, 0])
-        for i in range(n):
-            z[i] = rows_z[k, i]
-        for i in range(off.size):
-            off[i] = offs[k, i]
-        for i in range(m):
-            uh[i] = rows_u[k, i]
-        _loop(0.0, z, off, rs[k], uins[k], held, uh, M, dz, y, u_cmd, u_app, extra)
+        z = Z0
+        for i in range(len(Z0)):
+            z = tuple_setitem(z, i, rows_z[k, i])
+        y = YP0  # the measured plant state, as _measure gives it
+        for i in range(n_p):
+            v = z[i] + offs[k, i]
+            y = tuple_setitem(y, i, v if res[i] == 0.0 else _quantize(v, res[i]))
+        if VECTOR:
+            xc = XC0
+            for i in range(len(XC0)):
+                xc = tuple_setitem(xc, i, z[n_p + na + i])
+        else:
+            xc = z[n_p + na] if nc else 0.0
+        if math.isnan(rows_u[k, 0]):
+            u0, u1 = LAW(y, xc, rs[k], cp)
+        else:  # held
+            u0, u1 = rows_u[k, 0], rows_u[k, 1] if m > 1 else 0.0
+        u0 += uins[k]
+        u1 = u1 + uins[k] if m > 1 else 0.0
+        f0, f1, da0, da1, e0, e1, e2 = APPLY(z, z[n_p] if na else 0.0, z[n_p + 1] if na > 1 else 0.0, u0, u1, ap)
         for i in range(n_p):
             y_out[k, i] = y[i]
-        for i in range(m):
-            ucmd_out[k, i] = u_cmd[i]
-        for i in range(ints[I_NEXTRA]):
-            extra_out[k, i] = extra[i]
+        ucmd_out[k, 0] = u0
+        if m > 1:
+            ucmd_out[k, 1] = u1
+        if ne:
+            extra_out[k, 0] = e0
+        if ne > 1:
+            extra_out[k, 1] = e1
+        if ne > 2:
+            extra_out[k, 2] = e2
 
 
 _TEMPLATES = {"_xc": (_xc, {"inline": "always"}), "_command": (_command, {"inline": "always"}),
               "_loop": (_loop, {}), "_margins": (_margins, {}), "_switch": (_switch, {}),
               "_fmargins": (_fmargins, {"inline": "always"}),
-              "_integrate": (_integrate, {}), "_row_signals": (_row_signals, {})}
+              "_integrate": (_integrate, {})}
 
 
-def kernels_for(law, plant, actuator, coulomb=None) -> tuple:
+def row_sizes(s, ints=None) -> tuple:
+    """The row kernel's sizes (:data:`ROW`) of a setup (``ints``: its :func:`pack`'s layout)."""
+    ints = pack(s)[0] if ints is None else ints
+    return tuple(int(ints[i]) for i in (I_NP, I_NA, I_NC, I_M, I_NEXTRA))
+
+
+def kernels_for(law, plant, actuator, sizes, coulomb=None) -> tuple:
     """``(integrate, row_signals)``: the engine's kernels with ``law``'s, ``plant``'s and ``actuator``'s
     functions (their :func:`parts`) compiled in, and ``coulomb``'s (a
     friction's compiled form, ``plant.coulomb``) when the run has stick-slip friction; made once
-    per law, plant, actuator, friction and process."""
+    per law, plant, actuator, friction and process; the row kernel once per law, plant, actuator and
+    the loop's sizes (:func:`row_sizes`)."""
     fns = (law.output, law.margin, law.update, plant.derivative, actuator.apply)
+    key = kernels.tree_key(*fns)
+    rows = _row_kernel(fns, key, law.vector, tuple(sizes))
     if coulomb is None:
-        return _kernels(fns, kernels.tree_key(*fns), law.vector)
+        return _kernels(fns, key, law.vector), rows
     fric = (coulomb.derivative, coulomb.switch, coulomb.margins)
-    return _kernels(fns, kernels.tree_key(*fns, *fric), law.vector, fric, coulomb.states)
+    return _kernels(fns, kernels.tree_key(*fns, *fric), law.vector, fric, coulomb.states), rows
+
+
+def _jitted_parts(fns, key):
+    output, margin, update, deriv, apply = (kernels.jit_tree(f, key, False) for f in kernels.with_defaults(fns))
+    return {"LAW": output, "MARGIN": margin, "UPDATE": update, "DERIV": deriv, "APPLY": apply}
+
+
+@functools.cache
+def _row_kernel(fns, key, vector, sizes):
+    n_p, na, nc = sizes[:3]
+    constants = {**_jitted_parts(fns, key), "VECTOR": vector, "ROW": sizes, "Z0": (0.0,) * (n_p + na + nc),
+                 "YP0": (0.0,) * n_p, "XC0": (0.0,) * (nc if vector else 0)}
+    tag = f"{key}_{'_'.join(map(str, sizes))}" + ("_vector" if vector else "")
+    return kernels.specialise({"_row_signals": (_row_signals, {})}, constants, tag)["_row_signals"]
 
 
 @functools.cache
 def _kernels(fns, key, vector, fric=None, states=(0, 1, 3)):
-    output, margin, update, deriv, apply = (kernels.jit_tree(f, key, False) for f in kernels.with_defaults(fns))
-    constants = {"LAW": output, "MARGIN": margin, "UPDATE": update, "DERIV": deriv, "APPLY": apply, "VECTOR": vector}
+    constants = {**_jitted_parts(fns, key), "VECTOR": vector}
     name = key + ("_vector" if vector else "")
     if fric is not None:
         friction, switch, fmargins = (kernels.jit_tree(f, key, False) for f in fric)
         constants.update(COULOMB=True, FRICTION=friction, SWITCH=switch, FMARGINS=fmargins,
                          POS_C=states[0], VEL_C=states[1], VEL_P=states[2])
         name += "_coulomb"
-    made = kernels.specialise(_TEMPLATES, constants, name)
-    return made["_integrate"], made["_row_signals"]
+    return kernels.specialise(_TEMPLATES, constants, name)["_integrate"]
 
 
 def velocity_pack(s) -> tuple[np.ndarray, np.ndarray]:
@@ -866,7 +913,7 @@ def announce_compile(kernel, what: str) -> None:
     long while otherwise. It happens once: afterwards every process reads the machine code from
     :data:`CACHE_DIR`. Nothing when this process holds it already or the cache has its index."""
     name = kernel.py_func.__qualname__
-    if kernel.signatures or name in _LOOKED_UP:
+    if name in _LOOKED_UP or kernel.signatures:  # the set first: the signatures are built at each read
         return
     _LOOKED_UP.add(name)
     module = kernel.py_func.__module__.rsplit(".", 1)[-1]
@@ -894,7 +941,7 @@ def simulate_compiled(s):
     """:func:`pipeline.sim.simulate.simulate_scipy`'s run, integrated by the compiled engine."""
     found = parts(s)
     M = pack(s, found)
-    integrate, row_signals = kernels_for(*found, None if s.coulomb is None else coulomb_of(s.plant))
+    integrate, row_signals = kernels_for(*found, row_sizes(s, M[0]), None if s.coulomb is None else coulomb_of(s.plant))
     loop = ClosedLoop(s)
     z0 = np.concatenate((s.x0, s.actuator.initial_state(s.x0), np.zeros(loop.nc))).astype(float)
     t_out = np.round(np.arange(0.0, s.t_end + 0.5 * s.dt_out, s.dt_out), 12)
@@ -951,7 +998,7 @@ def simulate_compiled(s):
     ne = int(M[0][I_NEXTRA])
     extra = np.zeros((n, ne))
     with kernel_call():
-        row_signals(z, off_row, r_row, u_row, held, M, y, u_cmd, extra)
+        row_signals(z, off_row, r_row, u_row, held, M[:N_NUMBERS], y, u_cmd, extra)  # without friction's arrays: one signature
     traj = frame(loop, t, z, y.T, r_row[None, :], u_cmd.T, extra.T)
     result = SimResult(traj, outcome, t_event, message, [], engine="compiled")
     result.steps = int(res[5])
