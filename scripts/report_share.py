@@ -27,7 +27,7 @@ def block(bench: dict) -> str:
     top = ", ".join(f"{k[7:]} {v['cpu']:.2f} s" for k, v in sorted(league.items(), key=lambda kv: -kv[1]["cpu"])[:5])
     return "\n".join([
         f"Measured {datetime.date.today()} by `make bench-report && python scripts/report_share.py` on "
-        f"{bench['cpus']} CPUs (load average at start {load0}, at end {load1}; other sessions ran their own work):",
+        f"{bench['cpus']} CPUs (load average at start {load0}, at end {load1}):",
         "",
         "| what | value |", "|---|---|",
         f"| cold report (empty run cache, numba warm), wall | {bench['report_cold_seconds']:.1f} s |",
