@@ -311,3 +311,28 @@ def test_two_percent_change_fails_analysis_data(fig_id, kind, loop, change, extr
     if kind == "roa":   # 2 of io_linearization's 625 starts recovered, 4 of the robot's fallen
         assert any(" of 625 differ (" in d for d in diffs), diffs
         assert any(d.startswith(f"data: values.{loop}.summary.fraction_recovered") for d in diffs), diffs
+
+
+def test_a_narrow_figure_is_saved_min_width_px_wide_by_the_report_and_by_the_image_tests(tmp_path):
+    """``styled`` raises a narrow figure's DPI so its PNG is ``conf/report/figures.yaml: min_width_px``
+    wide, through the report's ``save`` and through ``savefig`` under :data:`STYLE` (how pytest-mpl saves
+    the image tests'); the figure's own DPI (100) would give 420 px. It rests on matplotlib reading
+    ``Figure._original_dpi`` for ``dpi="figure"`` (docs/architecture.md, "Library internals")."""
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    from pipeline.plots.style import DPI, MIN_WIDTH_PX, save, styled
+
+    def narrow():
+        fig, ax = plt.subplots(figsize=(4.2, 3.0))
+        ax.plot([0, 1], [0, 1])
+        return fig
+
+    assert 4.2 * DPI < MIN_WIDTH_PX
+    save(styled(narrow), tmp_path / "report", ("png",))
+    fig = styled(narrow)
+    with plt.style.context(STYLE, after_reset=True):
+        fig.savefig(tmp_path / "mpl.png", **SAVE_KWARGS["png"])
+    plt.close(fig)
+    for name in ("report.png", "mpl.png"):
+        assert Image.open(tmp_path / name).size[0] == MIN_WIDTH_PX, name

@@ -51,6 +51,8 @@ INTERNALS = {
     ("hydra._internal.utils", "get_args_parser"): "04b75c232e40bb4e",  # called, not replaced
     # replaced by the test suite only (tests/conftest.py: _conf_files_read_once), not by the package
     ("hydra._internal.config_repository", "ConfigRepository.load_config"): "f89f498120b5f750",
+    # read, not replaced: savefig(dpi="figure") takes Figure._original_dpi, which plots/style.py: styled sets
+    ("matplotlib.backend_bases", "FigureCanvasBase.print_figure"): "42dfc3e1bb65835c",
     ("numba.np.linalg", "ensure_blas"): "ec3c83c81a9d3c53",
     ("numba.core.caching", "Cache.load_overload"): "ac6e3d6ab0ac1e8e",
     ("numba.core.caching", "IndexDataCacheFile._load_index"): "27048a88ba1d8308",

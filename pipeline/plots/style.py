@@ -86,5 +86,6 @@ def styled(plot, *args):
         dpi = max(DPI, MIN_WIDTH_PX / fig.get_figwidth())
         fig.set_dpi(dpi)
         # savefig(dpi="figure") reads the DPI the figure was created with, not the one set after
+        # (a matplotlib internal: docs/architecture.md, "Library internals")
         fig._original_dpi = dpi
     return fig
