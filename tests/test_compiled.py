@@ -212,7 +212,9 @@ def test_a_damaged_cache_entry_is_compiled_again(tmp_path):
     """A cache file numba cannot read back is a miss, not an error in every later run."""
     run(compose("fig09_step_reference", ["sim.t_end=0.1"]))  # the single-run engine in the cache
     copy = tmp_path / compiled.CACHE_DIR.name
-    shutil.copytree(compiled.CACHE_DIR, copy, ignore=shutil.ignore_patterns("*.lock"))
+    # the cache is live: another xdist worker may be writing an entry, through a temporary file numba
+    # renames into place (gone between copytree's listing and its copy), so those are left out
+    shutil.copytree(compiled.CACHE_DIR, copy, ignore=shutil.ignore_patterns("*.lock", "*.tmp.*"))
     from pipeline.sim.kernels import tree_key
 
     setup = build_setup(compose("fig09_step_reference")).setup
