@@ -242,6 +242,23 @@ def test_crossings_and_reversals_on_known_signals():
     assert an.crossings(1e-3 * np.sin(50 * t), 0.0, 0.01) == 0  # chatter inside the band
 
 
+def test_spearman_is_the_rank_correlation():
+    # 1 - 6 sum(d^2) / (n (n^2 - 1)) without ties: d = (-1, 1, -1, 1, 0), so 1 - 24/120 = 0.8 exactly
+    assert an.spearman([1, 2, 3, 4, 5], [2, 1, 4, 3, 5]) == pytest.approx(0.8, abs=1e-15)
+    assert an.spearman([1, 2, 3, 4], [10, 20, 30, 45]) == pytest.approx(1.0, abs=1e-15)
+    assert an.spearman([1, 2, 3, 4], [4, 3, 2, 1]) == pytest.approx(-1.0, abs=1e-15)
+    # ties share their mean rank, as scipy.stats.spearmanr: the two differ by rounding only (measured at most
+    # 2.2e-16 over 1000 random cases of 3-101 points, with and without ties)
+    from scipy.stats import spearmanr
+
+    rng = np.random.default_rng(1)
+    for n in (3, 7, 30, 101):
+        a, b = rng.integers(0, 5, n).astype(float), rng.normal(size=n)
+        assert an.spearman(a, b) == pytest.approx(spearmanr(a, b).statistic, abs=1e-14)
+    assert np.isnan(an.spearman([1, 1, 1], [1, 2, 3]))
+    assert an.trend([1, 2, 3, 4, 5], [2, 1, None, 3, 5])["rho"] == pytest.approx(0.8, abs=1e-15)
+
+
 def test_verdict_rule():
     c = [reg.Check("a", 1, True, ""), reg.Check("b", 2, False, "")]
     assert reg.Verdict.from_checks(c).verdict == "partly"
@@ -423,3 +440,55 @@ def test_figure_formats_that_cannot_be_used_are_one_line_exit_2(tmp_path, monkey
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: conf/report/figures.yaml: formats") and "\n" not in err
     assert not (tmp_path / "report").exists() and not (tmp_path / "cache").exists()
+
+
+#: every root config, both plants, a launcher chosen on the command line, a user's folder on the search path
+HYDRA_NODE_CASES = [("config", []), ("config", ["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"]),
+                    ("config", ["scenario=tw_push"]), ("league", []), ("identify", []), ("linearize", []),
+                    ("supply_voltage", []), ("robustness", ["scenario=fig09_step_reference"]),
+                    ("roa", ["plant=two_wheel", "actuator=pwm_driver", "controller=servo_lqr", "roa/grid=two_wheel_psi"]),
+                    ("roa", ["hydra/launcher=roa_slurm", "hydra.launcher.timeout_min=5"]),
+                    ("roa", ["hydra.launcher.n_jobs=4"]), ("robustness", ["hydra.job.chdir=true"]),
+                    ("config", [searchpath_override(Path(__file__).parents[1] / "examples" / "custom_controller" / "conf"),
+                                "controller=pole_placement"])]
+
+
+@pytest.mark.parametrize("config_name, overrides", HYDRA_NODE_CASES)
+def test_a_composition_without_the_hydra_node_is_hydras(config_name, overrides):
+    # compose() deletes the groups of Hydra's own defaults list (~hydra/help, ...) that fill the hydra node
+    # it drops: the config is what Hydra composes with them, resolved and as YAML
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from omegaconf import OmegaConf
+
+    from pipeline.setup.config import CONF_DIR, without_hydra_node
+
+    assert {"~hydra/help", "~hydra/launcher", "~hydra/job_logging"} <= set(without_hydra_node([]))
+    assert "~hydra/launcher" not in without_hydra_node(["hydra/launcher=roa_slurm"])
+    assert "~hydra/launcher" not in without_hydra_node(["hydra.launcher.n_jobs=4"])  # a value set in its node
+    ours = compose(overrides, config_name=config_name)
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        theirs = hydra_compose(config_name=config_name, overrides=list(overrides))
+    assert to_plain(ours) == to_plain(theirs)
+    assert OmegaConf.to_yaml(ours) == OmegaConf.to_yaml(theirs)
+
+
+def test_a_hydra_group_chosen_with_a_package_is_refused_as_hydra_refuses_it():
+    # the overrides are read by Hydra's parser, so the group of hydra/launcher@<package>=... is not deleted
+    # under it: the composition fails with Hydra's own message, not with one about a deleted entry
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from pipeline.setup.config import CONF_DIR, without_hydra_node
+
+    bad = ["hydra/launcher@hydra.launcher=basic"]
+    assert "~hydra/launcher" not in without_hydra_node(bad)
+    with pytest.raises(Exception) as ours:
+        compose(bad, config_name="roa")
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"), pytest.raises(Exception) as hydras:
+        hydra_compose(config_name="roa", overrides=bad)
+    assert (type(ours.value), str(ours.value)) == (type(hydras.value), str(hydras.value))

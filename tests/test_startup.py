@@ -84,3 +84,13 @@ def test_a_cli_run_composes_its_config_as_hydra_does(extra, counted_runs):
     assert f"{label} compositions 2 0" in lines
     assert f"{label} loaded none" in lines  # the whole process, Hydra included
     assert (out / "run.json" if not extra else out / "0" / "run.json").is_file()
+
+
+def test_the_report_and_its_items_do_not_import_scipy_stats():
+    # scipy.stats takes a second to import (docs/performance.md) and the report needs none of it: Spearman's
+    # rho is pipeline.analysis.stability.spearman
+    script = ("import sys\nfrom pipeline.report import report\nreport.load_items()\n"
+              "print(sorted(m for m in sys.modules if m == 'scipy.stats' or m.startswith('scipy.stats.')))")
+    done = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "[]"

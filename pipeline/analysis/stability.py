@@ -11,7 +11,6 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
-from scipy.stats import spearmanr
 
 from pipeline.setup.config import compose, to_plain
 from pipeline.setup.scenario import build_setup
@@ -143,11 +142,18 @@ def stability_boundary(base: Sequence[str], param: str, grid: Sequence[float], n
 
 # ---------------------------------------------------------------------------- sweep trends
 
+def spearman(a: Sequence[float], b: Sequence[float]) -> float:
+    """Spearman's rank correlation: Pearson's correlation of the ranks, a tie sharing the mean of its ranks
+    (what ``scipy.stats.spearmanr`` returns; that module costs a report a second of start-up); nan when
+    ``a`` or ``b`` is constant."""
+    return float(pd.Series(a, dtype=float).rank().corr(pd.Series(b, dtype=float).rank()))
+
+
 def trend(values: Sequence[float], metric: Sequence[float | None]) -> dict:
     """Spearman rank correlation of ``metric`` with ``values`` over the defined points."""
     pts = [(v, m) for v, m in zip(values, metric) if m is not None and math.isfinite(m)]
     if len(pts) < 3:
         return {"n": len(pts), "rho": None, "min": None, "max": None}
     v, m = zip(*pts)
-    rho = spearmanr(v, m).statistic if len(set(m)) > 1 else 0.0
+    rho = spearman(v, m) if len(set(m)) > 1 else 0.0
     return {"n": len(pts), "rho": float(rho), "min": float(min(m)), "max": float(max(m))}

@@ -71,11 +71,19 @@ def _lambdified(acc, typed, args):
     the size of what cancelled, not at its own."""
     import sympy as sp
 
-    scales = [sp.Max(_rounding_scale(a), _rounding_scale(b)) for a, b in zip(acc, typed)]
-    value, scale = sp.lambdify(args, acc, "numpy"), sp.lambdify(args, scales, "numpy")
-    # in numpy's extended precision (x86's 80-bit long double), so the derived side's own rounding
-    # stays far below the hand-typed side's, which is what is measured
-    return lambda *v: tuple([np.asarray(r, float) for r in f(*(np.longdouble(a) for a in v))] for f in (value, scale))
+    value = sp.lambdify(args, acc, "numpy")
+    # the larger of the two scales taken on the numbers: sympy's Max compares the expressions first, which
+    # costs more than the whole derivation
+    derived, hand = (sp.lambdify(args, [_rounding_scale(e) for e in side], "numpy") for side in (acc, typed))
+
+    def evaluate(*v):
+        # in numpy's extended precision (x86's 80-bit long double), so the derived side's own rounding
+        # stays far below the hand-typed side's, which is what is measured
+        v = [np.longdouble(a) for a in v]
+        scales = [np.maximum(np.asarray(d, float), np.asarray(h, float)) for d, h in zip(derived(*v), hand(*v))]
+        return [np.asarray(r, float) for r in value(*v)], scales
+
+    return evaluate
 
 
 def _typed_cart(x, xd, th, thd, F, M, m, l, J, Beq, Bp, g):

@@ -17,6 +17,8 @@ Writes ``outputs/bench/bench.json``:
   same process, and the ratio of the two; the numpy batch engine on the grid's first 1,000
   starts; with ``--verify`` (``all`` or a number of random starts) the same starts
   through ``simulate`` one by one, and how many outcomes agree.
+- **compositions.** The report's Hydra compositions (:data:`COMPOSITIONS`) by ``setup.config.compose``
+  against Hydra's ``compose`` of the same overrides, alternated in one process (:func:`compositions`).
 - **CLI start-up.** One CLI run of Fig. 9, whole process, against the imports every compiled
   run needs and a bare interpreter, all best of 3 (:func:`cli_run`).
 - **report.** ``report_cold_seconds``/``report_warm_seconds``: a cold and a warm
@@ -259,6 +261,40 @@ def held_piece_runs(repeat: int = 2) -> dict:
     return out
 
 
+#: group sets the report composes: every root config it reads, both plants, the motor, a league row
+COMPOSITIONS = (("config", ["scenario=fig09_step_reference"]),
+                ("config", ["scenario=fig13_noise_x_theta_square", "actuator=dc_motor_lqr", "controller=lqg"]),
+                ("config", ["scenario=tw_push", "plant=two_wheel_nxtway"]),
+                ("roa", ["scenario=fig11_release_10deg", "controller=sliding_mode"]),
+                ("robustness", ["controller=io_lyapunov", "scenario=fig09_step_reference"]),
+                ("league", []))
+
+
+def compositions(repeat: int = 3) -> dict:
+    """The report's Hydra compositions: ``setup.config.compose`` (Hydra's own groups left out, the hydra node
+    dropped) against Hydra's ``compose`` of the same overrides, alternated in one process, CPU s per
+    composition (best of ``repeat`` rounds over :data:`COMPOSITIONS`)."""
+    from hydra import compose as hydra_compose
+
+    from pipeline.setup.config import composition_session
+
+    ours, hydras = [], []
+    with composition_session():
+        compose([])  # Hydra's first composition reads its plugins
+        for _ in range(repeat):
+            t0 = time.process_time()
+            for name, overrides in COMPOSITIONS:
+                compose(overrides, config_name=name)
+            t1 = time.process_time()
+            for name, overrides in COMPOSITIONS:
+                hydra_compose(config_name=name, overrides=list(overrides))
+            t2 = time.process_time()
+            ours.append((t1 - t0) / len(COMPOSITIONS))
+            hydras.append((t2 - t1) / len(COMPOSITIONS))
+    return {"compose_cpu_seconds": min(ours), "compose_hydra_cpu_seconds": min(hydras),
+            "compose_over_hydra": min(ours) / min(hydras)}
+
+
 def _timed(cmd: list[str], env: dict | None = None) -> tuple[float, float, int, str]:
     """Wall seconds, CPU seconds (the process and its workers), exit code, last output line."""
     import resource
@@ -393,6 +429,10 @@ REPORTED = (
      "hydra, numba, the engine's module) and numba's registries", "s"),
     ("cli_import_floor_cpu_seconds", "the same, CPU time", "s"),
     ("cli_bare_interpreter_seconds", "a bare `python -c pass`", "s"),
+    ("compose_cpu_seconds", "one of the report's Hydra compositions (`setup.config.compose`, Hydra's own groups "
+     "left out), CPU time, best of 3 rounds of 6", "s"),
+    ("compose_hydra_cpu_seconds", "the same overrides through Hydra's `compose` with its own groups, alternated", "s"),
+    ("compose_over_hydra", "the two's ratio", "×"),
     ("fig12_motor_compiled_seconds", "Fig. 12 with the DC motor (400 noise pieces), compiled", "s"),
     ("fig12_motor_scipy_seconds", "the same, scipy", "s"),
     ("fig13_motor_compiled_seconds", "Fig. 13 with the DC motor, compiled", "s"),
@@ -510,6 +550,10 @@ def main(argv: list[str] | None = None) -> int:
     print("bench: compiling the engines from an empty cache ...", flush=True)
     result.update(cold_compile())
     print(f"  {result['compile_all_cpu_seconds']:.1f} CPU s in all", flush=True)
+    print("bench: the report's Hydra compositions ...", flush=True)
+    result.update(compositions())
+    print(f"  {result['compose_cpu_seconds']:.3f} CPU s a composition, Hydra's own {result['compose_hydra_cpu_seconds']:.3f}"
+          f" (x{result['compose_over_hydra']:.2f})", flush=True)
     print("bench: held-piece runs (noise, ZOH) ...", flush=True)
     result.update(held_piece_runs())
     print("bench: batch region-of-attraction grid ...", flush=True)

@@ -91,19 +91,44 @@ def _register_resolvers() -> None:
 _register_resolvers()
 
 
+@functools.cache
+def _hydra_own_groups() -> tuple[str, ...]:
+    """The groups of Hydra's own defaults list (``hydra.conf.HydraConf``: output, launcher, sweeper, help,
+    ..., those with a default choice): their configs fill only the ``hydra`` node."""
+    from hydra.conf import HydraConf
+
+    return tuple(f"hydra/{g}" for entry in HydraConf().defaults for g, choice in entry.items() if choice is not None)
+
+
+def without_hydra_node(overrides) -> list[str]:
+    """``overrides`` and the deletion (``~hydra/<group>``, the override grammar's) of each group of Hydra's own
+    defaults list the overrides neither choose nor set a value in (``hydra/launcher=...``,
+    ``hydra.launcher.n_jobs=4``). :func:`compose` drops the ``hydra`` node those groups fill
+    (``return_hydra_config=False``), so the config is the same, composed in less CPU (Hydra still
+    builds the node's structured schema; the saving: docs/performance.md)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    overrides = list(overrides)
+    # Hydra's own parser: a group's key without its package (hydra/launcher@hydra.launcher=basic), a value's path
+    keys = [o.key_or_group.replace(".", "/") for o in OverridesParser.create().parse_overrides(overrides)]
+    return [*overrides, *(f"~{g}" for g in _hydra_own_groups() if not any(k == g or k.startswith(f"{g}/") for k in keys))]
+
+
 def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "config") -> DictConfig:
-    """The config ``python -m pipeline.run <overrides>`` would see (without ``hydra.*``).
+    """The config ``python -m pipeline.run <overrides>`` would see (without ``hydra.*``: composed
+    :func:`without_hydra_node`).
 
     Inside :func:`composition_session` Hydra is initialised once for all of them."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
+    overrides = without_hydra_node(overrides)
     if _SESSION["hydra"] is not None and GlobalHydra.instance().hydra is _SESSION["hydra"]:
-        return hydra_compose(config_name=config_name, overrides=list(overrides))
+        return hydra_compose(config_name=config_name, overrides=overrides)
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return hydra_compose(config_name=config_name, overrides=list(overrides))
+        return hydra_compose(config_name=config_name, overrides=overrides)
 
 
 #: the open :func:`composition_session`: its Hydra instance (None: none open)
