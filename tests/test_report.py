@@ -56,6 +56,19 @@ def test_compose_run_equals_hydra_compose(config_name, overrides):
             == to_plain(compose(overrides, config_name=config_name)))
 
 
+def test_a_shared_composition_is_the_kept_one_and_resolves_as_a_copy_would():
+    from pipeline.store.compose import resolved_config
+
+    groups = ["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"]
+    assert compose_run(groups, shared=True) is compose_run(groups, shared=True)  # no copy
+    assert compose_run(groups) is not compose_run(groups, shared=True)
+    valued = [*groups, "actuator.v_max=24.0"]
+    assert compose_run(valued, shared=True) is not compose_run(valued, shared=True)  # a value: its own copy
+    assert resolved_config(groups) == to_plain(compose(groups))
+    assert resolved_config(valued) == to_plain(compose(valued)) != resolved_config(groups)
+    assert to_plain(compose_run(groups, shared=True)) == to_plain(compose(groups))  # the copy above left it as it was
+
+
 #: one composition per plant, actuator and config name the report composes
 SESSION_CASES = [("config", ["scenario=fig09_step_reference"]),
                  ("config", ["scenario=fig12_noise_x_square", "actuator=dc_motor_lqr"]),
@@ -95,6 +108,18 @@ def test_yaml_of_is_omegaconfs_yaml(overrides):
     from pipeline.store.compose import resolved_config, yaml_of
 
     plain = resolved_config(overrides)
+    assert yaml_of(plain) == OmegaConf.to_yaml(OmegaConf.create(plain))
+
+
+def test_yaml_of_quotes_and_breaks_as_omegaconf_does():
+    # strings YAML would read as numbers, booleans or nulls; interpolations, unicode, long lines, int keys
+    from omegaconf import OmegaConf
+
+    from pipeline.store.compose import yaml_of
+
+    plain = {"a": "1e-3", "b": "1.0", "c": "???", "d": "${x}", "e": "yes", "f": "null", "g": "1_000", "h": ".inf",
+             "i": "0x10", "j": "on", "k": "é ü", "m": "a: b", "n": "-", "o": "", "p": [1, 2.5, None, True, 1e-300],
+             "s": "line\nbreak", "t": "x " * 100, 1: "int key", "v": "+1", "w": "~", "nested": {"deep": [{"z": 3}]}}
     assert yaml_of(plain) == OmegaConf.to_yaml(OmegaConf.create(plain))
 
 

@@ -271,28 +271,42 @@ COMPOSITIONS = (("config", ["scenario=fig09_step_reference"]),
 
 
 def compositions(repeat: int = 3) -> dict:
-    """The report's Hydra compositions: ``setup.config.compose`` (Hydra's own groups left out, the hydra node
-    dropped) against Hydra's ``compose`` of the same overrides, alternated in one process, CPU s per
-    composition (best of ``repeat`` rounds over :data:`COMPOSITIONS`)."""
+    """The report's Hydra compositions, CPU s per composition (best of ``repeat`` rounds over
+    :data:`COMPOSITIONS`, the three alternated in one process): ``setup.config.compose`` (conf/ through the
+    parse-once config source, Hydra's own groups left out, the hydra node dropped); the same overrides
+    and deletions through Hydra's ``compose`` on a copy of conf/, which Hydra's own file source reads
+    (what the config source saves); and Hydra's ``compose`` of the bare overrides on that copy (Hydra
+    as it comes)."""
+    import shutil
+
     from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
 
-    from pipeline.setup.config import composition_session
+    from pipeline.setup.config import CONF_DIR, composition_session, without_hydra_node
 
-    ours, hydras = [], []
-    with composition_session():
-        compose([])  # Hydra's first composition reads its plugins
-        for _ in range(repeat):
-            t0 = time.process_time()
-            for name, overrides in COMPOSITIONS:
-                compose(overrides, config_name=name)
-            t1 = time.process_time()
-            for name, overrides in COMPOSITIONS:
-                hydra_compose(config_name=name, overrides=list(overrides))
-            t2 = time.process_time()
-            ours.append((t1 - t0) / len(COMPOSITIONS))
-            hydras.append((t2 - t1) / len(COMPOSITIONS))
-    return {"compose_cpu_seconds": min(ours), "compose_hydra_cpu_seconds": min(hydras),
-            "compose_over_hydra": min(ours) / min(hydras)}
+    def per_composition(fn) -> float:
+        t0 = time.process_time()
+        for name, overrides in COMPOSITIONS:
+            fn(name, list(overrides))
+        return (time.process_time() - t0) / len(COMPOSITIONS)
+
+    arms: dict[str, list[float]] = {"ours": [], "file": [], "hydra": []}
+    with tempfile.TemporaryDirectory(prefix="bench-conf-") as tmp:
+        copy = shutil.copytree(CONF_DIR, Path(tmp) / "conf")
+        for _ in range(repeat + 1):  # the first round reads the plugins and the files: left out
+            with composition_session():
+                arms["ours"].append(per_composition(lambda n, o: compose(o, config_name=n)))
+            GlobalHydra.instance().clear()
+            with initialize_config_dir(config_dir=str(copy), version_base="1.3"):
+                arms["file"].append(per_composition(
+                    lambda n, o: hydra_compose(config_name=n, overrides=without_hydra_node(o))))
+                arms["hydra"].append(per_composition(lambda n, o: hydra_compose(config_name=n, overrides=o)))
+            GlobalHydra.instance().clear()
+    best = {k: min(v[1:]) for k, v in arms.items()}
+    return {"compose_cpu_seconds": best["ours"], "compose_file_source_cpu_seconds": best["file"],
+            "compose_hydra_cpu_seconds": best["hydra"], "compose_over_hydra": best["ours"] / best["hydra"],
+            "compose_over_file_source": best["ours"] / best["file"]}
 
 
 def _timed(cmd: list[str], env: dict | None = None) -> tuple[float, float, int, str]:
@@ -431,8 +445,10 @@ REPORTED = (
     ("cli_bare_interpreter_seconds", "a bare `python -c pass`", "s"),
     ("compose_cpu_seconds", "one of the report's Hydra compositions (`setup.config.compose`, Hydra's own groups "
      "left out), CPU time, best of 3 rounds of 6", "s"),
-    ("compose_hydra_cpu_seconds", "the same overrides through Hydra's `compose` with its own groups, alternated", "s"),
-    ("compose_over_hydra", "the two's ratio", "×"),
+    ("compose_file_source_cpu_seconds", "the same, conf/ read by Hydra's own file source (a copy of conf/), alternated", "s"),
+    ("compose_over_file_source", "the two's ratio: what the parse-once config source saves", "×"),
+    ("compose_hydra_cpu_seconds", "the same overrides through Hydra's `compose` with its own groups and file source", "s"),
+    ("compose_over_hydra", "ours over Hydra as it comes", "×"),
     ("fig12_motor_compiled_seconds", "Fig. 12 with the DC motor (400 noise pieces), compiled", "s"),
     ("fig12_motor_scipy_seconds", "the same, scipy", "s"),
     ("fig13_motor_compiled_seconds", "Fig. 13 with the DC motor, compiled", "s"),
@@ -552,8 +568,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  {result['compile_all_cpu_seconds']:.1f} CPU s in all", flush=True)
     print("bench: the report's Hydra compositions ...", flush=True)
     result.update(compositions())
-    print(f"  {result['compose_cpu_seconds']:.3f} CPU s a composition, Hydra's own {result['compose_hydra_cpu_seconds']:.3f}"
-          f" (x{result['compose_over_hydra']:.2f})", flush=True)
+    print(f"  {result['compose_cpu_seconds']:.3f} CPU s a composition, with Hydra's file source "
+          f"{result['compose_file_source_cpu_seconds']:.3f} (x{result['compose_over_file_source']:.2f}), Hydra as it comes "
+          f"{result['compose_hydra_cpu_seconds']:.3f} (x{result['compose_over_hydra']:.2f})", flush=True)
     print("bench: held-piece runs (noise, ZOH) ...", flush=True)
     result.update(held_piece_runs())
     print("bench: batch region-of-attraction grid ...", flush=True)

@@ -123,7 +123,10 @@ def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "con
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
+    from pipeline.setup.conf_source import register as register_conf_source  # Hydra: only where it composes
+
     overrides = without_hydra_node(overrides)
+    register_conf_source(str(CONF_DIR))
     if _SESSION["hydra"] is not None and GlobalHydra.instance().hydra is _SESSION["hydra"]:
         return hydra_compose(config_name=config_name, overrides=overrides)
     GlobalHydra.instance().clear()
@@ -144,9 +147,12 @@ def composition_session():
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
+    from pipeline.setup.conf_source import register as register_conf_source
+
     if _SESSION["hydra"] is not None:
         yield
         return
+    register_conf_source(str(CONF_DIR))
     GlobalHydra.instance().clear()
     init = initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3")
     _SESSION["hydra"] = GlobalHydra.instance().hydra

@@ -82,9 +82,10 @@ def _group_config(group_overrides: tuple[str, ...], config_name: str = "config")
     return cfg
 
 
-def compose_run(overrides: Iterable[str], config_name: str = "config") -> DictConfig:
+def compose_run(overrides: Iterable[str], config_name: str = "config", shared: bool = False) -> DictConfig:
     """The config ``python -m pipeline.run <overrides>`` sees, or with ``config_name`` the one
-    ``conf/<config_name>.yaml`` composes to under them (see module docstring)."""
+    ``conf/<config_name>.yaml`` composes to under them (see module docstring). ``shared``: the caller
+    only reads it, so overrides that only choose groups return the process's kept composition."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     parsed = OverridesParser.create().parse_overrides(list(overrides))
@@ -93,10 +94,12 @@ def compose_run(overrides: Iterable[str], config_name: str = "config") -> DictCo
         # not cover it (no memo): Hydra composes it all
         return compose([o.input_line for o in parsed], config_name=config_name)
     groups = tuple(o.input_line for o in parsed if o.key_or_group.split("/")[0] in GROUPS)
+    values = [o for o in parsed if o.key_or_group.split("/")[0] not in GROUPS]
+    if shared and not values:  # read only (resolved_config): the group composition itself, no copy
+        return _group_config(groups, config_name)
     cfg = copy.deepcopy(_group_config(groups, config_name))
-    for o in parsed:
-        if o.key_or_group.split("/")[0] not in GROUPS:
-            _apply(cfg, o)
+    for o in values:
+        _apply(cfg, o)
     return cfg
 
 
@@ -164,7 +167,7 @@ class _PlainConfigs:
                     warn(f"cache file {path} {error_line(exc)}; recomputed")
         key = json.dumps(list(overrides) if config_name == "config" else {config_name: list(overrides)})
         if key not in self.table:
-            self.table[key] = to_plain(compose_run(overrides, config_name))
+            self.table[key] = to_plain(compose_run(overrides, config_name, shared=True))
             self.dirty = True
         return copy.deepcopy(self.table[key])
 
@@ -194,11 +197,34 @@ def flush_configs() -> None:
 def yaml_of(plain: dict) -> str:
     """``OmegaConf.to_yaml(OmegaConf.create(plain))`` for a resolved config of plain containers, the
     same text without building the DictConfig first (a third of the CPU time; the report writes one
-    per run): the container ``to_yaml`` dumps is ``plain`` itself, through OmegaConf's own dumper."""
-    try:
-        import yaml
-        from omegaconf._utils import get_omega_conf_dumper  # the pinned omegaconf's (constraints.txt)
-    except ImportError:  # another omegaconf: its public path
+    per run): the container ``to_yaml`` dumps is ``plain`` itself, through OmegaConf's own dumper's
+    representers on libyaml's emitter where PyYAML has it (a quarter of the pure-Python emitter's CPU;
+    the text the same, tests/test_report.py)."""
+    import yaml
+
+    dumper = _dumper()
+    if dumper is None:  # another omegaconf: its public path
         return OmegaConf.to_yaml(OmegaConf.create(plain))
-    return yaml.dump(plain, default_flow_style=False, allow_unicode=True, sort_keys=False,
-                     Dumper=get_omega_conf_dumper())
+    return yaml.dump(plain, default_flow_style=False, allow_unicode=True, sort_keys=False, Dumper=dumper)
+
+
+@functools.cache
+def _dumper():
+    """OmegaConf's YAML dumper (the pinned omegaconf's, constraints.txt), on PyYAML's ``CDumper`` where
+    PyYAML was built with libyaml; None where omegaconf has no such dumper."""
+    import yaml
+
+    try:
+        from omegaconf._utils import get_omega_conf_dumper
+    except ImportError:
+        return None
+    ours = get_omega_conf_dumper()
+    if not getattr(yaml, "__with_libyaml__", False):
+        return ours
+
+    class OmegaConfCDumper(yaml.CDumper):
+        pass
+
+    for kind, represent in ours.yaml_representers.items():
+        OmegaConfCDumper.add_representer(kind, represent)
+    return OmegaConfCDumper
