@@ -18,7 +18,8 @@ Writes ``outputs/bench/bench.json``:
   starts; with ``--verify`` (``all`` or a number of random starts) the same starts
   through ``simulate`` one by one, and how many outcomes agree.
 - **compositions.** The report's Hydra compositions (:data:`COMPOSITIONS`) by ``setup.config.compose``
-  against Hydra's ``compose`` of the same overrides, alternated in one process (:func:`compositions`).
+  against the same overrides through Hydra's own file source and against Hydra's ``compose`` as it
+  comes, alternated in one process (:func:`compositions`).
 - **CLI start-up.** One CLI run of Fig. 9, whole process, against the imports every compiled
   run needs and a bare interpreter, all best of 3 (:func:`cli_run`).
 - **report.** ``report_cold_seconds``/``report_warm_seconds``: a cold and a warm

@@ -16,7 +16,6 @@ from __future__ import annotations
 import copy
 import functools
 import os
-from pathlib import Path
 
 from hydra.core.config_search_path import ConfigSearchPath
 from hydra.core.object_type import ObjectType
@@ -46,10 +45,11 @@ class MemoFileConfigSource(ConfigSource):
         full_path = self._full_path(self._normalize_file_name(config_path))
         if not os.path.exists(full_path):
             raise ConfigLoadError(f"Config not found : {full_path}")
-        text = Path(full_path).read_text(encoding="utf-8")
-        key = (full_path, text)
-        if key not in _PARSED:
-            with open(full_path, encoding="utf-8") as f:  # a YAML error names the file, as Hydra's does
+        with open(full_path, encoding="utf-8") as f:
+            text = f.read()
+            key = (full_path, text)
+            if key not in _PARSED:
+                f.seek(0)  # parsed from the file, so a YAML error names it, as Hydra's does
                 _PARSED[key] = OmegaConf.load(f)
         return ConfigResult(config=copy.deepcopy(_PARSED[key]), path=f"{self.scheme()}://{self.path}",
                             provider=self.provider, header=ConfigSource._get_header_dict(text[:512]))
