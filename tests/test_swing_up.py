@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pipeline.analysis import swing_up as S
+from pipeline.core.validation import ConfigError
 from pipeline.model.controllers.energy_swing_up import energy_control, pendulum_energy
 from pipeline.setup.config import report_settings
 
@@ -55,3 +56,12 @@ def test_a_small_gain_leaves_the_bang_bang_regime():
     (above 4/3) still reverses once before it is up -- what docs/swing-up.md says of a small k."""
     assert S.swings(1.45, SET) == 1
     assert S.swings(1.45, dict(SET, k=100.0)) == 2
+
+
+def test_the_method_is_one_of_solve_ivp_s_and_an_unknown_one_names_its_key():
+    """conf/report/swing_up.yaml's method: LSODA counts what RK45 counts (two values across the 4/3
+    boundary and the many-swing end), and a name solve_ivp does not have is refused by key."""
+    for n in (0.2, 1.3, 1.4):
+        assert S.swings(n, SET) == S.swings(n, dict(SET, method="RK45"))
+    with pytest.raises(ConfigError, match=r"conf/report/swing_up.yaml: method must be one of .*'rk4'"):
+        S.swings(1.4, dict(SET, method="rk4"))

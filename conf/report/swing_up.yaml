@@ -8,6 +8,10 @@ l: 1.0           # pivot to the point mass, m (the swing count does not depend o
 k: 1000.0
 reach_below: 1.0e-6   # "reached": E >= E0 - this
 t_max: 60.0           # s: a run that has not reached E0 by then counts as not reached
+# scipy solve_ivp's method: LSODA counts the same swings and bisects the same boundary as RK45 at these
+# tolerances in two thirds of the CPU (docs/performance.md); u switches sign at each reversal, where a
+# Runge-Kutta step that straddles it is rejected
+method: LSODA
 rtol: 1.0e-10
 atol: 1.0e-12
 max_step: 0.1         # s, about a twentieth of a swing: no step may jump over two reversals (a

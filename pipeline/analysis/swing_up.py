@@ -15,7 +15,11 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
 
+from pipeline.core.validation import choice
 from pipeline.model.controllers.energy_swing_up import energy_control, pendulum_energy, pivot_pendulum_acceleration
+
+#: scipy solve_ivp's methods (``method`` of conf/report/swing_up.yaml)
+METHODS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
 
 
 def swings(n: float, s: Mapping) -> int | None:
@@ -36,7 +40,8 @@ def swings(n: float, s: Mapping) -> int | None:
     def reversal(t, y):
         return y[1]
 
-    sol = solve_ivp(rhs, (0.0, s["t_max"]), [math.pi, 0.0], events=(reached, reversal),
+    method = choice("conf/report/swing_up.yaml: method", s["method"], METHODS)
+    sol = solve_ivp(rhs, (0.0, s["t_max"]), [math.pi, 0.0], method=method, events=(reached, reversal),
                     rtol=s["rtol"], atol=s["atol"], max_step=s["max_step"])
     if not sol.t_events[0].size:
         return None
