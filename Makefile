@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: help install lint test report run-all baselines bench-report bench roa robustness clean
+.PHONY: help install lint test report run-all baselines bench-report bench-against bench roa robustness clean
 
 # `make help`: every target with its one line (the `## ` comment after its name)
 help:  ## this list
@@ -51,6 +51,12 @@ baselines: $(STAMP)  ## regenerate the figure-regression references (docs/regres
 # Cold and warm `make report` times -> outputs/bench/report.json
 bench-report: $(STAMP)  ## cold and warm make report times -> outputs/bench/report.json
 	$(PY) -m pipeline.bench --report-only --out outputs/bench/report.json
+
+# Cold reports of this checkout and of BASELINE (another checkout with its own .venv, numba warm), alternated
+# -> outputs/bench/against.json and docs/performance.md (docs/performance.md, "Comparing two codes")
+bench-against: $(STAMP)  ## cold reports of this checkout and of BASELINE=<checkout>, alternated
+	@test -n "$(BASELINE)" || { echo "error: BASELINE: name another checkout, make bench-against BASELINE=../other" >&2; exit 2; }
+	$(PY) -m pipeline.bench --against "$(BASELINE)" $(if $(ROUNDS),--rounds $(ROUNDS)) --out outputs/bench/against.json
 
 # Beyond the thesis (docs/beyond.md): timings into outputs/bench/bench.json and docs/performance.md,
 # region of attraction and robustness of every controller as Hydra multiruns.

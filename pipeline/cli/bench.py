@@ -26,6 +26,9 @@ Writes ``outputs/bench/bench.json``:
   ``python -m pipeline.report`` in fresh interpreters on a temporary cache
   (``--report-only``: just these, ``make bench-report``); and the seconds its animations
   and effort figures take to draw (:func:`media_drawing`).
+- **against another checkout.** ``--against DIR``: only cold reports of this checkout and of ``DIR``,
+  alternated over ``--rounds`` (``make bench-against BASELINE=DIR``, :mod:`pipeline.cli.bench_against`),
+  into their own generated block of ``docs/performance.md``.
 
 The numbers also replace the generated block of ``docs/performance.md``, dated, unless
 ``--no-doc``: the one place measured timings are written down.
@@ -310,13 +313,14 @@ def compositions(repeat: int = 3) -> dict:
             "compose_over_file_source": best["ours"] / best["file"]}
 
 
-def _timed(cmd: list[str], env: dict | None = None) -> tuple[float, float, int, str]:
-    """Wall seconds, CPU seconds (the process and its workers), exit code, last output line."""
+def _timed(cmd: list[str], env: dict | None = None, cwd: Path | None = None) -> tuple[float, float, int, str]:
+    """Wall seconds, CPU seconds (the process and its workers), exit code, last output line; run in
+    ``cwd`` (default: :data:`ROOT`)."""
     import resource
 
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)
+    proc = subprocess.run(cmd, cwd=cwd or ROOT, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -522,6 +526,7 @@ def _check_options(a) -> None:
     """``--repeat`` >= 1, ``--n-jobs`` a worker count, ``--verify`` ``all`` or a count, ``--out`` a file
     whose directory can be made and written into; else a ConfigError naming the option."""
     integer("--repeat", a.repeat, 1)
+    integer("--rounds", a.rounds, 1)
     n_jobs("--n-jobs", a.n_jobs)
     if a.verify != "all" and not a.verify.isdigit():
         raise ConfigError(f"--verify must be 'all' or an integer >= 0, got {a.verify!r}")
@@ -541,12 +546,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--skip-report", action="store_true", help="leave out the cold/warm report")
     ap.add_argument("--report-only", action="store_true", help="only the cold/warm report (make bench-report)")
     ap.add_argument("--no-doc", action="store_true", help="do not update docs/performance.md")
+    ap.add_argument("--against", type=path_arg, default=None, metavar="DIR",
+                    help="only cold reports of this checkout and of checkout DIR (with its own .venv), alternated "
+                         "(make bench-against; pipeline/cli/bench_against.py)")
+    ap.add_argument("--rounds", type=int, default=3, help="--against: rounds of the two cold reports")
     a = ap.parse_args(argv)
     try:  # before minutes of benchmarks, not at an option's first use
         _check_options(a)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if a.against is not None:
+        from pipeline.cli.bench_against import main_against
+
+        doc = None if (a.no_doc or CHECKOUT is None) else PERF_DOC
+        return main_against(a, ROOT, _timed, write_json, doc)
     t0 = time.perf_counter()
     result: dict = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                                 "platform": platform.platform(),
