@@ -448,3 +448,28 @@ def test_with_the_appendix_a_motor_at_12_v_the_swing_up_does_not_reach_the_uprig
     r = pipeline.run("fig05_release_5deg", *SWING, "actuator=dc_motor_lqr", "actuator.v_max=12.0")
     assert not (r.trajectory["mode"] > 0.5).any()
     assert r.trajectory["Va"].abs().max() <= 12.0 + 1e-9
+
+
+def test_the_least_force_finding_goes_to_a_row_that_does_fig9_s_task():
+    """A row that leaves the cart short of Fig. 9's reference (MPC stops at its track, docs/league.md)
+    peaks lower by not doing the task: the finding names the least force among the rows that settle the
+    cart at the reference, and the lower ones beside it as not getting there."""
+    import numpy as np
+    import pandas as pd
+
+    from pipeline.analysis.league import COLUMNS
+    from pipeline.report.league import findings
+
+    base = {c: np.nan for c in COLUMNS} | {"roa_fraction": 0.5, "rms_theta_deg": 0.2, "mc_30": 1.0,
+                                           "motor_outcome": "ok", "supply_v": 12.0}
+    card = pd.DataFrame([{**base, "row": "short", "peak_F": 0.4},                       # no settling time
+                         {**base, "row": "slow", "peak_F": 2.0, "settling_x": 6.0},
+                         {**base, "row": "lean", "peak_F": 1.5, "settling_x": 8.0},
+                         {**base, "row": "idle", "peak_F": 0.0, "roa_fraction": 0.0}])   # the cart never settles
+    said = dict(findings(card).itertuples(index=False))
+    assert said["lowest peak force on Fig. 9"] == (
+        "lean: 1.5 N, of the rows that bring the cart to the reference within the horizon; "
+        "lower peaks, without bringing the cart there: short 0.4 N")
+    assert said["fastest cart on Fig. 9"].startswith("slow: 6 s")
+    alone = dict(findings(card[card["row"] != "short"]).itertuples(index=False))
+    assert alone["lowest peak force on Fig. 9"] == "lean: 1.5 N, of the rows that bring the cart to the reference within the horizon"

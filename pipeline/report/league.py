@@ -91,18 +91,32 @@ def _best(card: pd.DataFrame, col: str, largest: bool) -> tuple[str, float]:
 
 
 def _findings(ctx) -> pd.DataFrame:
-    """What the scorecard says, each sentence computed from it."""
-    card = _card(ctx)
+    return findings(_card(ctx))
+
+
+def _least_force(ok: pd.DataFrame, settled: pd.DataFrame) -> str:
+    """The least peak force on Fig. 9 among the rows that bring the cart to the reference: a row that does
+    not gets there with less force by not doing the task, so it is named beside the winner, not as it."""
+    if not len(settled):
+        return "none of the rows brings the cart to the reference within the horizon"
+    row, peak = _best(settled, "peak_F", False)
+    less = ok[ok["settling_x"].isna() & (ok["peak_F"].astype(float) < peak)]
+    return (f"{row}: {peak:.3g} N, of the rows that bring the cart to the reference within the horizon"
+            + ("" if not len(less) else "; lower peaks, without bringing the cart there: "
+               + ", ".join(f"{r} {v:.3g} N" for r, v in zip(less["row"], less["peak_F"]))))
+
+
+def findings(card: pd.DataFrame) -> pd.DataFrame:
+    """What the scorecard ``card`` (one row per controller, :data:`COLUMNS`) says, each sentence computed from it."""
     ok = card[~(card["roa_fraction"] <= 0.05)]   # a row whose cart never settles wins no effort or noise column
     roa, roa_v = _best(card, "roa_fraction", True)
     quiet, quiet_v = _best(ok, "rms_theta_deg", False)
-    cheap, cheap_v = _best(ok, "peak_F", False)
     settled = ok[ok["settling_x"].notna()]
     fast = _best(settled, "settling_x", False) if len(settled) else None
     worst30 = float(ok["mc_30"].min())
     lines = [
         ("largest region of attraction", f"{roa}: {100 * roa_v:.1f} % of the grid recovered with the cart settled"),
-        ("lowest peak force on Fig. 9", f"{cheap}: {cheap_v:.3g} N"),
+        ("lowest peak force on Fig. 9", _least_force(ok, settled)),
         ("quietest pendulum under the thesis's noise", f"{quiet}: RMS θ {quiet_v:.3g} deg"),
         ("fastest cart on Fig. 9", "none settles within the horizon" if fast is None
          else f"{fast[0]}: {fast[1]:.3g} s; rows with no number do not settle within the horizon"),
