@@ -462,14 +462,18 @@ def test_the_least_force_finding_goes_to_a_row_that_does_fig9_s_task():
 
     base = {c: np.nan for c in COLUMNS} | {"roa_fraction": 0.5, "rms_theta_deg": 0.2, "mc_30": 1.0,
                                            "motor_outcome": "ok", "supply_v": 12.0}
-    card = pd.DataFrame([{**base, "row": "short", "peak_F": 0.4},                       # no settling time
-                         {**base, "row": "slow", "peak_F": 2.0, "settling_x": 6.0},
-                         {**base, "row": "lean", "peak_F": 1.5, "settling_x": 8.0},
+    card = pd.DataFrame([{**base, "row": "short", "peak_F": 0.4, "v_min_supply": 2.0},  # no settling time
+                         {**base, "row": "slow", "peak_F": 2.0, "settling_x": 6.0, "v_min_supply": 16.0},
+                         {**base, "row": "lean", "peak_F": 1.5, "settling_x": 8.0, "v_min_supply": 15.0},
+                         {**base, "row": "late", "peak_F": 3.0, "v_min_supply": 17.0},
                          {**base, "row": "idle", "peak_F": 0.0, "roa_fraction": 0.0}])   # the cart never settles
     said = dict(findings(card).itertuples(index=False))
     assert said["lowest peak force on Fig. 9"] == (
         "lean: 1.5 N, of the rows that bring the cart to the reference within the horizon; "
-        "lower peaks, without bringing the cart there: short 0.4 N")
+        "lower, without bringing the cart there: short 0.4 N")
+    assert said["least supply with the motor on Fig. 9"] == (
+        "lean: 15 V (bisected to 0.25 V), of the rows that bring the cart to the reference within the horizon; "
+        "slow 16 V; without bringing the cart there: short 2 V, late 17 V")
     assert said["fastest cart on Fig. 9"].startswith("slow: 6 s")
     alone = dict(findings(card[card["row"] != "short"]).itertuples(index=False))
     assert alone["lowest peak force on Fig. 9"] == "lean: 1.5 N, of the rows that bring the cart to the reference within the horizon"

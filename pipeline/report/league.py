@@ -94,16 +94,25 @@ def _findings(ctx) -> pd.DataFrame:
     return findings(_card(ctx))
 
 
-def _least_force(ok: pd.DataFrame, settled: pd.DataFrame) -> str:
-    """The least peak force on Fig. 9 among the rows that bring the cart to the reference: a row that does
-    not gets there with less force by not doing the task, so it is named beside the winner, not as it."""
-    if not len(settled):
-        return "none of the rows brings the cart to the reference within the horizon"
-    row, peak = _best(settled, "peak_F", False)
-    less = ok[ok["settling_x"].isna() & (ok["peak_F"].astype(float) < peak)]
-    return (f"{row}: {peak:.3g} N, of the rows that bring the cart to the reference within the horizon"
-            + ("" if not len(less) else "; lower peaks, without bringing the cart there: "
-               + ", ".join(f"{r} {v:.3g} N" for r, v in zip(less["row"], less["peak_F"]))))
+def _least(ok: pd.DataFrame, settled: pd.DataFrame, col: str, unit: str, note: str = "", others: bool = False) -> str:
+    """The least ``col`` of Fig. 9 among the rows that bring the cart to the reference (``settled``): a row
+    that does not gets there with less by not doing the task, so it is named beside the winner, not as it;
+    ``others``: every other row's value too (else only those lower than the winner's)."""
+    pool = settled.dropna(subset=[col])
+    if not len(pool):
+        return "none of the rows that bring the cart to the reference within the horizon has one"
+    row, least = _best(pool, col, False)
+    rest = pool[pool["row"] != row] if others else pool.iloc[:0]
+    unsettled = ok[ok["settling_x"].isna() & ok[col].notna()]
+    if not others:
+        unsettled = unsettled[unsettled[col].astype(float) < least]
+
+    def listed(d):
+        return ", ".join(f"{r} {v:.3g} {unit}" for r, v in zip(d["row"], d[col]))
+    return (f"{row}: {least:.3g} {unit}{note}, of the rows that bring the cart to the reference within the horizon"
+            + ("" if not len(rest) else f"; {listed(rest)}")
+            + ("" if not len(unsettled) else
+               f"; {'' if others else 'lower, '}without bringing the cart there: {listed(unsettled)}"))
 
 
 def findings(card: pd.DataFrame) -> pd.DataFrame:
@@ -116,7 +125,7 @@ def findings(card: pd.DataFrame) -> pd.DataFrame:
     worst30 = float(ok["mc_30"].min())
     lines = [
         ("largest region of attraction", f"{roa}: {100 * roa_v:.1f} % of the grid recovered with the cart settled"),
-        ("lowest peak force on Fig. 9", _least_force(ok, settled)),
+        ("lowest peak force on Fig. 9", _least(ok, settled, "peak_F", "N")),
         ("quietest pendulum under the thesis's noise", f"{quiet}: RMS θ {quiet_v:.3g} deg"),
         ("fastest cart on Fig. 9", "none settles within the horizon" if fast is None
          else f"{fast[0]}: {fast[1]:.3g} s; rows with no number do not settle within the horizon"),
@@ -125,12 +134,9 @@ def findings(card: pd.DataFrame) -> pd.DataFrame:
         ("not measured here", "; ".join(f"{r}: {', '.join(not_applicable(LEAGUE, r))}" for r in card["row"] if not_applicable(LEAGUE, r))
          + " (the table's last column says why)"),
     ]
-    low = ok.dropna(subset=["v_min_supply"])
-    if len(low):
-        least = low.loc[low["v_min_supply"].idxmin()]
-        lines.append(("least supply with the motor on Fig. 9", (
-            f"{least['row']}: {least['v_min_supply']:.3g} V (bisected to {LEAGUE['supply']['tol']:g} V); "
-            + ", ".join(f"{r} {v:.3g} V" for r, v in zip(low["row"], low["v_min_supply"]) if r != least["row"]))))
+    if ok["v_min_supply"].notna().any():
+        lines.append(("least supply with the motor on Fig. 9", _least(
+            ok, settled, "v_min_supply", "V", f" (bisected to {LEAGUE['supply']['tol']:g} V)", others=True)))
     hung = card.dropna(subset=["hanging_caught_s"])
     for _, r in hung.iterrows():
         lines.append((f"{r['row']} from hanging", (
