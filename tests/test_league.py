@@ -469,11 +469,11 @@ def test_the_least_force_finding_goes_to_a_row_that_does_fig9_s_task():
                          {**base, "row": "idle", "peak_F": 0.0, "roa_fraction": 0.0}])   # the cart never settles
     said = dict(findings(card).itertuples(index=False))
     assert said["lowest peak force on Fig. 9"] == (
-        "lean: 1.5 N, of the rows that bring the cart to the reference within the horizon; "
-        "lower, without bringing the cart there: short 0.4 N")
+        "lean: 1.5 N, of the rows that settle the cart at the reference within the horizon; "
+        "lower, without settling the cart there: short 0.4 N")
     assert said["least supply with the motor on Fig. 9"] == (
-        "lean: 15 V (bisected to 0.25 V), of the rows that bring the cart to the reference within the horizon; "
-        "slow 16 V; without bringing the cart there: short 2 V, late 17 V")
+        "lean: 15 V (bisected to 0.25 V), of the rows that settle the cart at the reference within the horizon; "
+        "slow 16 V; without settling the cart there: short 2 V, late 17 V")
     assert said["fastest cart on Fig. 9"].startswith("slow: 6 s")
     alone = dict(findings(card[card["row"] != "short"]).itertuples(index=False))
-    assert alone["lowest peak force on Fig. 9"] == "lean: 1.5 N, of the rows that bring the cart to the reference within the horizon"
+    assert alone["lowest peak force on Fig. 9"] == "lean: 1.5 N, of the rows that settle the cart at the reference within the horizon"

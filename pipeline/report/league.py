@@ -95,12 +95,12 @@ def _findings(ctx) -> pd.DataFrame:
 
 
 def _least(ok: pd.DataFrame, settled: pd.DataFrame, col: str, unit: str, note: str = "", others: bool = False) -> str:
-    """The least ``col`` of Fig. 9 among the rows that bring the cart to the reference (``settled``): a row
+    """The least ``col`` of Fig. 9 among the rows that settle the cart at the reference (``settled``): a row
     that does not gets there with less by not doing the task, so it is named beside the winner, not as it;
     ``others``: every other row's value too (else only those lower than the winner's)."""
     pool = settled.dropna(subset=[col])
     if not len(pool):
-        return "none of the rows that bring the cart to the reference within the horizon has one"
+        return "none of the rows that settle the cart at the reference within the horizon has one"
     row, least = _best(pool, col, False)
     rest = pool[pool["row"] != row] if others else pool.iloc[:0]
     unsettled = ok[ok["settling_x"].isna() & ok[col].notna()]
@@ -109,10 +109,10 @@ def _least(ok: pd.DataFrame, settled: pd.DataFrame, col: str, unit: str, note: s
 
     def listed(d):
         return ", ".join(f"{r} {v:.3g} {unit}" for r, v in zip(d["row"], d[col]))
-    return (f"{row}: {least:.3g} {unit}{note}, of the rows that bring the cart to the reference within the horizon"
+    return (f"{row}: {least:.3g} {unit}{note}, of the rows that settle the cart at the reference within the horizon"
             + ("" if not len(rest) else f"; {listed(rest)}")
             + ("" if not len(unsettled) else
-               f"; {'' if others else 'lower, '}without bringing the cart there: {listed(unsettled)}"))
+               f"; {'' if others else 'lower, '}without settling the cart there: {listed(unsettled)}"))
 
 
 def findings(card: pd.DataFrame) -> pd.DataFrame:
@@ -155,7 +155,7 @@ def findings(card: pd.DataFrame) -> pd.DataFrame:
     if len(settled):
         pick = settled.loc[settled["roa_fraction"].idxmax()]
         lines.append(("for the rig, on these columns", (
-            f"{pick['row']}: of the rows that bring the cart to the 0.5 m reference within the horizon, the largest "
+            f"{pick['row']}: of the rows that settle the cart at the 0.5 m reference within the horizon, the largest "
             f"region ({100 * pick['roa_fraction']:.1f} %), at a peak force of {pick['peak_F']:.3g} N. It is handed the "
             f"true velocities, which the rig does not measure; of the rows here only LQR + Kalman does without them")))
     never = card.loc[card["roa_fraction"] <= 0.05, "row"].tolist()
