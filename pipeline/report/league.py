@@ -149,7 +149,7 @@ def findings(card: pd.DataFrame) -> pd.DataFrame:
                       f"{1e3 * LEAGUE['delay']['resolution']:g} ms)"))
     holds = ok.loc[ok["motor_outcome"] == "ok", "row"].tolist()
     lines.append((f"Fig. 9 through the motor at the assumed {card['supply_v'].iloc[0]:g} V",
-                  (", ".join(holds) if holds else "none of the rows that settle the cart") + " holds; "
+                  (", ".join(holds) if holds else "none of the rows that settle the cart") + (" hold; " if len(holds) > 1 else " holds; ")
                   + ", ".join(f"{r} ends {o}" for r, o in zip(ok["row"], ok["motor_outcome"])
                               if isinstance(o, str) and o != "ok")))
     if len(settled):
