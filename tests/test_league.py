@@ -475,6 +475,9 @@ def test_the_least_force_finding_goes_to_a_row_that_does_fig9_s_task():
         "lean: 15 V (bisected to 0.25 V), of the rows that settle the cart at the reference within the horizon; "
         "slow 16 V; without settling the cart there: short 2 V, late 17 V")
     assert said["fastest cart on Fig. 9"].startswith("slow: 6 s")
-    assert said["Fig. 9 through the motor at the assumed 12 V"] == "short, slow, lean, late hold; "
+    assert said["Fig. 9 through the motor at the assumed 12 V"] == "short, slow, lean, late hold"
+    card.loc[card["row"] == "late", "motor_outcome"] = "fallen"
+    assert dict(findings(card).itertuples(index=False))["Fig. 9 through the motor at the assumed 12 V"] == (
+        "short, slow, lean hold; late ends fallen")
     alone = dict(findings(card[card["row"] != "short"]).itertuples(index=False))
     assert alone["lowest peak force on Fig. 9"] == "lean: 1.5 N, of the rows that settle the cart at the reference within the horizon"

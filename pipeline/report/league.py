@@ -148,10 +148,10 @@ def findings(card: pd.DataFrame) -> pd.DataFrame:
                       f"{LEAGUE['delay']['scenario']} (the ROA's rule; bisected to "
                       f"{1e3 * LEAGUE['delay']['resolution']:g} ms)"))
     holds = ok.loc[ok["motor_outcome"] == "ok", "row"].tolist()
+    ends = [f"{r} ends {o}" for r, o in zip(ok["row"], ok["motor_outcome"]) if isinstance(o, str) and o != "ok"]
     lines.append((f"Fig. 9 through the motor at the assumed {card['supply_v'].iloc[0]:g} V",
-                  (", ".join(holds) if holds else "none of the rows that settle the cart") + (" hold; " if len(holds) > 1 else " holds; ")
-                  + ", ".join(f"{r} ends {o}" for r, o in zip(ok["row"], ok["motor_outcome"])
-                              if isinstance(o, str) and o != "ok")))
+                  "; ".join([(", ".join(holds) if holds else "none of the rows that settle the cart")
+                             + (" hold" if len(holds) > 1 else " holds"), *([", ".join(ends)] if ends else [])])))
     if len(settled):
         pick = settled.loc[settled["roa_fraction"].idxmax()]
         lines.append(("for the rig, on these columns", (
