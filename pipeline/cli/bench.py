@@ -50,7 +50,7 @@ import numpy as np
 from pipeline.analysis.roa import grid_axes, grid_starts
 from pipeline.core import interrupt
 from pipeline.core.arguments import ArgumentParser, path_arg
-from pipeline.core.io import writable_dir, write_atomic, write_json
+from pipeline.core.io import writable_dir, write_generated_block, write_json
 from pipeline.core.validation import ConfigError, integer, n_jobs
 from pipeline.setup.config import CHECKOUT, compose
 from pipeline.setup.scenario import build_setup
@@ -506,12 +506,7 @@ def write_performance_doc(result: dict, path: Path = PERF_DOC) -> None:
         f"(Python {m.get('python')}; load average at start {load('load_average_at_start')}, "
         f"at end {load('load_average_at_end')}); the raw numbers are in `outputs/bench/bench.json`.", "",
         "| quantity | value |", "|---|---|", *rows, "", END])
-    text = path.read_text() if path.exists() else "# Performance\n"
-    if BEGIN in text and END in text:
-        text = text[:text.index(BEGIN)] + block + text[text.index(END) + len(END):]
-    else:
-        text = text.rstrip() + "\n\n## Latest `make bench`\n\n" + block + "\n"
-    write_atomic(path, text)
+    write_generated_block(path, BEGIN, END, block, "Latest `make bench`")
 
 
 def _fmt(v) -> str:

@@ -175,3 +175,15 @@ def write_json(path: Path, obj: Any) -> None:
 def complex_list(values) -> list[dict]:
     """Poles as ``[{"re": .., "im": ..}]`` (JSON has no complex numbers)."""
     return [{"re": float(np.real(v)), "im": float(np.imag(v))} for v in np.atleast_1d(values)]
+
+
+def write_generated_block(path: Path, begin: str, end: str, block: str, heading: str) -> None:
+    """``path`` with the text between the markers ``begin`` and ``end`` replaced by ``block`` (which holds
+    both markers), the rest kept; without the markers, ``block`` appended under ``## heading``."""
+    path = Path(path)
+    text = path.read_text() if path.exists() else ""
+    if begin in text and end in text:
+        text = text[:text.index(begin)] + block + text[text.index(end) + len(end):]
+    else:
+        text = (text.rstrip() + "\n\n" if text.strip() else "") + f"## {heading}\n\n" + block + "\n"
+    write_atomic(path, text)
