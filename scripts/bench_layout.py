@@ -1,7 +1,8 @@
 """What laying a figure out once saves: the report's figures that have a layout engine (constrained
-layout), each drawn from a run cache and saved as PNG and SVG by ``pipeline.plots.style.save`` -- as it
-is (the SVG keeps the PNG's layout) and with the layout engine run again for the SVG (as before) --
-alternated over rounds in this process; CPU seconds of each arm, and whether the PNG bytes agree.
+layout), each drawn from a run cache and saved as PNG and SVG -- by ``pipeline.plots.style.save`` (laid
+out once, then the engine removed) and by plain ``savefig`` calls with the engine kept (each savefig then
+draws the figure twice, laying it out in both) -- alternated over rounds in this process; CPU seconds of
+each arm, and whether the PNG bytes agree.
 
     python scripts/bench_layout.py CACHE_DIR [ROUNDS]
 
@@ -16,12 +17,21 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from pipeline.plots.style import save
+from pipeline.plots.style import SAVE_KWARGS, STYLE, save
 from pipeline.report import registry as reg
 from pipeline.report import report as rp
 from pipeline.report.figures import render
 from pipeline.setup.config import composition_session
 from pipeline.store.pool import Runner
+
+
+def _save_per_format(fig, base: Path) -> None:
+    """PNG and SVG as ``save`` writes them, the layout engine kept (``save`` before 2026-12-25)."""
+    base.parent.mkdir(parents=True, exist_ok=True)
+    with plt.style.context(STYLE, after_reset=True):
+        for ext in ("png", "svg"):
+            fig.savefig(base.with_suffix(f".{ext}"), format=ext, **SAVE_KWARGS[ext])
+    plt.close(fig)
 
 
 def main(cache: str, rounds: int = 3) -> None:
@@ -46,9 +56,7 @@ def main(cache: str, rounds: int = 3) -> None:
                     t = time.process_time()
                     for fid, (shown, trajectories, extra, *_) in jobs.items():
                         fig = render(shown, trajectories, extra)
-                        if arm == "per format":  # the layout engine kept for every save
-                            fig.set_layout_engine = lambda *a, **k: None
-                        save(fig, Path(tmp) / arm / fid)
+                        (save if arm == "once" else _save_per_format)(fig, Path(tmp) / arm / fid)
                     cpu[arm].append(round(time.process_time() - t, 3))
             same = all((Path(tmp) / "once" / f"{f}.png").read_bytes() == (Path(tmp) / "per format" / f"{f}.png").read_bytes()
                        for f in jobs)

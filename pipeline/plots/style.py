@@ -64,17 +64,19 @@ COLORS = ("C0", "C3", "C2", "C1", "C4")
 def save(fig, base: Path, formats: tuple[str, ...] = ("png", "svg")) -> dict[str, Path]:
     """``base.png`` and ``base.svg`` (``formats``), each written to a unique temporary name beside it
     and renamed into place (two reports saving the same figure at once both succeed); closes the figure.
-    A figure with a layout engine is laid out once, by the first format's save: the others keep its
+    A figure with a layout engine is laid out once, before the first format: every format keeps its
     axes' positions."""
     base.parent.mkdir(parents=True, exist_ok=True)
     out = {}
     try:
         with plt.style.context(STYLE, after_reset=True):
-            for i, ext in enumerate(formats):
-                if i == 1 and fig.get_layout_engine() is not None:
-                    # the axes where the first save's layout put them: a layout engine (constrained)
-                    # would lay the same figure out again for each format, a third of its drawing
-                    fig.set_layout_engine("none")
+            if fig.get_layout_engine() is not None:
+                # laid out once here, the engine then removed: with it, each savefig would draw the figure
+                # twice (a draw without rendering to lay it out, then the real one, which lays it out again),
+                # for each format; the same bytes (docs/performance.md)
+                fig.draw_without_rendering()
+                fig.set_layout_engine(None)
+            for ext in formats:
                 path = base.with_suffix(f".{ext}")
                 with replacing(path) as tmp:
                     fig.savefig(tmp, format=ext, **SAVE_KWARGS[ext])
