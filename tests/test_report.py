@@ -517,3 +517,32 @@ def test_a_hydra_group_chosen_with_a_package_is_refused_as_hydra_refuses_it():
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"), pytest.raises(Exception) as hydras:
         hydra_compose(config_name="roa", overrides=bad)
     assert (type(ours.value), str(ours.value)) == (type(hydras.value), str(hydras.value))
+
+
+def test_figures_are_drawn_longest_first_and_listed_in_the_registry_order(tmp_path):
+    class Recording:  # the runner's pool, recording what it is handed
+        def __init__(self):
+            self.drawn = []
+
+        def submit(self, fn, job):
+            self.drawn.append(job[0].id)
+
+    items = [reg.FigureItem(name, "thesis", name, {}, plot=_failing, cost=cost)
+             for name, cost in (("a", 1.0), ("b", 4.0), ("c", 1.0), ("d", 2.0))]
+    ctx = rp.Context(Runner(tmp_path / "cache", n_jobs=1, progress=None))
+    ctx.runner = Recording()
+    entries, pending = rp.start_figures(ctx, items, tmp_path / "report")
+    assert ctx.runner.drawn == ["b", "d", "a", "c"]  # by cost, ties in the registry's order
+    assert list(entries) == ["a", "b", "c", "d"] and set(pending) == set(entries)
+    league = next(f for f in (rp.load_items() or reg.FIGURES) if f.id == "league_scorecard_bars")
+    assert league.cost > 1  # a panel per column: the longest figure of a build (docs/performance.md)
+
+
+def test_the_report_command_ends_with_its_code_and_its_output_flushed():
+    import subprocess
+    import sys
+
+    code = ("import sys; from pipeline.report.__main__ import exit_now; "
+            "print('written', end=''); print('warned', end='', file=sys.stderr); exit_now(3)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert (done.returncode, done.stdout, done.stderr) == (3, "written", "warned")

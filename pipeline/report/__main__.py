@@ -113,5 +113,22 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def exit_now(code: int) -> None:
+    """End the process with ``code`` once stdout and stderr are flushed, without Python's teardown of
+    the modules a build imported (numba's LLVM, matplotlib, pandas, python-control: about 0.6 s of one
+    core after the report is written; docs/performance.md). The build has closed every file it wrote and
+    its pool; the exit handlers left (logging's, the pools', numba's) have nothing to write."""
+    import logging
+    import os
+
+    logging.shutdown()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (BrokenPipeError, ValueError):  # the reader went away, or the stream is closed
+            pass
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    exit_now(main())

@@ -193,4 +193,4 @@ reg.table(reg.TableItem("league_scorecard", "beyond", "The controller league: on
 reg.table(reg.TableItem("league_findings", "beyond", "The controller league: what the scorecard says", _findings,
                         note="Each answer is computed from the scorecard above when the report is built."))
 reg.figure(reg.FigureItem("league_scorecard_bars", "beyond", "The controller league, column by column", {}, _plot,
-                          data=_bars_data, caption=_NOTE))
+                          data=_bars_data, caption=_NOTE, cost=4.0))  # a panel per column

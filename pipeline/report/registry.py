@@ -73,6 +73,9 @@ class FigureItem:
     #: ``figure``: ``plot`` returns a matplotlib Figure, saved as PNG + SVG under ``figures/``;
     #: ``animation``: it returns :class:`pipeline.plots.animation.Frames`, saved as a GIF under ``animations/``
     media: str = "figure"
+    #: its drawing time relative to a typical figure's, for the order the pool draws them in (longest
+    #: first, so that the build does not end waiting on one long figure); nothing else depends on it
+    cost: float = 1.0
 
 
 @dataclass

@@ -223,15 +223,16 @@ def draw_figure(job: tuple) -> str | None:
 
 
 def start_figures(ctx: Context, items, out: Path) -> tuple[dict[str, dict], dict]:
-    """Every figure's entry; the ones to redraw are started in the runner's pool (drawn while the
-    report builds its claims and tables). Finish with :func:`finish_figures`."""
+    """Every figure's entry (in the order of ``items``); the ones to redraw are started in the runner's
+    pool, longest first (:attr:`~pipeline.report.registry.FigureItem.cost`), and drawn while the report
+    builds its claims and tables. Finish with :func:`finish_figures`."""
     entries, pending = {}, {}
-    for item in items:
+    for item in sorted(items, key=lambda item: -item.cost):
         entry, job = prepare_figure(ctx, item, out)
         entries[item.id] = entry
         if job is not None:
             pending[item.id] = ctx.runner.submit(draw_figure, job)
-    return entries, pending
+    return {item.id: entries[item.id] for item in items}, pending
 
 
 def finish_figures(entries: dict[str, dict], pending: dict) -> dict[str, dict]:
