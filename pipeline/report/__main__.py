@@ -115,9 +115,9 @@ def main(argv: list[str] | None = None) -> int:
 
 def exit_now(code: int) -> None:
     """End the process with ``code`` once stdout and stderr are flushed, without Python's teardown of
-    the modules a build imported (numba's LLVM, matplotlib, pandas, python-control: about 0.6 s of one
-    core after the report is written; docs/performance.md). The build has closed every file it wrote and
-    its pool; the exit handlers left (logging's, the pools', numba's) have nothing to write."""
+    the modules a build imported (numba's LLVM, matplotlib, pandas, python-control), which one core
+    spends after the report is written (docs/performance.md). The build has closed every file it wrote
+    and its pool; the exit handlers left (logging's, the pools', numba's) have nothing to write."""
     import logging
     import os
 
