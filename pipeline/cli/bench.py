@@ -48,6 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.analysis.roa import grid_axes, grid_starts
+from pipeline.cli.bench_against import load_average, main_against
 from pipeline.core import interrupt
 from pipeline.core.arguments import ArgumentParser, path_arg
 from pipeline.core.io import writable_dir, write_generated_block, write_json
@@ -385,7 +386,7 @@ def bench_report(jobs: int | None = None) -> dict:
         cmd = [sys.executable, "-m", "pipeline.report", "--cache", f"{tmp}/cache", "--out", f"{tmp}/report"]
         if jobs:
             cmd += ["--jobs", str(jobs)]
-        load = os.getloadavg() if hasattr(os, "getloadavg") else None
+        load = load_average()
         cold, cold_cpu, rc_cold, tail_cold = _timed(cmd)
         # the cold build's own breakdown (phases, each task's seconds), read before the warm run
         cold_json = json.loads(Path(f"{tmp}/report/report.json").read_text())
@@ -552,15 +553,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if a.against is not None:
-        from pipeline.cli.bench_against import main_against
-
         doc = None if (a.no_doc or CHECKOUT is None) else PERF_DOC
-        return main_against(a, ROOT, _timed, write_json, doc)
+        return main_against(a, ROOT, _timed, doc)
     t0 = time.perf_counter()
     result: dict = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                                 "platform": platform.platform(),
-                                "load_average_at_start": list(os.getloadavg()) if hasattr(os, "getloadavg")
-                                else None}}
+                                "load_average_at_start": load_average()}}
     if a.report_only:
         result.update(bench_report())
         return _finish(a, result, t0)
@@ -597,7 +595,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _finish(a, result: dict, t0: float) -> int:
-    result["machine"]["load_average_at_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
+    result["machine"]["load_average_at_end"] = load_average()
     result["bench_seconds"] = time.perf_counter() - t0
     if "report_cold_seconds" in result:
         print(f"  report: cold {result['report_cold_seconds']:.1f} s ({result['report_cold_cpu_seconds']:.1f} CPU s),"
